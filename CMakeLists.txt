@@ -1,0 +1,50 @@
+cmake_minimum_required(VERSION 3.16)
+project(hemiface VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+
+# dlib's templates are compiled inside our translation units and run 3-4x slower at -O2.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+
+option(HEMIFACE_BUILD_TESTS "Build the doctest suite" ON)
+option(HEMIFACE_BUILD_BENCH "Build the benchmarks" ON)
+option(HEMIFACE_BUILD_EXAMPLES "Build the examples" ON)
+option(HEMIFACE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+if(HEMIFACE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+find_package(dlib REQUIRED)
+find_package(Boost 1.70 REQUIRED COMPONENTS program_options)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(OpenSSL REQUIRED)
+find_package(Threads REQUIRED)
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(HemifaceHelpers)
+
+add_subdirectory(framework)
+add_subdirectory(backends)
+add_subdirectory(measures)
+add_subdirectory(cli)
+
+if(HEMIFACE_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(HEMIFACE_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(HEMIFACE_BUILD_TESTS)
+  find_package(doctest REQUIRED)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

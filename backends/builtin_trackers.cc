@@ -1,0 +1,15 @@
+#include "backends/builtin_trackers.h"
+
+namespace hemiface {
+
+void RegisterBuiltinTrackers(TrackerRegistry* registry) {
+  registry->Add("dlib",
+                "dlib HOG face detector + pretrained 68-point shape predictor (libdlib-data), tracked from the "
+                "previous frame with periodic re-detection",
+                [](const TrackerConfig& c) { return CreateDlibTracker(c.dlib); });
+  registry->Add("replay",
+                "reads landmarks from a frames.csv, an OpenFace CSV or a folder of .pts files (--landmarks)",
+                [](const TrackerConfig& c) { return CreateReplayTracker(c.replay); });
+}
+
+}  // namespace hemiface

@@ -1,0 +1,22 @@
+#pragma once
+// The built-in trackers and the registry that selects them at run time.
+
+#include "backends/dlib/dlib_tracker.h"
+#include "backends/replay/replay_tracker.h"
+#include "framework/registry.h"
+#include "framework/tracker.h"
+
+namespace hemiface {
+
+// Everything any built-in tracker may be configured with.
+struct TrackerConfig {
+  DlibTrackerOptions dlib;
+  ReplayTrackerOptions replay;
+};
+
+using TrackerRegistry = Registry<Tracker, TrackerConfig>;
+
+// One line per implementation.
+void RegisterBuiltinTrackers(TrackerRegistry* registry);
+
+}  // namespace hemiface

@@ -1,0 +1,51 @@
+#pragma once
+// The dlib tracker: dlib's HOG frontal face detector plus its 68-point shape predictor
+// (ensemble of regression trees, Kazemi & Sullivan 2014). No dlib type appears here; dlib
+// headers are included by one .cc only (they cost ~15 s of compile per file).
+//
+// Tracking policy:
+//   * HOG detection on the whole frame on the first frame, on every still photo and
+//     whenever the face is lost; the face is chosen by `face` when several are present.
+//   * Otherwise the shape predictor starts from a box derived from the previous frame's
+//     landmarks (dlib's box-to-landmarks relation, measured on 300-W faces); a fresh
+//     detection is refined once through the same relation, so detected and tracked frames
+//     are consistent.
+//   * Loss: every `verify_interval` frames the detector runs in a window around the tracked
+//     face and must find a face overlapping the tracked box (IoU >= 0.3); and every frame
+//     the landmarks must pass sanity checks (centroid inside the image, size >= 8 px RMS,
+//     size change <= 30% and centroid jump <= 1 face size from the previous frame). On loss
+//     the same frame is re-detected on the whole image; if no face is found the frame is
+//     reported success = 0.
+//   * confidence = 1 / (1 + exp(-s)), s = HOG score of the latest detection that confirmed
+//     this face (0.5 at the detector's threshold).
+
+#include <memory>
+#include <string>
+
+#include "framework/tracker.h"
+
+namespace hemiface {
+
+struct DlibTrackerOptions {
+  // Debian package libdlib-data. Its training data (iBUG 300-W) forbids commercial use.
+  std::string model_path = "/usr/share/dlib/shape_predictor_68_face_landmarks.dat";
+  // Which face to take when several are detected: largest, center (nearest the image
+  // centre), leftmost or rightmost (in the image).
+  std::string face = "largest";
+  // Frames between verification detections around the tracked face (1 = every frame).
+  int verify_interval = 10;
+  // Times the frame is doubled in size before full-frame detection (finds faces < 80 px).
+  int detect_upsample = 0;
+  // Added to the HOG detector's threshold (negative finds more, less certain faces).
+  double detect_threshold = 0.0;
+  // Detect on every frame instead of tracking (slow; for comparison).
+  bool detect_every_frame = false;
+
+  bool Check(std::string* error) const;
+};
+
+// Loads the model. Throws Error(kModel) if the file is missing or not a dlib shape predictor
+// with 68 points.
+std::unique_ptr<Tracker> CreateDlibTracker(const DlibTrackerOptions& options);
+
+}  // namespace hemiface

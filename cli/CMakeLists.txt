@@ -1,0 +1,12 @@
+hemiface_add_executable(
+  NAME hemiface
+  SRCS
+    list_command.cc
+    main.cc
+    measure_command.cc
+    option_parsing.cc
+  LINK
+    hemiface_backends
+    hemiface_measures
+    Boost::program_options
+)

@@ -1,0 +1,13 @@
+#pragma once
+// Subcommands of the `hemiface` executable. Each returns the process exit code; errors are
+// thrown as hemiface::Error and printed by main as one line.
+
+#include <string>
+#include <vector>
+
+namespace hemiface::cli {
+
+int RunMeasure(const std::vector<std::string>& args);
+int RunList(const std::vector<std::string>& args);
+
+}  // namespace hemiface::cli

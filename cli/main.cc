@@ -1,0 +1,46 @@
+// The `hemiface` executable: dispatches to subcommands and turns errors into one line on
+// stderr and a distinct exit code.
+
+#include <exception>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "cli/commands.h"
+#include "framework/errors.h"
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage: hemiface COMMAND [options]\n"
+    "\n"
+    "commands:\n"
+    "  measure INPUT --out DIR   per-frame landmarks and facial asymmetry of a video or image folder\n"
+    "  list                      available trackers and measures\n"
+    "\n"
+    "'hemiface COMMAND --help' shows a command's options.\n"
+    "exit codes: 0 ok, 2 usage, 3 unreadable input, 4 model problem, 5 output not writable,\n"
+    "            6 invalid input data, 130 interrupted, 1 internal error\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
+    std::cout << kUsage;
+    return args.empty() ? 2 : 0;
+  }
+  const std::string command = args[0];
+  args.erase(args.begin());
+  try {
+    if (command == "measure") return hemiface::cli::RunMeasure(args);
+    if (command == "list") return hemiface::cli::RunList(args);
+    throw hemiface::Error(hemiface::ErrorKind::kUsage, "unknown command '" + command + "'; known: list, measure");
+  } catch (const hemiface::Error& e) {
+    std::cerr << "hemiface: " << e.what() << "\n";
+    return hemiface::ExitCode(e.kind());
+  } catch (const std::exception& e) {
+    std::cerr << "hemiface: internal error: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,323 @@
+// `hemiface measure INPUT --out DIR`: per-frame landmarks and measures of one input.
+
+#include <unistd.h>
+
+#include <Eigen/Core>
+#include <atomic>
+#include <boost/version.hpp>
+#include <chrono>
+#include <csignal>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <opencv2/core/version.hpp>
+
+#include "backends/builtin_trackers.h"
+#include "cli/commands.h"
+#include "cli/option_parsing.h"
+#include "framework/errors.h"
+#include "framework/file_hash.h"
+#include "framework/frames_csv.h"
+#include "framework/pipeline.h"
+#include "framework/statistics.h"
+#include "framework/version.h"
+#include "measures/builtin_measures.h"
+
+namespace hemiface::cli {
+namespace fs = std::filesystem;
+namespace {
+
+std::atomic<bool> g_stop_requested{false};
+
+void OnInterrupt(int) { g_stop_requested.store(true); }
+
+struct Settings {
+  std::string input, out, tracker;
+  std::vector<std::string> measures;
+  bool stills = false, overwrite = false, quiet = false;
+  double folder_fps = 25;
+  TrackerConfig tracker_config;
+  std::vector<std::string> procrustes_regions, procrustes_points, procrustes_weights;
+  bool procrustes_no_midline = false;
+};
+
+po::options_description MeasureOptions(Settings* s) {
+  po::options_description general("General");
+  general.add_options()
+      ("help,h", "show this help")
+      ("input", po::value(&s->input), "video file, image folder, or (with --tracker replay and no --landmarks) a landmark file")
+      ("out,o", po::value(&s->out), "output folder (required): frames.csv, summary.json")
+      ("tracker,t", po::value(&s->tracker)->default_value("dlib"), "tracker (see 'hemiface list')")
+      ("measure,m", po::value(&s->measures)->composing(), "measure(s), repeatable or comma-separated, or 'all' (default: procrustes)")
+      ("stills", po::bool_switch(&s->stills), "image folder: independent photos, each detected afresh")
+      ("fps", po::value(&s->folder_fps)->default_value(25.0), "image folder sequence: frames per second for timestamps")
+      ("overwrite", po::bool_switch(&s->overwrite), "replace results already in the output folder")
+      ("quiet,q", po::bool_switch(&s->quiet), "no progress line");
+  DlibTrackerOptions& d = s->tracker_config.dlib;
+  po::options_description dlib("Tracker dlib");
+  dlib.add_options()
+      ("model", po::value(&d.model_path)->default_value(d.model_path), "shape predictor model file")
+      ("face", po::value(&d.face)->default_value(d.face), "face to track when several: largest, center, leftmost, rightmost")
+      ("verify-interval", po::value(&d.verify_interval)->default_value(d.verify_interval), "frames between re-detections around the tracked face")
+      ("detect-upsample", po::value(&d.detect_upsample)->default_value(d.detect_upsample), "image doublings before full-frame detection (0-2; for faces < 80 px)")
+      ("detect-threshold", po::value(&d.detect_threshold)->default_value(d.detect_threshold), "added to the HOG detector threshold")
+      ("detect-every-frame", po::bool_switch(&d.detect_every_frame), "detect on every frame instead of tracking");
+  ReplayTrackerOptions& r = s->tracker_config.replay;
+  po::options_description replay("Tracker replay");
+  replay.add_options()
+      ("landmarks", po::value(&r.landmarks_path), "landmarks to replay: frames.csv, OpenFace CSV or .pts folder")
+      ("scheme", po::value(&r.scheme)->default_value(r.scheme), "landmark scheme: ibug68 or a scheme JSON file");
+  po::options_description procrustes("Measure procrustes");
+  procrustes.add_options()
+      ("procrustes-regions", po::value(&s->procrustes_regions)->composing(), "regions to include (comma-separated; default all)")
+      ("procrustes-points", po::value(&s->procrustes_points)->composing(), "point indices to include instead of regions")
+      ("procrustes-weight", po::value(&s->procrustes_weights)->composing(), "REGION=W weight of a region (repeatable; default 1)")
+      ("procrustes-no-midline", po::bool_switch(&s->procrustes_no_midline), "do not pair midline points with themselves");
+  po::options_description all;
+  all.add(general).add(dlib).add(replay).add(procrustes);
+  return all;
+}
+
+int ParseInt(const std::string& text, const std::string& what) {
+  try {
+    size_t used = 0;
+    const int value = std::stoi(text, &used);
+    if (used == text.size()) return value;
+  } catch (const std::exception&) {
+  }
+  throw Error(ErrorKind::kUsage, what + ": '" + text + "' is not an integer");
+}
+
+ProcrustesAsymmetryOptions ProcrustesFromSettings(const Settings& s) {
+  ProcrustesAsymmetryOptions p;
+  p.regions = SplitList(s.procrustes_regions);
+  for (const std::string& point : SplitList(s.procrustes_points)) p.points.push_back(ParseInt(point, "--procrustes-points"));
+  for (const std::string& item : SplitList(s.procrustes_weights)) {
+    const size_t eq = item.find('=');
+    double w = 0;
+    try {
+      if (eq == std::string::npos) throw std::invalid_argument("no =");
+      size_t used = 0;
+      w = std::stod(item.substr(eq + 1), &used);
+      if (used != item.size() - eq - 1) throw std::invalid_argument("trailing");
+    } catch (const std::exception&) {
+      throw Error(ErrorKind::kUsage, "--procrustes-weight: expected REGION=NUMBER, got '" + item + "'");
+    }
+    p.region_weights[item.substr(0, eq)] = w;
+  }
+  p.include_midline = !s.procrustes_no_midline;
+  return p;
+}
+
+// Options that belong to one tracker may not be given with another.
+void CheckTrackerSpecificOptions(const po::variables_map& vm, const std::string& tracker) {
+  const std::vector<std::pair<std::string, std::vector<std::string>>> owned = {
+      {"dlib", {"model", "face", "verify-interval", "detect-upsample", "detect-threshold", "detect-every-frame"}},
+      {"replay", {"landmarks", "scheme"}}};
+  for (const auto& [owner, names] : owned) {
+    if (owner == tracker) continue;
+    for (const std::string& name : names) {
+      auto it = vm.find(name);
+      const bool given = it != vm.end() && !it->second.defaulted() &&
+                         !(it->second.value().type() == typeid(bool) && !it->second.as<bool>());
+      if (given) throw Error(ErrorKind::kUsage, "--" + name + " applies to tracker '" + owner + "', not '" + tracker + "'");
+    }
+  }
+}
+
+class ProgressPrinter {
+ public:
+  explicit ProgressPrinter(bool enabled) : enabled_(enabled), tty_(isatty(STDERR_FILENO) != 0) {}
+
+  void operator()(const PipelineProgress& p) {
+    if (!enabled_) return;
+    if (!tty_ && p.elapsed_s - last_line_s_ < 5.0 && p.frames_done != p.frames_expected) return;
+    last_line_s_ = p.elapsed_s;
+    const double fps = p.elapsed_s > 0 ? static_cast<double>(p.frames_done) / p.elapsed_s : 0;
+    std::string line = "frames " + std::to_string(p.frames_done);
+    char buffer[96];
+    if (p.frames_expected > 0) {
+      const double eta = fps > 0 ? static_cast<double>(p.frames_expected - p.frames_done) / fps : 0;
+      std::snprintf(buffer, sizeof(buffer), "/%lld (%.0f%%)  %.1f fps  ETA %.0f s", static_cast<long long>(p.frames_expected),
+                    100.0 * static_cast<double>(p.frames_done) / static_cast<double>(p.frames_expected), fps, std::max(0.0, eta));
+    } else {
+      std::snprintf(buffer, sizeof(buffer), "  %.1f fps", fps);
+    }
+    line += buffer;
+    std::cerr << (tty_ ? "\r" : "") << line << (tty_ ? "   " : "\n") << std::flush;
+    printed_ = true;
+  }
+
+  void Finish() {
+    if (enabled_ && tty_ && printed_) std::cerr << "\n";
+  }
+
+ private:
+  bool enabled_, tty_;
+  bool printed_ = false;
+  double last_line_s_ = -1e9;
+};
+
+std::string NowIso8601() {
+  const std::time_t now = std::time(nullptr);
+  char buffer[32];
+  std::strftime(buffer, sizeof(buffer), "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+  return buffer;
+}
+
+void WriteJson(const nlohmann::json& j, const std::string& path) {
+  const std::string temporary = path + ".tmp";
+  {
+    std::ofstream out(temporary);
+    out << j.dump(2) << "\n";
+    if (!out) throw Error(ErrorKind::kOutput, "cannot write '" + path + "'");
+  }
+  std::error_code ec;
+  fs::rename(temporary, path, ec);
+  if (ec) throw Error(ErrorKind::kOutput, "cannot write '" + path + "': " + ec.message());
+}
+
+void PrintSummary(const nlohmann::json& summary, const std::string& out) {
+  const auto& frames = summary["frames"];
+  std::cout << "input:   " << summary["input"]["path"].get<std::string>() << "\n"
+            << "tracker: " << summary["tracker"]["name"].get<std::string>() << "\n"
+            << "frames:  " << frames["total"] << " (" << frames["success"] << " tracked, " << frames["failed"] << " without a face)"
+            << ", " << summary["fps"].get<double>() << " fps\n";
+  for (const auto& [column, stats] : summary["statistics"].items()) {
+    if (!stats.contains("mean")) {
+      std::cout << "  " << column << ": no value\n";
+      continue;
+    }
+    char line[200];
+    std::snprintf(line, sizeof(line), "  %-28s mean %.4f  median %.4f  p95 %.4f  max %.4f (frame %lld)", column.c_str(),
+                  stats["mean"].get<double>(), stats["median"].get<double>(), stats["p95"].get<double>(),
+                  stats["max"].get<double>(), static_cast<long long>(stats["frame_of_max"].get<int64_t>()));
+    std::cout << line << "\n";
+  }
+  std::cout << "results: " << (fs::path(out) / "frames.csv").string() << "\n"
+            << "         " << (fs::path(out) / "summary.json").string() << "\n";
+}
+
+}  // namespace
+
+int RunMeasure(const std::vector<std::string>& args) {
+  Settings s;
+  const po::options_description options = MeasureOptions(&s);
+  po::positional_options_description positional;
+  positional.add("input", 1);
+  po::variables_map vm;
+  ParseStrict("measure", args, options, positional, &vm);
+  if (vm.count("help")) {
+    std::cout << "usage: hemiface measure INPUT --out DIR [options]\n\n"
+                 "Tracks the face in every frame of INPUT and writes per-frame landmarks and asymmetry\n"
+                 "measures to DIR/frames.csv, statistics and the full configuration to DIR/summary.json.\n"
+              << options << "\n";
+    return 0;
+  }
+  if (s.input.empty()) throw Error(ErrorKind::kUsage, "missing INPUT (see 'hemiface measure --help')");
+  if (s.out.empty()) throw Error(ErrorKind::kUsage, "missing --out DIR (see 'hemiface measure --help')");
+
+  TrackerRegistry trackers("tracker");
+  RegisterBuiltinTrackers(&trackers);
+  MeasureRegistry measures("measure");
+  RegisterBuiltinMeasures(&measures);
+
+  const TrackerRegistry::Entry& tracker_entry = trackers.Get(s.tracker);
+  std::vector<std::string> measure_names = SplitList(s.measures);
+  if (measure_names.empty()) measure_names = {"procrustes"};
+  if (std::find(measure_names.begin(), measure_names.end(), "all") != measure_names.end()) {
+    measure_names.clear();
+    for (const auto& e : measures.entries()) measure_names.push_back(e.name);
+  }
+  for (const std::string& name : measure_names) measures.Get(name);
+  CheckTrackerSpecificOptions(vm, s.tracker);
+
+  VideoSourceOptions source_options;
+  source_options.stills = s.stills;
+  source_options.folder_fps = s.folder_fps;
+  std::string error;
+  if (!source_options.Check(&error)) throw Error(ErrorKind::kUsage, "--fps: " + error);
+  const bool landmark_only = s.tracker == "replay" && s.tracker_config.replay.landmarks_path.empty();
+  if (landmark_only) s.tracker_config.replay.landmarks_path = s.input;
+
+  // Validate and open everything before touching the output folder.
+  std::unique_ptr<VideoSource> source =
+      landmark_only ? CreateLandmarkOnlySource(s.input, ReadReplayTimestamps(s.input)) : OpenVideoSource(s.input, source_options);
+  std::unique_ptr<Tracker> tracker = tracker_entry.create(s.tracker_config);
+  MeasureConfig measure_config;
+  measure_config.scheme = tracker->scheme();
+  measure_config.procrustes = ProcrustesFromSettings(s);
+  std::vector<std::unique_ptr<Measure>> measure_objects;
+  std::vector<Measure*> measure_pointers;
+  std::vector<std::vector<std::string>> columns;
+  for (const std::string& name : measure_names) {
+    measure_objects.push_back(measures.Get(name).create(measure_config));
+    measure_pointers.push_back(measure_objects.back().get());
+    columns.push_back(measure_objects.back()->ColumnNames());
+  }
+
+  std::error_code ec;
+  fs::create_directories(s.out, ec);
+  if (ec || !fs::is_directory(s.out)) throw Error(ErrorKind::kOutput, "cannot create output folder '" + s.out + "'");
+  const std::string csv_path = (fs::path(s.out) / "frames.csv").string();
+  const std::string summary_path = (fs::path(s.out) / "summary.json").string();
+  if (!s.overwrite && (fs::exists(csv_path) || fs::exists(summary_path)))
+    throw Error(ErrorKind::kOutput, "output folder '" + s.out + "' already holds results; pass --overwrite to replace them");
+  fs::remove(summary_path, ec);
+
+  nlohmann::json summary;
+  summary["hemiface_version"] = kVersion;
+  summary["command"] = "measure";
+  summary["started"] = NowIso8601();
+  const VideoInfo& info = source->info();
+  summary["input"] = {{"path", s.input}, {"kind", info.kind}, {"expected_frames", info.expected_frames},
+                      {"fps", info.fps}, {"width", info.width}, {"height", info.height}};
+  if (fs::is_regular_file(s.input)) summary["input"]["sha256"] = Sha256OfFile(s.input);
+  summary["tracker"] = {{"name", s.tracker}, {"description", tracker_entry.description}, {"settings", tracker->Describe()},
+                        {"scheme", tracker->scheme().name}};
+  summary["measures"] = nlohmann::json::array();
+  for (size_t k = 0; k < measure_names.size(); ++k)
+    summary["measures"].push_back({{"name", measure_names[k]}, {"columns", columns[k]}, {"settings", measure_objects[k]->Describe()}});
+  summary["options"] = OptionsToJson(options, vm);
+  summary["versions"] = {{"hemiface", kVersion}, {"opencv", CV_VERSION},
+                         {"eigen", std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) + "." +
+                                       std::to_string(EIGEN_MINOR_VERSION)},
+                         {"boost", BOOST_LIB_VERSION}};
+  summary["status"] = "running";
+  WriteJson(summary, summary_path);
+
+  FramesCsvWriter csv(csv_path, tracker->scheme().num_points, columns);
+  StatisticsSink statistics(columns);
+  ProgressPrinter progress(!s.quiet);
+  PipelineCallbacks callbacks;
+  callbacks.progress = [&](const PipelineProgress& p) { progress(p); };
+  callbacks.stop_requested = &g_stop_requested;
+  std::signal(SIGINT, OnInterrupt);
+  std::signal(SIGTERM, OnInterrupt);
+  const PipelineStats stats = RunPipeline(*source, *tracker, measure_pointers, {&csv, &statistics}, callbacks);
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+  progress.Finish();
+  csv.Close();
+
+  summary["frames"] = {{"total", stats.frames}, {"success", stats.frames_success},
+                       {"failed", stats.frames - stats.frames_success}, {"failure_reasons", stats.failure_messages}};
+  if (info.expected_frames > 0 && stats.frames < info.expected_frames && !stats.interrupted)
+    summary["frames"]["note"] = "the container announced " + std::to_string(info.expected_frames) + " frames; " +
+                                std::to_string(stats.frames) + " could be decoded";
+  summary["statistics"] = statistics.ToJson();
+  summary["wall_time_s"] = stats.wall_s;
+  summary["fps"] = stats.fps;
+  summary["finished"] = NowIso8601();
+  summary["status"] = stats.interrupted ? "interrupted" : "complete";
+  WriteJson(summary, summary_path);
+  PrintSummary(summary, s.out);
+  if (stats.interrupted) {
+    std::cerr << "hemiface: interrupted after " << stats.frames << " frames; results so far are in '" << s.out << "'\n";
+    return 130;
+  }
+  return 0;
+}
+
+}  // namespace hemiface::cli

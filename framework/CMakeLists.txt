@@ -1,0 +1,19 @@
+hemiface_add_library(
+  NAME hemiface_framework
+  SRCS
+    csv.cc
+    file_hash.cc
+    frames_csv.cc
+    landmark_scheme.cc
+    pipeline.cc
+    procrustes.cc
+    pts_io.cc
+    statistics.cc
+    video_source.cc
+  PUBLIC_LINK
+    Eigen3::Eigen
+    opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio
+    nlohmann_json::nlohmann_json
+  PRIVATE_LINK
+    OpenSSL::Crypto
+)

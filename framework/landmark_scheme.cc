@@ -1,0 +1,161 @@
+#include "framework/landmark_scheme.h"
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <numeric>
+
+#include "framework/errors.h"
+
+namespace hemiface {
+namespace {
+
+constexpr const char* kSchemeMagic = "hemiface-scheme";
+constexpr int kSchemeVersion = 1;
+
+std::vector<int> Range(int first, int last) {
+  std::vector<int> v(static_cast<size_t>(last - first + 1));
+  std::iota(v.begin(), v.end(), first);
+  return v;
+}
+
+}  // namespace
+
+bool LandmarkScheme::Check(std::string* error) const {
+  auto fail = [&](const std::string& what) {
+    if (error) *error = "scheme '" + name + "': " + what;
+    return false;
+  };
+  if (num_points <= 0) return fail("num_points must be > 0");
+  auto in_range = [&](int i) { return i >= 0 && i < num_points; };
+  std::vector<int> uses(static_cast<size_t>(num_points), 0);
+  for (const MirrorPair& p : pairs) {
+    if (!in_range(p.left) || !in_range(p.right))
+      return fail("pair (" + std::to_string(p.left) + ", " + std::to_string(p.right) +
+                  ") out of range [0, " + std::to_string(num_points) + ")");
+    if (p.left == p.right) return fail("pair of point " + std::to_string(p.left) + " with itself; use midline");
+    ++uses[static_cast<size_t>(p.left)];
+    ++uses[static_cast<size_t>(p.right)];
+  }
+  for (int m : midline) {
+    if (!in_range(m)) return fail("midline point " + std::to_string(m) + " out of range");
+    ++uses[static_cast<size_t>(m)];
+  }
+  for (int i = 0; i < num_points; ++i)
+    if (uses[static_cast<size_t>(i)] > 1)
+      return fail("point " + std::to_string(i) + " is in more than one pair or the midline");
+  for (const auto& [region, points] : regions) {
+    if (points.empty()) return fail("region '" + region + "' is empty");
+    for (int i : points)
+      if (!in_range(i)) return fail("region '" + region + "' point " + std::to_string(i) + " out of range");
+  }
+  if (!in_range(normalisation_a) || !in_range(normalisation_b) || normalisation_a == normalisation_b)
+    return fail("normalisation must name two distinct points in range");
+  return true;
+}
+
+std::vector<int> LandmarkScheme::MirrorPartners() const {
+  std::vector<int> partner(static_cast<size_t>(num_points), -1);
+  for (const MirrorPair& p : pairs) {
+    partner[static_cast<size_t>(p.left)] = p.right;
+    partner[static_cast<size_t>(p.right)] = p.left;
+  }
+  for (int m : midline) partner[static_cast<size_t>(m)] = m;
+  return partner;
+}
+
+std::vector<std::string> LandmarkScheme::RegionNames() const {
+  std::vector<std::string> names;
+  for (const auto& entry : regions) names.push_back(entry.first);
+  return names;
+}
+
+LandmarkScheme LandmarkScheme::IBug68() {
+  LandmarkScheme s;
+  s.name = "ibug68";
+  s.num_points = 68;
+  s.pairs = {
+      // jaw: 0 is on the subject's right, 16 on the left
+      {16, 0}, {15, 1}, {14, 2}, {13, 3}, {12, 4}, {11, 5}, {10, 6}, {9, 7},
+      // brows: 17-21 subject's right brow (outer to inner), 22-26 left brow (inner to outer)
+      {26, 17}, {25, 18}, {24, 19}, {23, 20}, {22, 21},
+      // lower nose
+      {35, 31}, {34, 32},
+      // eyes: 36-41 subject's right eye (36 outer corner), 42-47 left eye (45 outer corner)
+      {45, 36}, {44, 37}, {43, 38}, {42, 39}, {47, 40}, {46, 41},
+      // outer lips: 48 subject's right mouth corner, 54 left corner
+      {54, 48}, {53, 49}, {52, 50}, {55, 59}, {56, 58},
+      // inner lips
+      {64, 60}, {63, 61}, {65, 67},
+  };
+  s.midline = {8, 27, 28, 29, 30, 33, 51, 57, 62, 66};
+  s.regions = {
+      {"jaw", Range(0, 16)},
+      {"brows", Range(17, 26)},
+      {"nose", Range(27, 35)},
+      {"eyes", Range(36, 47)},
+      {"mouth", Range(48, 67)},
+  };
+  s.normalisation_a = 36;
+  s.normalisation_b = 45;
+  return s;
+}
+
+LandmarkScheme LoadLandmarkScheme(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(ErrorKind::kInput, "cannot read scheme file '" + path + "'");
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const std::exception& e) {
+    throw Error(ErrorKind::kData, "scheme file '" + path + "' is not valid JSON");
+  }
+  LandmarkScheme s;
+  try {
+    if (j.value("format", std::string()) != kSchemeMagic)
+      throw Error(ErrorKind::kData, "scheme file '" + path + "' lacks \"format\": \"" + kSchemeMagic + "\"");
+    const int version = j.at("version").get<int>();
+    if (version != kSchemeVersion)
+      throw Error(ErrorKind::kData, "scheme file '" + path + "' has version " + std::to_string(version) +
+                                        "; this build reads version " + std::to_string(kSchemeVersion));
+    s.name = j.at("name").get<std::string>();
+    s.num_points = j.at("num_points").get<int>();
+    for (const auto& p : j.at("pairs")) {
+      if (!p.is_array() || p.size() != 2) throw Error(ErrorKind::kData, "scheme file '" + path + "': each pair must be [left, right]");
+      s.pairs.push_back({p[0].get<int>(), p[1].get<int>()});
+    }
+    s.midline = j.value("midline", std::vector<int>());
+    s.regions = j.value("regions", std::map<std::string, std::vector<int>>());
+    const auto norm = j.at("normalisation").get<std::vector<int>>();
+    if (norm.size() != 2) throw Error(ErrorKind::kData, "scheme file '" + path + "': normalisation must be [a, b]");
+    s.normalisation_a = norm[0];
+    s.normalisation_b = norm[1];
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(ErrorKind::kData, "scheme file '" + path + "': " + e.what());
+  }
+  std::string error;
+  if (!s.Check(&error)) throw Error(ErrorKind::kData, "scheme file '" + path + "': " + error);
+  return s;
+}
+
+void SaveLandmarkScheme(const LandmarkScheme& s, const std::string& path) {
+  nlohmann::json j;
+  j["format"] = kSchemeMagic;
+  j["version"] = kSchemeVersion;
+  j["name"] = s.name;
+  j["num_points"] = s.num_points;
+  j["pairs"] = nlohmann::json::array();
+  for (const MirrorPair& p : s.pairs) j["pairs"].push_back({p.left, p.right});
+  j["midline"] = s.midline;
+  j["regions"] = s.regions;
+  j["normalisation"] = {s.normalisation_a, s.normalisation_b};
+  std::ofstream out(path);
+  out << j.dump(2) << "\n";
+  if (!out) throw Error(ErrorKind::kOutput, "cannot write scheme file '" + path + "'");
+}
+
+LandmarkScheme ResolveLandmarkScheme(const std::string& name_or_path) {
+  if (name_or_path == "ibug68") return LandmarkScheme::IBug68();
+  return LoadLandmarkScheme(name_or_path);
+}
+
+}  // namespace hemiface

@@ -1,0 +1,59 @@
+#pragma once
+// The streaming pipeline: video source -> tracker -> measures -> sinks, one frame at a time.
+// No frame is kept after the sinks have seen it.
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "framework/measure.h"
+#include "framework/tracker.h"
+#include "framework/video_source.h"
+
+namespace hemiface {
+
+// Receives every frame's outcome in order (writers, statistics).
+class FrameSink {
+ public:
+  FrameSink() = default;
+  FrameSink(const FrameSink&) = delete;
+  FrameSink& operator=(const FrameSink&) = delete;
+  virtual ~FrameSink() = default;
+
+  // measures[k] is the result of the k-th measure given to RunPipeline.
+  // Throws Error(kOutput) when it cannot write.
+  virtual void Consume(const Frame& frame, const TrackResult& track, const std::vector<MeasureResult>& measures) = 0;
+};
+
+struct PipelineProgress {
+  int64_t frames_done = 0;
+  int64_t frames_expected = -1;  // -1 if unknown
+  double elapsed_s = 0;
+};
+
+struct PipelineStats {
+  int64_t frames = 0;
+  int64_t frames_success = 0;
+  std::map<std::string, int64_t> failure_messages;  // message -> count of frames
+  double wall_s = 0;
+  double fps = 0;
+  bool interrupted = false;
+};
+
+struct PipelineCallbacks {
+  // Called about every progress_interval_s seconds and once at the end.
+  std::function<void(const PipelineProgress&)> progress;
+  double progress_interval_s = 0.5;
+  // When it becomes true the pipeline stops after the current frame (SIGINT).
+  const std::atomic<bool>* stop_requested = nullptr;
+};
+
+// Runs the pipeline over every frame of `source`. Frames with a decode_error are given to
+// sinks as unsuccessful frames with that message (the tracker does not see them).
+PipelineStats RunPipeline(VideoSource& source, Tracker& tracker, const std::vector<Measure*>& measures,
+                          const std::vector<FrameSink*>& sinks, const PipelineCallbacks& callbacks = {});
+
+}  // namespace hemiface

@@ -1,0 +1,45 @@
+#pragma once
+// Tracker: landmarks of one face per frame.
+
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "framework/frame.h"
+#include "framework/landmark_scheme.h"
+#include "framework/landmarks.h"
+
+namespace hemiface {
+
+// The outcome of tracking one frame. A frame without a face is a value, not an exception.
+struct TrackResult {
+  bool success = false;      // landmarks are valid for this frame
+  double confidence = 0.0;   // in [0, 1]; meaning is backend-specific, stated in its description
+  std::string message;       // why success is false ("no face detected", "lost track: ...")
+  Landmarks landmarks;       // scheme().num_points rows when success, else empty
+};
+
+class Tracker {
+ public:
+  Tracker() = default;
+  Tracker(const Tracker&) = delete;
+  Tracker& operator=(const Tracker&) = delete;
+  virtual ~Tracker() = default;
+
+  // Tracks the face in `frame`. Frames arrive in order; a frame with starts_sequence set
+  // must not use state from earlier frames (it is a new photo or a new sequence).
+  // ensures: result.success implies result.landmarks.size() == scheme().num_points.
+  // Failure semantics: a frame without a usable face returns success = false and a message;
+  // exceptions only for I/O or configuration problems (Error).
+  // Thread safety: not thread safe; one instance per thread.
+  virtual TrackResult Track(const Frame& frame) = 0;
+
+  // The markup of the landmarks this tracker returns.
+  virtual const LandmarkScheme& scheme() const = 0;
+
+  // Everything that determined the results (options with defaults, model path and hash),
+  // written into summary.json.
+  virtual nlohmann::json Describe() const = 0;
+};
+
+}  // namespace hemiface

@@ -1,0 +1,167 @@
+#include "framework/video_source.h"
+
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "framework/errors.h"
+
+namespace hemiface {
+namespace fs = std::filesystem;
+namespace {
+
+class VideoFileSource final : public VideoSource {
+ public:
+  explicit VideoFileSource(const std::string& path) {
+    info_.path = path;
+    info_.kind = "video";
+    // Only FFmpeg: other OpenCV backends would read printf patterns or single images.
+    if (!capture_.open(path, cv::CAP_FFMPEG) || !capture_.isOpened())
+      throw Error(ErrorKind::kInput, "cannot decode '" + path + "' as a video");
+    info_.fps = capture_.get(cv::CAP_PROP_FPS);
+    if (!(info_.fps > 0 && info_.fps < 1000)) info_.fps = 25.0;
+    const double count = capture_.get(cv::CAP_PROP_FRAME_COUNT);
+    info_.expected_frames = count > 0 ? static_cast<int64_t>(count) : -1;
+    info_.width = static_cast<int>(capture_.get(cv::CAP_PROP_FRAME_WIDTH));
+    info_.height = static_cast<int>(capture_.get(cv::CAP_PROP_FRAME_HEIGHT));
+    if (!capture_.read(first_) || first_.empty())
+      throw Error(ErrorKind::kInput, "'" + path + "' holds no decodable video frame");
+  }
+
+  bool Next(Frame* frame) override {
+    cv::Mat image;
+    if (!first_.empty()) {
+      image = first_;
+      first_.release();
+    } else if (!capture_.read(image) || image.empty()) {
+      return false;
+    }
+    frame->index = next_index_++;
+    // Timestamps are index / container fps (as OpenFace writes them).
+    frame->timestamp_s = static_cast<double>(frame->index) / info_.fps;
+    frame->image = image;
+    frame->source_name.clear();
+    frame->decode_error.clear();
+    frame->starts_sequence = frame->index == 0;
+    return true;
+  }
+
+  const VideoInfo& info() const override { return info_; }
+
+ private:
+  cv::VideoCapture capture_;
+  cv::Mat first_;
+  VideoInfo info_;
+  int64_t next_index_ = 0;
+};
+
+class ImageFolderSource final : public VideoSource {
+ public:
+  ImageFolderSource(const std::string& path, const VideoSourceOptions& options)
+      : files_(ListImageFiles(path)), stills_(options.stills) {
+    info_.path = path;
+    info_.kind = stills_ ? "stills" : "image_sequence";
+    info_.fps = stills_ ? 0.0 : options.folder_fps;
+    info_.expected_frames = static_cast<int64_t>(files_.size());
+    if (files_.empty()) throw Error(ErrorKind::kInput, "image folder '" + path + "' holds no images");
+    const cv::Mat first = cv::imread(files_.front(), cv::IMREAD_COLOR);
+    info_.width = first.cols;
+    info_.height = first.rows;
+  }
+
+  bool Next(Frame* frame) override {
+    if (next_ >= files_.size()) return false;
+    const std::string& file = files_[next_];
+    frame->index = static_cast<int64_t>(next_);
+    frame->timestamp_s = stills_ ? 0.0 : static_cast<double>(next_) / info_.fps;
+    frame->source_name = fs::path(file).filename().string();
+    frame->image = cv::imread(file, cv::IMREAD_COLOR);
+    frame->decode_error = frame->image.empty() ? "cannot decode image '" + file + "'" : "";
+    frame->starts_sequence = stills_ || next_ == 0;
+    ++next_;
+    return true;
+  }
+
+  const VideoInfo& info() const override { return info_; }
+
+ private:
+  std::vector<std::string> files_;
+  bool stills_;
+  size_t next_ = 0;
+  VideoInfo info_;
+};
+
+class LandmarkOnlySource final : public VideoSource {
+ public:
+  LandmarkOnlySource(const std::string& path, std::vector<double> timestamps)
+      : timestamps_(std::move(timestamps)) {
+    info_.path = path;
+    info_.kind = "landmarks";
+    info_.expected_frames = static_cast<int64_t>(timestamps_.size());
+    if (timestamps_.size() >= 2 && timestamps_[1] > timestamps_[0]) info_.fps = 1.0 / (timestamps_[1] - timestamps_[0]);
+  }
+
+  bool Next(Frame* frame) override {
+    if (next_ >= timestamps_.size()) return false;
+    frame->index = static_cast<int64_t>(next_);
+    frame->timestamp_s = timestamps_[next_];
+    frame->image.release();
+    frame->source_name.clear();
+    frame->decode_error.clear();
+    frame->starts_sequence = next_ == 0;
+    ++next_;
+    return true;
+  }
+
+  const VideoInfo& info() const override { return info_; }
+
+ private:
+  std::vector<double> timestamps_;
+  size_t next_ = 0;
+  VideoInfo info_;
+};
+
+}  // namespace
+
+bool VideoSourceOptions::Check(std::string* error) const {
+  if (!(folder_fps > 0 && folder_fps <= 1000)) {
+    if (error) *error = "folder_fps must be in (0, 1000], got " + std::to_string(folder_fps);
+    return false;
+  }
+  return true;
+}
+
+std::vector<std::string> ListImageFiles(const std::string& directory) {
+  static const std::vector<std::string> kExtensions = {".jpg", ".jpeg", ".png", ".bmp", ".tif", ".tiff", ".ppm", ".pgm"};
+  std::vector<std::string> files;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(directory, ec)) {
+    if (!entry.is_regular_file()) continue;
+    std::string ext = entry.path().extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+    if (std::find(kExtensions.begin(), kExtensions.end(), ext) != kExtensions.end())
+      files.push_back(entry.path().string());
+  }
+  if (ec) throw Error(ErrorKind::kInput, "cannot list folder '" + directory + "': " + ec.message());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+std::unique_ptr<VideoSource> OpenVideoSource(const std::string& path, const VideoSourceOptions& options) {
+  std::error_code ec;
+  const fs::file_status status = fs::status(path, ec);
+  if (ec || !fs::exists(status)) throw Error(ErrorKind::kInput, "input '" + path + "' does not exist");
+  if (fs::is_directory(status)) return std::make_unique<ImageFolderSource>(path, options);
+  if (!std::ifstream(path)) throw Error(ErrorKind::kInput, "input '" + path + "' is not readable");
+  if (fs::file_size(path, ec) == 0) throw Error(ErrorKind::kInput, "input '" + path + "' is an empty file");
+  return std::make_unique<VideoFileSource>(path);
+}
+
+std::unique_ptr<VideoSource> CreateLandmarkOnlySource(const std::string& path, std::vector<double> timestamps) {
+  return std::make_unique<LandmarkOnlySource>(path, std::move(timestamps));
+}
+
+}  // namespace hemiface

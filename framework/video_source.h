@@ -1,0 +1,59 @@
+#pragma once
+// Video sources: a video file (OpenCV/FFmpeg), a folder of images (a sequence by default,
+// or independent stills), or a bare frame count for landmark-only inputs.
+// Frames are produced one at a time and not kept: memory does not grow with length.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "framework/frame.h"
+
+namespace hemiface {
+
+struct VideoInfo {
+  std::string path;
+  std::string kind;              // "video", "image_sequence", "stills" or "landmarks"
+  int64_t expected_frames = -1;  // from the container or folder listing; -1 if unknown
+  double fps = 0;                // frames per second used for timestamps (0 for stills)
+  int width = 0;                 // of the first frame; 0 if unknown
+  int height = 0;
+};
+
+class VideoSource {
+ public:
+  VideoSource() = default;
+  VideoSource(const VideoSource&) = delete;
+  VideoSource& operator=(const VideoSource&) = delete;
+  virtual ~VideoSource() = default;
+
+  // Fills *frame with the next frame and returns true, or returns false at the end.
+  // A frame whose image cannot be decoded (a broken file in an image folder) is returned
+  // with an empty image and decode_error set; a video stops at its first undecodable frame.
+  virtual bool Next(Frame* frame) = 0;
+
+  virtual const VideoInfo& info() const = 0;
+};
+
+struct VideoSourceOptions {
+  // For image folders: treat each image as an independent photo (detect afresh each time).
+  bool stills = false;
+  // For image folders: frame rate used for timestamps of a sequence.
+  double folder_fps = 25.0;
+
+  bool Check(std::string* error) const;
+};
+
+// Opens `path`: a directory is an image folder, anything else a video file.
+// Throws Error(kInput) with one line when the path is missing, unreadable, not a video,
+// or an image folder holds no images.
+std::unique_ptr<VideoSource> OpenVideoSource(const std::string& path, const VideoSourceOptions& options);
+
+// A source of `timestamps.size()` frames with no images, for landmark-only inputs.
+std::unique_ptr<VideoSource> CreateLandmarkOnlySource(const std::string& path, std::vector<double> timestamps);
+
+// The image files of a folder, sorted by name (jpg, jpeg, png, bmp, tif, tiff, ppm, pgm).
+std::vector<std::string> ListImageFiles(const std::string& directory);
+
+}  // namespace hemiface
