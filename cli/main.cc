@@ -1,6 +1,7 @@
 // The `hemiface` executable: dispatches to subcommands and turns errors into one line on
 // stderr and a distinct exit code.
 
+#include <cstdlib>
 #include <exception>
 #include <iostream>
 #include <string>
@@ -25,6 +26,9 @@ constexpr const char* kUsage =
 }  // namespace
 
 int main(int argc, char** argv) {
+  // FFmpeg's own log lines would break the one-line error contract; hemiface reports decode
+  // problems itself. A user can still set OPENCV_FFMPEG_LOGLEVEL to debug a file.
+  setenv("OPENCV_FFMPEG_LOGLEVEL", "-8", /*overwrite=*/0);
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
     std::cout << kUsage;

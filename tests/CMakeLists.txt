@@ -1,0 +1,24 @@
+add_library(hemiface_doctest_main OBJECT doctest_main.cc)
+target_link_libraries(hemiface_doctest_main PRIVATE doctest::doctest)
+
+# Helpers only (paths, synthetic faces); test cases live in the test executables.
+hemiface_add_library(
+  NAME hemiface_test_support
+  SRCS support/test_support.cc
+  PUBLIC_LINK hemiface_framework
+)
+target_compile_definitions(hemiface_test_support PRIVATE
+  HEMIFACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  HEMIFACE_BINARY_DIR="${PROJECT_BINARY_DIR}"
+  HEMIFACE_EXECUTABLE="$<TARGET_FILE:hemiface>")
+add_dependencies(hemiface_test_support hemiface)
+
+# The demo video every integration test uses, generated from the packaged real photo.
+add_test(NAME fixture/demo_video
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/make_demo_video.sh ${PROJECT_BINARY_DIR}/demo/demo.mp4)
+set_tests_properties(fixture/demo_video PROPERTIES FIXTURES_SETUP demo_video)
+
+add_subdirectory(framework)
+add_subdirectory(measures)
+add_subdirectory(backends)
+add_subdirectory(cli)

@@ -1,0 +1,271 @@
+// hemiface_throughput_bench VIDEO [--frames N]
+//
+// Frames per second of three ways through the same video, in one process, one after another:
+//   1. decode only: a plain cv::VideoCapture read loop, the floor no tracker can beat;
+//   2. hemiface: the pipeline exactly as `hemiface measure --tracker dlib --measure procrustes`
+//      runs it, writing frames.csv and statistics into a temporary folder;
+//   3. the naive dlib loop: full-frame HOG detection and the shape predictor on every frame.
+// Decode only runs again at the end and the mean of both runs is the reference, since a
+// shared machine drifts. Prints one fact per line, to paste into a README; asserts nothing
+// about the numbers.
+
+#include <sched.h>
+#include <stdlib.h>
+
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <memory>
+#include <opencv2/core/version.hpp>
+#include <opencv2/videoio.hpp>
+#include <string>
+#include <vector>
+
+#include "backends/dlib/dlib_tracker.h"
+#include "bench/naive_dlib_loop.h"
+#include "framework/errors.h"
+#include "framework/frames_csv.h"
+#include "framework/pipeline.h"
+#include "framework/statistics.h"
+#include "framework/video_source.h"
+#include "measures/builtin_measures.h"
+
+namespace hemiface::bench {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr const char* kUsage = "usage: hemiface_throughput_bench VIDEO [--frames N]";
+// hemiface's speed goal relative to decoding alone: the acceptance bar and the issue's aim.
+constexpr double kTargetRatio = 0.3;
+constexpr double kIssueGoalRatio = 0.5;
+
+struct Arguments {
+  std::string video;
+  int64_t max_frames = std::numeric_limits<int64_t>::max();
+  bool help = false;
+};
+
+Arguments ParseArguments(int argc, char** argv) {
+  Arguments args;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--help" || arg == "-h") {
+      args.help = true;
+      return args;
+    }
+    if (arg == "--frames") {
+      if (i + 1 == argc) throw Error(ErrorKind::kUsage, "--frames needs a value; " + std::string(kUsage));
+      const std::string value = argv[++i];
+      size_t used = 0;
+      long long n = 0;
+      try {
+        n = std::stoll(value, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || used != value.size() || n < 1)
+        throw Error(ErrorKind::kUsage, "--frames: expected a positive integer, got '" + value + "'");
+      args.max_frames = n;
+    } else if (!arg.empty() && arg[0] == '-') {
+      throw Error(ErrorKind::kUsage, "unknown option '" + arg + "'; " + kUsage);
+    } else if (args.video.empty()) {
+      args.video = arg;
+    } else {
+      throw Error(ErrorKind::kUsage, "more than one video given; " + std::string(kUsage));
+    }
+  }
+  if (args.video.empty()) throw Error(ErrorKind::kUsage, std::string("missing VIDEO; ") + kUsage);
+  return args;
+}
+
+// Ends a source after `max_frames` frames, so --frames bounds the pipeline as it bounds the
+// other loops.
+class FrameLimitedSource final : public VideoSource {
+ public:
+  FrameLimitedSource(std::unique_ptr<VideoSource> source, int64_t max_frames)
+      : source_(std::move(source)), info_(source_->info()), remaining_(max_frames) {
+    if (info_.expected_frames > max_frames) info_.expected_frames = max_frames;
+  }
+
+  bool Next(Frame* frame) override {
+    if (remaining_ == 0) return false;
+    --remaining_;
+    return source_->Next(frame);
+  }
+
+  const VideoInfo& info() const override { return info_; }
+
+ private:
+  std::unique_ptr<VideoSource> source_;
+  VideoInfo info_;
+  int64_t remaining_;
+};
+
+struct Throughput {
+  int64_t frames = 0;
+  double wall_s = 0;
+  double fps() const { return wall_s > 0 ? static_cast<double>(frames) / wall_s : 0; }
+};
+
+Throughput DecodeOnly(const std::string& path, int64_t max_frames) {
+  cv::VideoCapture capture(path, cv::CAP_FFMPEG);
+  if (!capture.isOpened()) throw Error(ErrorKind::kInput, "cannot decode '" + path + "' as a video");
+  Throughput result;
+  cv::Mat image;
+  const auto start = std::chrono::steady_clock::now();
+  while (result.frames < max_frames && capture.read(image) && !image.empty()) ++result.frames;
+  result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+// A fresh folder under the system's temporary directory, removed when this goes out of scope.
+class TemporaryFolder {
+ public:
+  TemporaryFolder() {
+    std::string pattern = (fs::temp_directory_path() / "hemiface_bench_XXXXXX").string();
+    if (mkdtemp(pattern.data()) == nullptr)
+      throw Error(ErrorKind::kOutput, "cannot create a temporary folder in '" + fs::temp_directory_path().string() + "'");
+    path_ = pattern;
+  }
+  TemporaryFolder(const TemporaryFolder&) = delete;
+  TemporaryFolder& operator=(const TemporaryFolder&) = delete;
+  ~TemporaryFolder() {
+    std::error_code ignored;
+    fs::remove_all(path_, ignored);
+  }
+
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+// The pipeline of `hemiface measure --tracker dlib --measure procrustes`, minus the
+// summary.json it writes before and after the frames (not per-frame work).
+PipelineStats RunHemiface(std::unique_ptr<VideoSource> source, Tracker& tracker) {
+  MeasureRegistry measures("measure");
+  RegisterBuiltinMeasures(&measures);
+  MeasureConfig measure_config;
+  measure_config.scheme = tracker.scheme();
+  const std::unique_ptr<Measure> procrustes = measures.Get("procrustes").create(measure_config);
+  const std::vector<std::vector<std::string>> columns = {procrustes->ColumnNames()};
+
+  const TemporaryFolder out;
+  FramesCsvWriter csv((out.path() / "frames.csv").string(), tracker.scheme().num_points, columns);
+  StatisticsSink statistics(columns);
+  const PipelineStats stats = RunPipeline(*source, tracker, {procrustes.get()}, {&csv, &statistics});
+  csv.Close();
+  return stats;
+}
+
+std::string CpuModel() {
+  std::ifstream cpuinfo("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(cpuinfo, line)) {
+    if (line.rfind("model name", 0) != 0) continue;
+    const size_t colon = line.find(':');
+    if (colon != std::string::npos) return line.substr(line.find_first_not_of(" \t", colon + 1));
+  }
+  return "unknown";
+}
+
+// The CPUs this process may run on, as `nproc` counts them.
+int UsableCpus() {
+  cpu_set_t set;
+  return sched_getaffinity(0, sizeof(set), &set) == 0 ? CPU_COUNT(&set) : -1;
+}
+
+std::string NowIso8601() {
+  const std::time_t now = std::time(nullptr);
+  char buffer[32];
+  std::strftime(buffer, sizeof(buffer), "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+  return buffer;
+}
+
+std::string Fixed(double value, int decimals) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof(buffer), "%.*f", decimals, value);
+  return buffer;
+}
+
+std::string TargetVerdict(double hemiface_over_decode) {
+  if (hemiface_over_decode >= kIssueGoalRatio) return "target and issue goal met";
+  if (hemiface_over_decode >= kTargetRatio) return "target met, issue goal not";
+  return "target not met";
+}
+
+int Run(const Arguments& args) {
+  if (args.help) {
+    std::cout << kUsage << "\n";
+    return 0;
+  }
+  // Opening everything before the first timed loop makes a bad video or model fail at once.
+  std::unique_ptr<VideoSource> video = OpenVideoSource(args.video, VideoSourceOptions{});
+  const VideoInfo info = video->info();
+  auto source = std::make_unique<FrameLimitedSource>(std::move(video), args.max_frames);
+  const DlibTrackerOptions tracker_options;
+  const std::unique_ptr<Tracker> tracker = CreateDlibTracker(tracker_options);
+
+  std::cout << "hemiface throughput benchmark\n"
+            << "date: " << NowIso8601() << "\n"
+            << "cpu: " << CpuModel() << "\n"
+            << "nproc: " << UsableCpus() << "\n"
+#ifdef NDEBUG
+            << "build: optimised (NDEBUG)\n"
+#else
+            << "build: NOT optimised (NDEBUG unset): dlib runs several times slower, numbers are not representative\n"
+#endif
+            << "opencv: " << CV_VERSION << "\n"
+            << "video: " << args.video << "\n"
+            << "resolution: " << info.width << "x" << info.height << "\n"
+            << "container frames: " << info.expected_frames << "\n"
+            << "frame limit: " << (args.max_frames == std::numeric_limits<int64_t>::max() ? "none" : std::to_string(args.max_frames))
+            << "\n"
+            << std::flush;
+
+  const Throughput decode_first = DecodeOnly(args.video, args.max_frames);
+  std::cout << "decode-only run 1: " << decode_first.frames << " frames, " << Fixed(decode_first.fps(), 1) << " fps\n"
+            << std::flush;
+
+  const PipelineStats hemiface = RunHemiface(std::move(source), *tracker);
+  std::cout << "hemiface (dlib tracker defaults, procrustes, frames.csv and statistics): " << hemiface.frames << " frames, "
+            << hemiface.frames_success << " tracked, " << Fixed(hemiface.fps, 1) << " fps\n"
+            << std::flush;
+
+  const NaiveLoopResult naive = RunNaiveDlibLoop(args.video, tracker_options.model_path, args.max_frames);
+  const double naive_fps = naive.fps();
+  std::cout << "naive dlib loop (full-frame detection + shape predictor every frame): " << naive.frames << " frames, "
+            << naive.frames_with_face << " with a face, " << Fixed(naive_fps, 1) << " fps\n"
+            << std::flush;
+
+  const Throughput decode_second = DecodeOnly(args.video, args.max_frames);
+  const double decode_fps = 0.5 * (decode_first.fps() + decode_second.fps());
+  const double hemiface_ratio = hemiface.fps / decode_fps;
+  std::cout << "decode-only run 2: " << decode_second.frames << " frames, " << Fixed(decode_second.fps(), 1) << " fps\n"
+            << "decode-only mean: " << Fixed(decode_fps, 1) << " fps\n"
+            << "hemiface / decode-only: " << Fixed(hemiface_ratio, 3) << "x\n"
+            << "naive / decode-only: " << Fixed(naive_fps / decode_fps, 3) << "x\n"
+            << "hemiface / naive: " << Fixed(hemiface.fps / naive_fps, 2) << "x\n"
+            << "target: hemiface >= " << Fixed(kTargetRatio, 1) << "x decode-only (issue goal " << Fixed(kIssueGoalRatio, 1)
+            << "x): " << TargetVerdict(hemiface_ratio) << "\n";
+  return 0;
+}
+
+}  // namespace
+}  // namespace hemiface::bench
+
+int main(int argc, char** argv) {
+  try {
+    return hemiface::bench::Run(hemiface::bench::ParseArguments(argc, argv));
+  } catch (const hemiface::Error& e) {
+    std::cerr << "hemiface_throughput_bench: " << e.what() << "\n";
+    return hemiface::ExitCode(e.kind());
+  } catch (const std::exception& e) {
+    std::cerr << "hemiface_throughput_bench: internal error: " << e.what() << "\n";
+    return 1;
+  }
+}

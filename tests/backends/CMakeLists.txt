@@ -1,0 +1,2 @@
+hemiface_add_test(FOLDER backends UNIT replay_tracker LINK hemiface_backends hemiface_measures)
+hemiface_add_test(FOLDER backends UNIT dlib_tracker LINK hemiface_backends)

@@ -1,0 +1,138 @@
+#include "backends/dlib/dlib_tracker.h"
+
+#include <doctest/doctest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "framework/errors.h"
+#include "framework/procrustes.h"
+#include "tests/support/test_support.h"
+
+using namespace hemiface;
+
+namespace {
+
+Frame Still(const cv::Mat& image) {
+  Frame f;
+  f.image = image;
+  f.starts_sequence = true;
+  return f;
+}
+
+ErrorKind KindOfCreating(const DlibTrackerOptions& options, std::string* message) {
+  try {
+    CreateDlibTracker(options);
+  } catch (const Error& e) {
+    *message = e.what();
+    return e.kind();
+  }
+  *message = "created";
+  return ErrorKind::kUsage;
+}
+
+// The tracker is slow to load (a 100 MB model): one instance for the whole file.
+Tracker& SharedTracker() {
+  static std::unique_ptr<Tracker> tracker = CreateDlibTracker(DlibTrackerOptions());
+  return *tracker;
+}
+
+}  // namespace
+
+TEST_CASE("defaults pass Check; bad options name the field") {
+  std::string error;
+  CHECK(DlibTrackerOptions().Check(&error));
+  DlibTrackerOptions bad;
+  bad.face = "biggest";
+  CHECK_FALSE(bad.Check(&error));
+  CHECK(error.find("face must be one of") != std::string::npos);
+  bad = DlibTrackerOptions();
+  bad.verify_interval = 0;
+  CHECK_FALSE(bad.Check(&error));
+  CHECK(error.find("verify_interval") != std::string::npos);
+}
+
+TEST_CASE("a missing or corrupt model is a model error") {
+  std::string message;
+  DlibTrackerOptions missing;
+  missing.model_path = "/nonexistent/model.dat";
+  CHECK(KindOfCreating(missing, &message) == ErrorKind::kModel);
+  CHECK(message.find("does not exist") != std::string::npos);
+  const std::string corrupt = testing::FreshDir("dlib_corrupt") + "/model.dat";
+  std::ofstream(corrupt) << "this is not a shape predictor";
+  DlibTrackerOptions bad;
+  bad.model_path = corrupt;
+  CHECK(KindOfCreating(bad, &message) == ErrorKind::kModel);
+  CHECK(message.find("is not a dlib shape predictor") != std::string::npos);
+}
+
+TEST_CASE("the real photo: 68 landmarks on the face, subject's right eye on the image's left") {
+  const cv::Mat photo = cv::imread(testing::GraceHopperPhoto());
+  REQUIRE_FALSE(photo.empty());
+  const TrackResult r = SharedTracker().Track(Still(photo));
+  REQUIRE(r.success);
+  REQUIRE(r.landmarks.size() == 68);
+  CHECK(r.confidence > 0.5);
+  // The face in the 512x600 photo spans about x 170-375, y 150-335.
+  for (int i = 0; i < 68; ++i) {
+    CHECK(r.landmarks.points(i, 0) > 150);
+    CHECK(r.landmarks.points(i, 0) < 400);
+    CHECK(r.landmarks.points(i, 1) > 130);
+    CHECK(r.landmarks.points(i, 1) < 360);
+  }
+  CHECK(r.landmarks.points(36, 0) < r.landmarks.points(45, 0));
+  // The recorded output for this photo (a regression check; RMS under 2 px after alignment).
+  CHECK(AlignProcrustes(r.landmarks.points, testing::RealFace68()).rms < 2.0);
+}
+
+TEST_CASE("no face: success = 0 with a message, and the next face is found again") {
+  const cv::Mat grey(360, 640, CV_8UC3, cv::Scalar(128, 128, 128));
+  const TrackResult none = SharedTracker().Track(Still(grey));
+  CHECK_FALSE(none.success);
+  CHECK(none.message == "no face detected");
+  CHECK(none.landmarks.size() == 0);
+  Frame continuing = Still(grey);
+  continuing.starts_sequence = false;
+  CHECK_FALSE(SharedTracker().Track(continuing).success);
+  CHECK(SharedTracker().Track(Still(cv::imread(testing::GraceHopperPhoto()))).success);
+  Frame empty;
+  CHECK(SharedTracker().Track(empty).message == "no image to track");
+}
+
+TEST_CASE("two faces: the policy chooses which one") {
+  const cv::Mat photo = cv::imread(testing::GraceHopperPhoto());
+  cv::Mat small;
+  cv::resize(photo, small, cv::Size(), 0.7, 0.7, cv::INTER_AREA);
+  cv::Mat canvas(600, 512 + 360, CV_8UC3, cv::Scalar(90, 90, 90));
+  small.copyTo(canvas(cv::Rect(0, 0, small.cols, small.rows)));
+  photo.copyTo(canvas(cv::Rect(360, 0, 512, 600)));
+  const TrackResult largest = SharedTracker().Track(Still(canvas));
+  REQUIRE(largest.success);
+  CHECK(largest.landmarks.points(30, 0) > 500);  // the full-size face on the right
+  DlibTrackerOptions leftmost_options;
+  leftmost_options.face = "leftmost";
+  auto leftmost = CreateDlibTracker(leftmost_options);
+  const TrackResult left = leftmost->Track(Still(canvas));
+  REQUIRE(left.success);
+  CHECK(left.landmarks.points(30, 0) < 300);
+}
+
+TEST_CASE("tracking follows a moving face frame to frame") {
+  const cv::Mat photo = cv::imread(testing::GraceHopperPhoto());
+  Tracker& tracker = SharedTracker();
+  double previous_x = -1;
+  for (int step = 0; step < 25; ++step) {
+    cv::Mat canvas(600, 700, CV_8UC3, cv::Scalar(100, 100, 100));
+    photo.copyTo(canvas(cv::Rect(4 * step, 0, 512, 600)));
+    Frame frame = Still(canvas);
+    frame.index = step;
+    frame.starts_sequence = step == 0;
+    const TrackResult r = tracker.Track(frame);
+    REQUIRE(r.success);
+    const double x = r.landmarks.points.col(0).mean();
+    if (previous_x >= 0) CHECK(x - previous_x == doctest::Approx(4.0).epsilon(0.5));
+    previous_x = x;
+  }
+}

@@ -1,0 +1,95 @@
+// Every bad input named in the foundation issue: one line on stderr, a distinct exit code.
+
+#include <doctest/doctest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "tests/support/test_support.h"
+
+using hemiface::testing::RunHemiface;
+
+namespace {
+
+constexpr int kUsage = 2, kInput = 3, kModel = 4, kOutput = 5, kData = 6;
+
+// Runs hemiface and checks the exit code and that the output is one line containing `text`.
+void ExpectError(const std::string& args, int code, const std::string& text) {
+  const auto r = RunHemiface(args);
+  INFO("hemiface " << args << "\n" << r.output);
+  CHECK(r.exit_code == code);
+  CHECK(r.output.find(text) != std::string::npos);
+  CHECK(std::count(r.output.begin(), r.output.end(), '\n') == 1);
+  CHECK(r.output.rfind("hemiface: ", 0) == 0);
+}
+
+std::string Demo() { return "'" + hemiface::testing::DemoVideo() + "'"; }
+
+}  // namespace
+
+TEST_CASE("missing input, a directory without images, a zero-byte file, a text file") {
+  const std::string dir = hemiface::testing::FreshDir("bad_inputs");
+  ExpectError("measure '" + dir + "/absent.mp4' --out '" + dir + "/o1'", kInput, "does not exist");
+  std::filesystem::create_directories(dir + "/empty_dir");
+  ExpectError("measure '" + dir + "/empty_dir' --out '" + dir + "/o2'", kInput, "holds no images");
+  std::ofstream(dir + "/zero.mp4").flush();
+  ExpectError("measure '" + dir + "/zero.mp4' --out '" + dir + "/o3'", kInput, "is an empty file");
+  std::ofstream(dir + "/text.mp4") << "hello, not a video\n";
+  ExpectError("measure '" + dir + "/text.mp4' --out '" + dir + "/o4'", kInput, "cannot decode");
+  CHECK_FALSE(std::filesystem::exists(dir + "/o4"));  // nothing is written for a failed start
+}
+
+TEST_CASE("unknown tracker, measure, option and command list the valid choices") {
+  const std::string out = hemiface::testing::FreshDir("bad_usage");
+  ExpectError("measure " + Demo() + " --tracker aan --out '" + out + "'", kUsage, "unknown tracker 'aan'; known: dlib, replay");
+  ExpectError("measure " + Demo() + " --measure procrustse --out '" + out + "'", kUsage,
+              "unknown measure 'procrustse'; known: procrustes");
+  ExpectError("measure " + Demo() + " --trakcer dlib --out '" + out + "'", kUsage, "did you mean '--tracker'?");
+  ExpectError("measure " + Demo() + " --track dlib --out '" + out + "'", kUsage, "unknown option");  // no abbreviations
+  ExpectError("mesure " + Demo(), kUsage, "unknown command 'mesure'; known: list, measure");
+  ExpectError("measure " + Demo(), kUsage, "missing --out");
+  ExpectError("measure --out '" + out + "'", kUsage, "missing INPUT");
+  ExpectError("measure " + Demo() + " --verify-interval x --out '" + out + "'", kUsage, "verify-interval");
+  ExpectError("measure " + Demo() + " --face biggest --out '" + out + "'", kUsage, "face must be one of");
+  ExpectError("measure " + Demo() + " --procrustes-regions mouht --out '" + out + "'", kUsage, "unknown region 'mouht'");
+  ExpectError("measure " + Demo() + " --procrustes-weight mouth --out '" + out + "'", kUsage, "expected REGION=NUMBER");
+}
+
+TEST_CASE("options of another tracker conflict") {
+  const std::string out = hemiface::testing::FreshDir("bad_conflict");
+  ExpectError("measure " + Demo() + " --tracker replay --landmarks x.csv --model m.dat --out '" + out + "'", kUsage,
+              "--model applies to tracker 'dlib', not 'replay'");
+  ExpectError("measure " + Demo() + " --landmarks x.csv --out '" + out + "'", kUsage, "--landmarks applies to tracker 'replay'");
+}
+
+TEST_CASE("an unwritable output folder and existing results are output errors") {
+  const std::string dir = hemiface::testing::FreshDir("bad_output");
+  std::ofstream(dir + "/a_file") << "x";
+  // Root may write anywhere, so the folder is made impossible: its parent is a file.
+  ExpectError("measure " + Demo() + " --out '" + dir + "/a_file/out'", kOutput, "cannot create output folder");
+  std::filesystem::create_directories(dir + "/done");
+  std::ofstream(dir + "/done/frames.csv") << "frame\n";
+  ExpectError("measure " + Demo() + " --out '" + dir + "/done'", kOutput, "pass --overwrite");
+}
+
+TEST_CASE("model problems: missing and corrupt model files") {
+  const std::string dir = hemiface::testing::FreshDir("bad_model");
+  ExpectError("measure " + Demo() + " --model '" + dir + "/absent.dat' --out '" + dir + "/o'", kModel, "does not exist");
+  std::ofstream(dir + "/corrupt.dat") << "garbage";
+  ExpectError("measure " + Demo() + " --model '" + dir + "/corrupt.dat' --out '" + dir + "/o'", kModel,
+              "is not a dlib shape predictor");
+}
+
+TEST_CASE("replay CSV with wrong columns, bad rows, or a bad scheme") {
+  const std::string dir = hemiface::testing::FreshDir("bad_replay");
+  std::ofstream(dir + "/cols.csv") << "frame,timestamp,success,x_0,y_0\n0,0,1,1,1\n";
+  ExpectError("measure '" + dir + "/cols.csv' --tracker replay --out '" + dir + "/o1'", kData,
+              "has 1 landmark columns x_0.. but the scheme has 68 points");
+  std::ofstream(dir + "/nosuccess.csv") << "frame,timestamp,x_0\n0,0,1\n";
+  ExpectError("measure '" + dir + "/nosuccess.csv' --tracker replay --out '" + dir + "/o2'", kData, "lacks column 'success'");
+  std::ofstream(dir + "/scheme.json") << "{}";
+  ExpectError("measure '" + dir + "/cols.csv' --tracker replay --scheme '" + dir + "/scheme.json' --out '" + dir + "/o3'",
+              kData, "lacks \"format\"");
+  std::ofstream(dir + "/time.csv") << "frame,timestamp,success\n0,abc,1\n";
+  ExpectError("measure '" + dir + "/time.csv' --tracker replay --out '" + dir + "/o4'", kData, "timestamp is not a number");
+}

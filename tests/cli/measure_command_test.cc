@@ -1,0 +1,178 @@
+// Integration: the hemiface binary on the demo video generated from the real photo.
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "framework/csv.h"
+#include "framework/file_hash.h"
+#include "tests/support/test_support.h"
+
+using namespace hemiface;
+using hemiface::testing::RunHemiface;
+
+namespace {
+
+struct Table {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  int Column(const std::string& name) const {
+    for (size_t i = 0; i < header.size(); ++i)
+      if (header[i] == name) return static_cast<int>(i);
+    FAIL("no column " << name);
+    return -1;
+  }
+  double Value(size_t row, const std::string& name) const {
+    double v = NAN;
+    REQUIRE(ParseFiniteDouble(rows[row][static_cast<size_t>(Column(name))], &v));
+    return v;
+  }
+};
+
+Table ReadTable(const std::string& path) {
+  CsvReader reader(path);
+  Table t;
+  t.header = reader.header();
+  std::vector<std::string> f;
+  while (reader.Next(&f)) t.rows.push_back(f);
+  return t;
+}
+
+nlohmann::json ReadJson(const std::string& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+// One dlib run over the demo video shared by the test cases below.
+const std::string& DemoRun() {
+  static const std::string out = [] {
+    const std::string dir = testing::FreshDir("cli_demo");
+    const auto r = RunHemiface("measure '" + testing::DemoVideo() + "' --out '" + dir + "' --quiet");
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    return dir;
+  }();
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("list prints every tracker and measure with a description") {
+  const auto r = RunHemiface("list");
+  CHECK(r.exit_code == 0);
+  CHECK(r.output.find("  dlib ") != std::string::npos);
+  CHECK(r.output.find("  replay ") != std::string::npos);
+  CHECK(r.output.find("  procrustes ") != std::string::npos);
+  CHECK(RunHemiface("measure --help").output.find("--procrustes-weight") != std::string::npos);
+  CHECK(RunHemiface("list --help").exit_code == 0);
+  CHECK(RunHemiface("--help").exit_code == 0);
+}
+
+TEST_CASE("demo video through dlib: every frame tracked, landmarks on the face, asymmetry stable") {
+  const Table t = ReadTable(DemoRun() + "/frames.csv");
+  REQUIRE(t.rows.size() == 250);
+  CHECK(t.header.size() == 4 + 136 + 7);
+  CHECK(t.header[4] == "x_0");
+  CHECK(t.header[4 + 68] == "y_0");
+  std::vector<double> asym;
+  for (size_t i = 0; i < t.rows.size(); ++i) {
+    CAPTURE(i);
+    CHECK(t.Value(i, "frame") == static_cast<double>(i));
+    CHECK(t.Value(i, "timestamp") == doctest::Approx(i / 25.0));
+    CHECK(t.Value(i, "success") == 1);
+    double min_x = 1e9, max_x = -1e9, min_y = 1e9, max_y = -1e9;
+    for (int p = 0; p < 68; ++p) {
+      const double x = t.Value(i, "x_" + std::to_string(p)), y = t.Value(i, "y_" + std::to_string(p));
+      min_x = std::min(min_x, x), max_x = std::max(max_x, x), min_y = std::min(min_y, y), max_y = std::max(max_y, y);
+    }
+    // The face stays in the 640x360 frame; its landmark box is 140-260 px wide as it zooms.
+    CHECK(min_x > 0);
+    CHECK(max_x < 640);
+    CHECK(min_y > 0);
+    CHECK(max_y < 360);
+    CHECK(max_x - min_x > 140);
+    CHECK(max_x - min_x < 260);
+    asym.push_back(t.Value(i, "procrustes_asym"));
+  }
+  // Pure head motion, same expression: the normalised asymmetry stays small and steady.
+  double mean = 0;
+  for (double a : asym) mean += a / static_cast<double>(asym.size());
+  double ss = 0;
+  for (double a : asym) ss += (a - mean) * (a - mean);
+  const double sd = std::sqrt(ss / static_cast<double>(asym.size() - 1));
+  MESSAGE("demo asymmetry mean " << mean << " sd " << sd);
+  CHECK(mean > 0.005);
+  CHECK(mean < 0.05);
+  CHECK(sd < 0.5 * mean);
+  CHECK(*std::max_element(asym.begin(), asym.end()) < 0.08);
+}
+
+TEST_CASE("summary.json records input hash, tracker, options with defaults, counts and statistics") {
+  const nlohmann::json s = ReadJson(DemoRun() + "/summary.json");
+  CHECK(s["status"] == "complete");
+  CHECK(s["input"]["sha256"] == Sha256OfFile(testing::DemoVideo()));
+  CHECK(s["tracker"]["name"] == "dlib");
+  CHECK(s["tracker"]["settings"]["model_sha256"].get<std::string>().size() == 64);
+  CHECK(s["options"]["verify-interval"] == 10);
+  CHECK(s["options"]["tracker"] == "dlib");
+  CHECK(s["frames"]["total"] == 250);
+  CHECK(s["frames"]["success"] == 250);
+  CHECK(s["frames"]["failed"] == 0);
+  for (const char* key : {"mean", "median", "p95", "max", "frame_of_max"}) CHECK(s["statistics"]["procrustes_asym"].contains(key));
+  CHECK(s["statistics"]["procrustes_asym"]["count"] == 250);
+  CHECK(s["fps"].get<double>() > 0);
+  CHECK(s["versions"].contains("opencv"));
+  CHECK(s["measures"][0]["name"] == "procrustes");
+}
+
+TEST_CASE("replay round trip: measuring our own frames.csv gives the same values") {
+  const Table original = ReadTable(DemoRun() + "/frames.csv");
+  const std::string with_video = testing::FreshDir("cli_replay_video");
+  auto r = RunHemiface("measure '" + testing::DemoVideo() + "' --tracker replay --landmarks '" + DemoRun() +
+                       "/frames.csv' --out '" + with_video + "' --quiet");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const std::string landmarks_only = testing::FreshDir("cli_replay_only");
+  r = RunHemiface("measure '" + DemoRun() + "/frames.csv' --tracker replay --out '" + landmarks_only + "' --quiet");
+  REQUIRE(r.exit_code == 0);
+  for (const std::string& dir : {with_video, landmarks_only}) {
+    const Table replayed = ReadTable(dir + "/frames.csv");
+    REQUIRE(replayed.rows.size() == original.rows.size());
+    CHECK(replayed.header == original.header);
+    for (size_t i = 0; i < original.rows.size(); ++i) {
+      for (const char* c : {"procrustes_asym_px", "procrustes_asym", "procrustes_asym_mouth", "x_48", "timestamp"})
+        CHECK(replayed.Value(i, c) == doctest::Approx(original.Value(i, c)).epsilon(1e-7));
+    }
+  }
+  CHECK(ReadJson(landmarks_only + "/summary.json")["input"]["kind"] == "landmarks");
+}
+
+TEST_CASE("an image folder of stills: each photo detected afresh") {
+  const std::string dir = testing::FreshDir("cli_stills");
+  std::filesystem::create_directories(dir + "/photos");
+  std::filesystem::copy_file(testing::GraceHopperPhoto(), dir + "/photos/one.jpg");
+  std::filesystem::copy_file(testing::GraceHopperPhoto(), dir + "/photos/two.jpg");
+  const auto r = RunHemiface("measure '" + dir + "/photos' --stills --out '" + dir + "/out' --quiet");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const Table t = ReadTable(dir + "/out/frames.csv");
+  REQUIRE(t.rows.size() == 2);
+  // Independent detections of the same photo give the same landmarks.
+  CHECK(t.Value(0, "procrustes_asym") == t.Value(1, "procrustes_asym"));
+  CHECK(ReadJson(dir + "/out/summary.json")["input"]["kind"] == "stills");
+}
+
+TEST_CASE("procrustes options reach the measure") {
+  const std::string dir = testing::FreshDir("cli_options");
+  const auto r = RunHemiface("measure '" + DemoRun() + "/frames.csv' --tracker replay --procrustes-regions eyes,mouth "
+                             "--procrustes-weight mouth=2 --out '" + dir + "' --quiet");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const Table t = ReadTable(dir + "/frames.csv");
+  CHECK(t.header.back() == "procrustes_asym_mouth");
+  CHECK(t.header.size() == 4 + 136 + 4);
+  const nlohmann::json s = ReadJson(dir + "/summary.json");
+  CHECK(s["measures"][0]["settings"]["region_weights"]["mouth"] == 2.0);
+}

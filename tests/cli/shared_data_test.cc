@@ -1,0 +1,58 @@
+// Integration on the real data in ../shared/data; skipped loudly when it is absent.
+
+#include <doctest/doctest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "framework/csv.h"
+#include "tests/support/test_support.h"
+
+using hemiface::testing::RunHemiface;
+
+namespace {
+
+nlohmann::json Summary(const std::string& dir) {
+  std::ifstream in(dir + "/summary.json");
+  return nlohmann::json::parse(in);
+}
+
+}  // namespace
+
+TEST_CASE("talking_face.mp4: all 4,800 frames through the dlib tracker") {
+  const std::string video = hemiface::testing::SharedDataOrSkip("videos/talking_face.mp4");
+  const std::string out = hemiface::testing::FreshDir("shared_talking_face");
+  const auto r = RunHemiface("measure '" + video + "' --out '" + out + "' --quiet");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const nlohmann::json s = Summary(out);
+  MESSAGE("talking_face: " << s["frames"].dump() << ", " << s["fps"] << " fps, asymmetry "
+                           << s["statistics"]["procrustes_asym"].dump());
+  CHECK(s["frames"]["total"] == 4800);
+  // A near-frontal talking face: the tracker keeps it nearly everywhere (a hand passes near 8 s).
+  CHECK(s["frames"]["success"].get<int>() >= 4700);
+  // Same range as the 300-W ground truth replayed below (median 0.10): small head turns and
+  // talking make a 2-D face measurably asymmetric.
+  const double median = s["statistics"]["procrustes_asym"]["median"].get<double>();
+  CHECK(median > 0.02);
+  CHECK(median < 0.15);
+  hemiface::CsvReader reader(out + "/frames.csv");
+  std::vector<std::string> f;
+  int rows = 0;
+  while (reader.Next(&f)) ++rows;
+  CHECK(rows == 4800);
+}
+
+TEST_CASE("faces68: ground-truth .pts replayed over the annotated photos as stills") {
+  const std::string faces = hemiface::testing::SharedDataOrSkip("faces68/train");
+  const std::string out = hemiface::testing::FreshDir("shared_faces68");
+  const auto r = RunHemiface("measure '" + faces + "' --stills --tracker replay --landmarks '" + faces + "' --out '" + out +
+                             "' --quiet");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const nlohmann::json s = Summary(out);
+  MESSAGE("faces68 ground-truth asymmetry: " << s["statistics"]["procrustes_asym"].dump());
+  CHECK(s["frames"]["total"] == 1675);
+  CHECK(s["frames"]["success"] == 1675);
+  CHECK(s["statistics"]["procrustes_asym"]["count"] == 1675);
+}

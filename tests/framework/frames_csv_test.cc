@@ -1,0 +1,63 @@
+#include "framework/frames_csv.h"
+
+#include <doctest/doctest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "framework/csv.h"
+#include "framework/errors.h"
+#include "tests/support/test_support.h"
+
+using namespace hemiface;
+
+TEST_CASE("header uses OpenFace's landmark column names, then measure columns") {
+  const auto h = FramesCsvHeader(2, {"m_a", "m_b"});
+  CHECK(h == std::vector<std::string>{"frame", "timestamp", "success", "confidence", "x_0", "x_1", "y_0", "y_1", "m_a", "m_b"});
+}
+
+TEST_CASE("rows: values for tracked frames, empty fields (never zeros) for failed ones") {
+  const std::string path = testing::FreshDir("frames_csv") + "/frames.csv";
+  {
+    FramesCsvWriter writer(path, 2, {{"m_a", "m_b"}, {"n"}});
+    Frame frame;
+    frame.index = 0;
+    frame.timestamp_s = 0.04;
+    TrackResult ok;
+    ok.success = true;
+    ok.confidence = 0.75;
+    Points p(2, 2);
+    p << 1.5, 2.5, 3.25, 4.125;
+    ok.landmarks = Landmarks::AllVisible(p);
+    MeasureResult m;
+    m.valid = true;
+    m.values = {0.5, 1.0 / 3.0};
+    MeasureResult n;
+    n.valid = true;
+    n.values = {std::numeric_limits<double>::quiet_NaN()};
+    writer.Consume(frame, ok, {m, n});
+    frame.index = 1;
+    TrackResult failed;
+    failed.message = "no face detected";
+    writer.Consume(frame, failed, {MeasureResult(), MeasureResult()});
+    writer.Close();
+  }
+  CsvReader reader(path);
+  CHECK(reader.header().size() == 11);
+  std::vector<std::string> f;
+  REQUIRE(reader.Next(&f));
+  CHECK(f == std::vector<std::string>{"0", "0.040000", "1", "0.7500", "1.5000", "3.2500", "2.5000", "4.1250", "0.5",
+                                      "0.333333333", ""});
+  REQUIRE(reader.Next(&f));
+  CHECK(f == std::vector<std::string>{"1", "0.040000", "0", "0.0000", "", "", "", "", "", "", ""});
+  CHECK_FALSE(reader.Next(&f));
+}
+
+TEST_CASE("an output file that cannot be created is an output error") {
+  try {
+    FramesCsvWriter writer("/nonexistent-dir/frames.csv", 2, {});
+    CHECK(false);
+  } catch (const Error& e) {
+    CHECK(e.kind() == ErrorKind::kOutput);
+  }
+}

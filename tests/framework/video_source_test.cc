@@ -1,0 +1,118 @@
+#include "framework/video_source.h"
+
+#include <doctest/doctest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "framework/errors.h"
+#include "tests/support/test_support.h"
+
+using namespace hemiface;
+
+namespace {
+
+ErrorKind KindOfOpening(const std::string& path, std::string* message) {
+  try {
+    OpenVideoSource(path, VideoSourceOptions());
+  } catch (const Error& e) {
+    *message = e.what();
+    return e.kind();
+  }
+  *message = "opened";
+  return ErrorKind::kUsage;
+}
+
+}  // namespace
+
+TEST_CASE("video file: frames in order with index / fps timestamps") {
+  const std::string dir = testing::FreshDir("video_source_video");
+  const std::string path = dir + "/v.avi";
+  {
+    cv::VideoWriter writer(path, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 20.0, cv::Size(64, 48));
+    REQUIRE(writer.isOpened());
+    for (int i = 0; i < 7; ++i) writer.write(cv::Mat(48, 64, CV_8UC3, cv::Scalar(i * 30, 0, 0)));
+  }
+  auto source = OpenVideoSource(path, VideoSourceOptions());
+  CHECK(source->info().kind == "video");
+  CHECK(source->info().fps == doctest::Approx(20.0));
+  CHECK(source->info().width == 64);
+  Frame frame;
+  int n = 0;
+  while (source->Next(&frame)) {
+    CHECK(frame.index == n);
+    CHECK(frame.timestamp_s == doctest::Approx(n / 20.0));
+    CHECK(frame.starts_sequence == (n == 0));
+    CHECK(frame.image.cols == 64);
+    ++n;
+  }
+  CHECK(n == 7);
+}
+
+TEST_CASE("image folder: a sequence by default, independent stills on request; broken images reported") {
+  const std::string dir = testing::FreshDir("video_source_folder");
+  const cv::Mat photo = cv::imread(testing::GraceHopperPhoto());
+  REQUIRE_FALSE(photo.empty());
+  cv::imwrite(dir + "/b.jpg", photo);
+  cv::imwrite(dir + "/a.png", photo);
+  std::ofstream(dir + "/c.jpg") << "not an image";
+  std::ofstream(dir + "/notes.txt") << "ignored";
+  {
+    auto source = OpenVideoSource(dir, VideoSourceOptions());
+    CHECK(source->info().kind == "image_sequence");
+    CHECK(source->info().expected_frames == 3);
+    Frame frame;
+    REQUIRE(source->Next(&frame));
+    CHECK(frame.source_name == "a.png");
+    CHECK(frame.starts_sequence);
+    REQUIRE(source->Next(&frame));
+    CHECK(frame.source_name == "b.jpg");
+    CHECK_FALSE(frame.starts_sequence);
+    CHECK(frame.timestamp_s == doctest::Approx(1 / 25.0));
+    REQUIRE(source->Next(&frame));
+    CHECK(frame.image.empty());
+    CHECK(frame.decode_error.find("c.jpg") != std::string::npos);
+    CHECK_FALSE(source->Next(&frame));
+  }
+  VideoSourceOptions stills;
+  stills.stills = true;
+  auto source = OpenVideoSource(dir, stills);
+  Frame frame;
+  source->Next(&frame);
+  source->Next(&frame);
+  CHECK(frame.starts_sequence);
+}
+
+TEST_CASE("missing, empty, non-video inputs and empty folders are input errors") {
+  const std::string dir = testing::FreshDir("video_source_bad");
+  std::string message;
+  CHECK(KindOfOpening(dir + "/absent.mp4", &message) == ErrorKind::kInput);
+  CHECK(message.find("does not exist") != std::string::npos);
+  std::ofstream(dir + "/empty.mp4").flush();
+  CHECK(KindOfOpening(dir + "/empty.mp4", &message) == ErrorKind::kInput);
+  CHECK(message.find("empty file") != std::string::npos);
+  std::ofstream(dir + "/text.mp4") << "this is not a video\n";
+  CHECK(KindOfOpening(dir + "/text.mp4", &message) == ErrorKind::kInput);
+  std::filesystem::create_directories(dir + "/nothing");
+  CHECK(KindOfOpening(dir + "/nothing", &message) == ErrorKind::kInput);
+  CHECK(message.find("holds no images") != std::string::npos);
+  VideoSourceOptions bad;
+  bad.folder_fps = 0;
+  CHECK_FALSE(bad.Check(&message));
+  CHECK(VideoSourceOptions().Check(&message));
+}
+
+TEST_CASE("landmark-only source: frames without images") {
+  auto source = CreateLandmarkOnlySource("x.csv", {0.0, 0.5, 1.0});
+  Frame frame;
+  int n = 0;
+  while (source->Next(&frame)) {
+    CHECK(frame.image.empty());
+    CHECK(frame.timestamp_s == 0.5 * n);
+    ++n;
+  }
+  CHECK(n == 3);
+  CHECK(source->info().fps == doctest::Approx(2.0));
+}

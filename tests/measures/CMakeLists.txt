@@ -1,0 +1,1 @@
+hemiface_add_test(FOLDER measures UNIT procrustes_asymmetry LINK hemiface_measures)
