@@ -3,6 +3,7 @@ hemiface_add_library(
   SRCS
     builtin_trackers.cc
     dlib/dlib_tracker.cc
+    dlib/flat_shape_predictor.cc
     replay/replay_tracker.cc
   PUBLIC_LINK
     hemiface_framework

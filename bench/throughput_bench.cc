@@ -14,7 +14,6 @@
 
 #include <chrono>
 #include <cstdio>
-#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -28,6 +27,7 @@
 #include "backends/dlib/dlib_tracker.h"
 #include "bench/naive_dlib_loop.h"
 #include "framework/errors.h"
+#include "framework/time_format.h"
 #include "framework/frames_csv.h"
 #include "framework/pipeline.h"
 #include "framework/statistics.h"
@@ -179,13 +179,6 @@ int UsableCpus() {
   return sched_getaffinity(0, sizeof(set), &set) == 0 ? CPU_COUNT(&set) : -1;
 }
 
-std::string NowIso8601() {
-  const std::time_t now = std::time(nullptr);
-  char buffer[32];
-  std::strftime(buffer, sizeof(buffer), "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
-  return buffer;
-}
-
 std::string Fixed(double value, int decimals) {
   char buffer[64];
   std::snprintf(buffer, sizeof(buffer), "%.*f", decimals, value);
@@ -206,7 +199,9 @@ int Run(const Arguments& args) {
   // Opening everything before the first timed loop makes a bad video or model fail at once.
   std::unique_ptr<VideoSource> video = OpenVideoSource(args.video, VideoSourceOptions{});
   const VideoInfo info = video->info();
-  auto source = std::make_unique<FrameLimitedSource>(std::move(video), args.max_frames);
+  // Decoding runs ahead in its own thread, as in `hemiface measure`.
+  std::unique_ptr<VideoSource> source =
+      CreatePrefetchingSource(std::make_unique<FrameLimitedSource>(std::move(video), args.max_frames));
   const DlibTrackerOptions tracker_options;
   const std::unique_ptr<Tracker> tracker = CreateDlibTracker(tracker_options);
 

@@ -7,7 +7,6 @@
 #include <boost/version.hpp>
 #include <chrono>
 #include <csignal>
-#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -17,6 +16,7 @@
 #include "cli/commands.h"
 #include "cli/option_parsing.h"
 #include "framework/errors.h"
+#include "framework/time_format.h"
 #include "framework/file_hash.h"
 #include "framework/frames_csv.h"
 #include "framework/pipeline.h"
@@ -159,13 +159,6 @@ class ProgressPrinter {
   double last_line_s_ = -1e9;
 };
 
-std::string NowIso8601() {
-  const std::time_t now = std::time(nullptr);
-  char buffer[32];
-  std::strftime(buffer, sizeof(buffer), "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
-  return buffer;
-}
-
 void WriteJson(const nlohmann::json& j, const std::string& path) {
   const std::string temporary = path + ".tmp";
   {
@@ -243,7 +236,8 @@ int RunMeasure(const std::vector<std::string>& args) {
 
   // Validate and open everything before touching the output folder.
   std::unique_ptr<VideoSource> source =
-      landmark_only ? CreateLandmarkOnlySource(s.input, ReadReplayTimestamps(s.input)) : OpenVideoSource(s.input, source_options);
+      landmark_only ? CreateLandmarkOnlySource(s.input, ReadReplayTimestamps(s.input))
+                    : CreatePrefetchingSource(OpenVideoSource(s.input, source_options));
   std::unique_ptr<Tracker> tracker = tracker_entry.create(s.tracker_config);
   MeasureConfig measure_config;
   measure_config.scheme = tracker->scheme();

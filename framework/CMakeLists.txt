@@ -9,11 +9,13 @@ hemiface_add_library(
     procrustes.cc
     pts_io.cc
     statistics.cc
+    time_format.cc
     video_source.cc
   PUBLIC_LINK
     Eigen3::Eigen
     opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio
     nlohmann_json::nlohmann_json
+    Threads::Threads
   PRIVATE_LINK
     OpenSSL::Crypto
 )

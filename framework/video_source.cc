@@ -2,6 +2,11 @@
 
 #include <algorithm>
 #include <cctype>
+#include <condition_variable>
+#include <deque>
+#include <exception>
+#include <mutex>
+#include <thread>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
@@ -124,6 +129,71 @@ class LandmarkOnlySource final : public VideoSource {
   VideoInfo info_;
 };
 
+class PrefetchingSource final : public VideoSource {
+ public:
+  PrefetchingSource(std::unique_ptr<VideoSource> source, int depth)
+      : source_(std::move(source)), depth_(static_cast<size_t>(std::max(1, depth))), thread_([this] { Produce(); }) {}
+
+  ~PrefetchingSource() override {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stopping_ = true;
+    }
+    changed_.notify_all();
+    thread_.join();
+  }
+
+  bool Next(Frame* frame) override {
+    std::unique_lock<std::mutex> lock(mutex_);
+    changed_.wait(lock, [this] { return !queue_.empty() || finished_; });
+    if (queue_.empty()) {
+      if (error_) std::rethrow_exception(error_);
+      return false;
+    }
+    *frame = std::move(queue_.front());
+    queue_.pop_front();
+    lock.unlock();
+    changed_.notify_all();
+    return true;
+  }
+
+  const VideoInfo& info() const override { return source_->info(); }
+
+ private:
+  void Produce() {
+    try {
+      while (true) {
+        Frame frame;
+        if (!source_->Next(&frame)) break;
+        std::unique_lock<std::mutex> lock(mutex_);
+        changed_.wait(lock, [this] { return queue_.size() < depth_ || stopping_; });
+        if (stopping_) break;
+        queue_.push_back(std::move(frame));
+        lock.unlock();
+        changed_.notify_all();
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      error_ = std::current_exception();
+    }
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      finished_ = true;
+    }
+    changed_.notify_all();
+  }
+
+  std::unique_ptr<VideoSource> source_;
+  const size_t depth_;
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::deque<Frame> queue_;
+  bool stopping_ = false;
+  bool finished_ = false;
+  std::exception_ptr error_;
+  std::thread thread_;  // last: starts after every other member is constructed
+};
+
 }  // namespace
 
 bool VideoSourceOptions::Check(std::string* error) const {
@@ -158,6 +228,10 @@ std::unique_ptr<VideoSource> OpenVideoSource(const std::string& path, const Vide
   if (!std::ifstream(path)) throw Error(ErrorKind::kInput, "input '" + path + "' is not readable");
   if (fs::file_size(path, ec) == 0) throw Error(ErrorKind::kInput, "input '" + path + "' is an empty file");
   return std::make_unique<VideoFileSource>(path);
+}
+
+std::unique_ptr<VideoSource> CreatePrefetchingSource(std::unique_ptr<VideoSource> source, int depth) {
+  return std::make_unique<PrefetchingSource>(std::move(source), depth);
 }
 
 std::unique_ptr<VideoSource> CreateLandmarkOnlySource(const std::string& path, std::vector<double> timestamps) {

@@ -53,6 +53,11 @@ std::unique_ptr<VideoSource> OpenVideoSource(const std::string& path, const Vide
 // A source of `timestamps.size()` frames with no images, for landmark-only inputs.
 std::unique_ptr<VideoSource> CreateLandmarkOnlySource(const std::string& path, std::vector<double> timestamps);
 
+// Decodes `source` ahead in a background thread, at most `depth` frames ahead (bounded
+// memory), so decoding overlaps tracking on a second core. Frames come out unchanged and in
+// order; an exception thrown by the wrapped source is rethrown from Next().
+std::unique_ptr<VideoSource> CreatePrefetchingSource(std::unique_ptr<VideoSource> source, int depth = 4);
+
 // The image files of a folder, sorted by name (jpg, jpeg, png, bmp, tif, tiff, ppm, pgm).
 std::vector<std::string> ListImageFiles(const std::string& directory);
 

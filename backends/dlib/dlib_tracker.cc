@@ -10,6 +10,7 @@
 #include <fstream>
 #include <opencv2/imgproc.hpp>
 
+#include "backends/dlib/flat_shape_predictor.h"
 #include "framework/errors.h"
 #include "framework/file_hash.h"
 #include "framework/procrustes.h"
@@ -75,7 +76,7 @@ class DlibTrackerImpl final : public Tracker {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw Error(ErrorKind::kModel, "cannot read dlib model '" + path + "'");
     try {
-      dlib::deserialize(predictor_, in);
+      predictor_.Load(in);
     } catch (const std::exception& e) {
       throw Error(ErrorKind::kModel, "'" + path + "' is not a dlib shape predictor model (" + FirstLine(e.what()) + ")");
     }
@@ -147,13 +148,7 @@ class DlibTrackerImpl final : public Tracker {
   }
 
   Points Predict(const dlib::cv_image<dlib::bgr_pixel>& image, const Box& box) const {
-    const dlib::full_object_detection shape = predictor_(image, box.ToDlib());
-    Points points(kNumPoints, 2);
-    for (int i = 0; i < kNumPoints; ++i) {
-      points(i, 0) = shape.part(static_cast<unsigned long>(i)).x();
-      points(i, 1) = shape.part(static_cast<unsigned long>(i)).y();
-    }
-    return points;
+    return predictor_.Predict(image, box.ToDlib());
   }
 
   // Returns a reason when the new landmarks cannot be the tracked face, else "".
@@ -222,7 +217,7 @@ class DlibTrackerImpl final : public Tracker {
   DlibTrackerOptions options_;
   LandmarkScheme scheme_;
   dlib::frontal_face_detector detector_;
-  dlib::shape_predictor predictor_;
+  FlatShapePredictor predictor_;
   std::string model_sha256_;
 
   bool tracking_ = false;

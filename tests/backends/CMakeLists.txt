@@ -1,2 +1,4 @@
 hemiface_add_test(FOLDER backends UNIT replay_tracker LINK hemiface_backends hemiface_measures)
 hemiface_add_test(FOLDER backends UNIT dlib_tracker LINK hemiface_backends)
+# Includes dlib headers to compare against dlib's own predictor.
+hemiface_add_test(FOLDER backends UNIT flat_shape_predictor LINK hemiface_backends dlib::dlib)

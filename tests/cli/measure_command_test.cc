@@ -127,6 +127,7 @@ TEST_CASE("summary.json records input hash, tracker, options with defaults, coun
   CHECK(s["measures"][0]["name"] == "procrustes");
 }
 
+// frames.csv keeps landmarks to 1e-4 px, so replayed values agree to that precision.
 TEST_CASE("replay round trip: measuring our own frames.csv gives the same values") {
   const Table original = ReadTable(DemoRun() + "/frames.csv");
   const std::string with_video = testing::FreshDir("cli_replay_video");
@@ -143,7 +144,7 @@ TEST_CASE("replay round trip: measuring our own frames.csv gives the same values
     CHECK(replayed.header == original.header);
     for (size_t i = 0; i < original.rows.size(); ++i) {
       for (const char* c : {"procrustes_asym_px", "procrustes_asym", "procrustes_asym_mouth", "x_48", "timestamp"})
-        CHECK(replayed.Value(i, c) == doctest::Approx(original.Value(i, c)).epsilon(1e-7));
+        CHECK(replayed.Value(i, c) == doctest::Approx(original.Value(i, c)).epsilon(1e-4));
     }
   }
   CHECK(ReadJson(landmarks_only + "/summary.json")["input"]["kind"] == "landmarks");

@@ -116,3 +116,28 @@ TEST_CASE("landmark-only source: frames without images") {
   CHECK(n == 3);
   CHECK(source->info().fps == doctest::Approx(2.0));
 }
+
+TEST_CASE("prefetching gives the same frames in the same order, and stops early cleanly") {
+  const std::string dir = testing::FreshDir("video_source_prefetch");
+  const std::string path = dir + "/v.avi";
+  {
+    cv::VideoWriter writer(path, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 25.0, cv::Size(32, 32));
+    REQUIRE(writer.isOpened());
+    for (int i = 0; i < 30; ++i) writer.write(cv::Mat(32, 32, CV_8UC3, cv::Scalar(i * 8, 0, 0)));
+  }
+  auto plain = OpenVideoSource(path, VideoSourceOptions());
+  auto prefetched = CreatePrefetchingSource(OpenVideoSource(path, VideoSourceOptions()), 3);
+  CHECK(prefetched->info().expected_frames == plain->info().expected_frames);
+  Frame a, b;
+  int n = 0;
+  while (plain->Next(&a)) {
+    REQUIRE(prefetched->Next(&b));
+    CHECK(a.index == b.index);
+    CHECK(cv::norm(a.image, b.image, cv::NORM_INF) == 0);
+    ++n;
+  }
+  CHECK(n == 30);
+  CHECK_FALSE(prefetched->Next(&b));
+  auto abandoned = CreatePrefetchingSource(OpenVideoSource(path, VideoSourceOptions()), 2);
+  REQUIRE(abandoned->Next(&b));  // destroyed while its thread waits on a full queue
+}

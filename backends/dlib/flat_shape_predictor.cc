@@ -1,0 +1,100 @@
+#include "backends/dlib/flat_shape_predictor.h"
+
+#include <stdexcept>
+#include <string>
+
+namespace hemiface {
+
+void FlatShapePredictor::Load(std::istream& in) {
+  // The field order of dlib::serialize(const shape_predictor&), dlib 19.x.
+  int version = 0;
+  dlib::deserialize(version, in);
+  if (version != 1) throw std::runtime_error("unsupported shape_predictor version " + std::to_string(version));
+  std::vector<std::vector<dlib::impl::regression_tree>> forests;
+  std::vector<std::vector<unsigned long>> anchor_index;
+  std::vector<std::vector<dlib::vector<float, 2>>> anchor_deltas;
+  dlib::deserialize(initial_shape_, in);
+  dlib::deserialize(forests, in);
+  dlib::deserialize(anchor_index, in);
+  dlib::deserialize(anchor_deltas, in);
+  if (initial_shape_.size() == 0 || initial_shape_.size() % 2 != 0 || forests.size() != anchor_index.size() ||
+      forests.size() != anchor_deltas.size())
+    throw std::runtime_error("inconsistent shape_predictor");
+
+  const size_t coordinates = static_cast<size_t>(initial_shape_.size());
+  cascades_.clear();
+  for (size_t c = 0; c < forests.size(); ++c) {
+    Cascade cascade;
+    cascade.anchor_index = anchor_index[c];
+    cascade.anchor_deltas = anchor_deltas[c];
+    const size_t features = cascade.anchor_index.size();
+    if (cascade.anchor_deltas.size() != features) throw std::runtime_error("inconsistent shape_predictor features");
+    for (unsigned long a : cascade.anchor_index)
+      if (a >= coordinates / 2) throw std::runtime_error("shape_predictor anchor out of range");
+    for (const dlib::impl::regression_tree& tree : forests[c]) {
+      if (tree.leaf_values.size() != tree.splits.size() + 1) throw std::runtime_error("shape_predictor tree is not full");
+      cascade.tree_split_offset.push_back(cascade.split_threshold.size());
+      cascade.tree_leaf_offset.push_back(cascade.leaves.size());
+      for (const dlib::impl::split_feature& split : tree.splits) {
+        if (split.idx1 >= features || split.idx2 >= features) throw std::runtime_error("shape_predictor split out of range");
+        cascade.split_first.push_back(static_cast<uint32_t>(split.idx1));
+        cascade.split_second.push_back(static_cast<uint32_t>(split.idx2));
+        cascade.split_threshold.push_back(split.thresh);
+      }
+      for (const dlib::matrix<float, 0, 1>& leaf : tree.leaf_values) {
+        if (static_cast<size_t>(leaf.size()) != coordinates) throw std::runtime_error("shape_predictor leaf of wrong size");
+        cascade.leaves.insert(cascade.leaves.end(), leaf.begin(), leaf.end());
+      }
+    }
+    cascade.tree_split_offset.push_back(cascade.split_threshold.size());
+    cascades_.push_back(std::move(cascade));
+  }
+}
+
+Points FlatShapePredictor::Predict(const dlib::cv_image<dlib::bgr_pixel>& image, const dlib::rectangle& box) const {
+  dlib::matrix<float, 0, 1> shape = initial_shape_;
+  const size_t coordinates = static_cast<size_t>(shape.size());
+  std::vector<float> features;
+  std::vector<const float*> leaves;
+  for (const Cascade& cascade : cascades_) {
+    dlib::impl::extract_feature_pixel_values(image, box, shape, initial_shape_, cascade.anchor_index, cascade.anchor_deltas,
+                                             features);
+    // The features are fixed within a cascade, so every tree's leaf can be chosen first;
+    // summing them afterwards (in dlib's tree order, so the result is the same) lets the
+    // memory reads of upcoming leaves be prefetched instead of waited for.
+    const size_t trees = cascade.tree_leaf_offset.size();
+    leaves.resize(trees);
+    for (size_t t = 0; t < trees; ++t) {
+      // Walk the full binary tree as dlib does: left child 2i+1 when the pixel difference
+      // exceeds the threshold, right child 2i+2 otherwise.
+      const size_t first = cascade.tree_split_offset[t];
+      const size_t splits = cascade.tree_split_offset[t + 1] - first;
+      size_t i = 0;
+      while (i < splits) {
+        const size_t s = first + i;
+        i = features[cascade.split_first[s]] - features[cascade.split_second[s]] > cascade.split_threshold[s] ? 2 * i + 1
+                                                                                                              : 2 * i + 2;
+      }
+      leaves[t] = cascade.leaves.data() + cascade.tree_leaf_offset[t] + (i - splits) * coordinates;
+    }
+    constexpr size_t kPrefetchAhead = 8;
+    constexpr size_t kCacheLine = 64 / sizeof(float);
+    float* current = &shape(0);
+    for (size_t t = 0; t < trees; ++t) {
+      if (t + kPrefetchAhead < trees)
+        for (size_t k = 0; k < coordinates; k += kCacheLine) __builtin_prefetch(leaves[t + kPrefetchAhead] + k);
+      const float* leaf = leaves[t];
+      for (size_t k = 0; k < coordinates; ++k) current[k] += leaf[k];
+    }
+  }
+  const dlib::point_transform_affine to_image = dlib::impl::unnormalizing_tform(box);
+  Points points(static_cast<Eigen::Index>(coordinates / 2), 2);
+  for (Eigen::Index p = 0; p < points.rows(); ++p) {
+    const dlib::vector<double, 2> q = to_image(dlib::impl::location(shape, static_cast<unsigned long>(p)));
+    points(p, 0) = q.x();
+    points(p, 1) = q.y();
+  }
+  return points;
+}
+
+}  // namespace hemiface

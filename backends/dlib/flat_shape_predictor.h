@@ -1,0 +1,49 @@
+#pragma once
+// A faster evaluator for dlib's trained shape predictor files (ensemble of regression trees,
+// Kazemi & Sullivan 2014), for the dlib backend only.
+//
+// Why: dlib::shape_predictor adds each of its 7,500 tree leaves (15 cascades x 500 trees, 136
+// floats each) through dlib's matrix expression machinery; that bookkeeping, not the
+// arithmetic, takes most of its ~2 ms per face here. This class reads the same model file,
+// keeps every cascade's splits and leaves in flat arrays and sums the leaves in the same
+// order, so before rounding its shape is identical to dlib's. It also keeps the sub-pixel
+// landmark positions that dlib rounds to whole pixels (rounding adds ~0.3 px RMS noise per
+// coordinate to every asymmetry value).
+
+#include <dlib/image_processing/shape_predictor.h>
+#include <dlib/opencv/cv_image.h>
+
+#include <istream>
+#include <vector>
+
+#include "framework/landmarks.h"
+
+namespace hemiface {
+
+class FlatShapePredictor {
+ public:
+  // Reads a dlib shape_predictor serialisation (format version 1). Throws std::exception
+  // (dlib::serialization_error or std::runtime_error) if the stream is not one.
+  void Load(std::istream& in);
+
+  int num_parts() const { return static_cast<int>(initial_shape_.size() / 2); }
+
+  // Landmarks in image pixel coordinates, not rounded. Thread safe (const, no shared state).
+  Points Predict(const dlib::cv_image<dlib::bgr_pixel>& image, const dlib::rectangle& box) const;
+
+ private:
+  struct Cascade {
+    std::vector<unsigned long> anchor_index;            // feature pixel -> shape point
+    std::vector<dlib::vector<float, 2>> anchor_deltas;  // feature pixel offset from that point
+    std::vector<uint32_t> split_first, split_second;    // feature pixel pairs compared at each split
+    std::vector<float> split_threshold;
+    std::vector<size_t> tree_split_offset;  // first split of tree t; splits of tree t end at t+1's
+    std::vector<size_t> tree_leaf_offset;   // first float of tree t's leaves
+    std::vector<float> leaves;              // leaf values, 2 * num_parts floats each
+  };
+
+  dlib::matrix<float, 0, 1> initial_shape_;
+  std::vector<Cascade> cascades_;
+};
+
+}  // namespace hemiface
