@@ -300,6 +300,7 @@ int RunMeasure(const std::vector<std::string>& args) {
   if (info.expected_frames > 0 && stats.frames < info.expected_frames && !stats.interrupted)
     summary["frames"]["note"] = "the container announced " + std::to_string(info.expected_frames) + " frames; " +
                                 std::to_string(stats.frames) + " could be decoded";
+  summary["tracker"]["settings"] = tracker->Describe();  // now with the run's counts
   summary["statistics"] = statistics.ToJson();
   summary["wall_time_s"] = stats.wall_s;
   summary["fps"] = stats.fps;

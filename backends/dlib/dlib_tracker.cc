@@ -24,6 +24,11 @@ constexpr double kMaxSizeChange = 1.3;
 constexpr double kMinRmsSize = 8.0;
 // In verification windows the face is scaled to about this many pixels (HOG window is 80).
 constexpr double kVerifyFacePixels = 110.0;
+// The tracked face is compared each frame with its look at the last (re-)detection; below
+// this normalised cross-correlation the face is re-detected at once (a cut, an occlusion,
+// the face leaving) instead of at the next verify_interval.
+constexpr double kMinPatchSimilarity = 0.6;
+constexpr int kPatchSize = 32;
 
 struct Box {
   double cx = 0, cy = 0, side = 0;  // centre and side of a square box, in image pixels
@@ -96,14 +101,21 @@ class DlibTrackerImpl final : public Tracker {
     dlib::cv_image<dlib::bgr_pixel> image(frame.image);
     std::string lost;
     if (tracking_ && !frame.starts_sequence && !options_.detect_every_frame) {
-      Box box = kDetectorBox.Apply(previous_);
-      if (++frames_since_verify_ >= options_.verify_interval) {
-        frames_since_verify_ = 0;
-        if (!Verify(frame.image, box)) lost = "lost track: no face found at the tracked position";
-      }
+      Points points = Predict(image, kDetectorBox.Apply(previous_));
+      lost = Implausible(points, frame.image);
       if (lost.empty()) {
-        Points points = Predict(image, box);
-        lost = Implausible(points, frame.image);
+        cv::Mat patch = FacePatch(frame.image, points);
+        const bool changed = patch.dot(reference_patch_) < kMinPatchSimilarity;
+        if (changed) ++counts_.appearance_changes;
+        if (++frames_since_verify_ >= options_.verify_interval || changed) {
+          frames_since_verify_ = 0;
+          if (Verify(frame.image, kDetectorBox.Apply(points))) {
+            reference_patch_ = std::move(patch);
+          } else {
+            lost = changed ? "lost track: the face changed and was not re-detected"
+                           : "lost track: no face found at the tracked position";
+          }
+        }
         if (lost.empty()) return Succeed(std::move(points));
       }
     }
@@ -116,7 +128,7 @@ class DlibTrackerImpl final : public Tracker {
     Points points = Predict(image, kDetectorBox.Apply(Predict(image, detection.box)));
     score_ = detection.score;
     frames_since_verify_ = 0;
-    previous_ = points;
+    reference_patch_ = FacePatch(frame.image, points);
     return Succeed(std::move(points));
   }
 
@@ -131,7 +143,12 @@ class DlibTrackerImpl final : public Tracker {
             {"detect_threshold", options_.detect_threshold},
             {"detect_every_frame", options_.detect_every_frame},
             {"dlib_version", std::to_string(DLIB_MAJOR_VERSION) + "." + std::to_string(DLIB_MINOR_VERSION)},
-            {"confidence", "1/(1+exp(-s)), s = HOG score of the latest detection confirming the face"}};
+            {"confidence", "1/(1+exp(-s)), s = HOG score of the latest detection confirming the face"},
+            {"run_counts",
+             {{"full_frame_detections", counts_.full_detections},
+              {"verifications", counts_.verifications},
+              {"verifications_failed", counts_.verifications_failed},
+              {"appearance_changes", counts_.appearance_changes}}}};
   }
 
  private:
@@ -184,6 +201,7 @@ class DlibTrackerImpl final : public Tracker {
   }
 
   bool DetectFull(const cv::Mat& image, Detection* chosen) {
+    ++counts_.full_detections;
     const std::vector<Detection> detections = Detect(image, std::pow(2.0, options_.detect_upsample), 0, 0);
     if (detections.empty()) return false;
     auto key = [&](const Detection& d) {
@@ -199,6 +217,7 @@ class DlibTrackerImpl final : public Tracker {
 
   // Looks for the tracked face in a window three boxes wide around `expected`.
   bool Verify(const cv::Mat& image, const Box& expected) {
+    ++counts_.verifications;
     const double half = 1.5 * expected.side;
     const cv::Rect window = cv::Rect(static_cast<int>(expected.cx - half), static_cast<int>(expected.cy - half),
                                      static_cast<int>(2 * half), static_cast<int>(2 * half)) &
@@ -211,7 +230,29 @@ class DlibTrackerImpl final : public Tracker {
         return true;
       }
     }
+    ++counts_.verifications_failed;
     return false;
+  }
+
+  // The face cut out upright (eye corners 36-45 level) at a fixed size, grey, zero mean and
+  // unit norm: the dot product of two patches is their normalised cross-correlation.
+  static cv::Mat FacePatch(const cv::Mat& image, const Points& points) {
+    const Eigen::Vector2d c = Centroid(points);
+    const Eigen::Vector2d eyes = (points.row(45) - points.row(36)).transpose();
+    const double angle = std::atan2(eyes.y(), eyes.x());
+    // Patch pixels per image pixel: the patch spans +-2.2 RMS sizes around the centroid.
+    const double scale = kPatchSize / (4.4 * RmsSize(points));
+    const double a = scale * std::cos(-angle), b = scale * std::sin(-angle);
+    const cv::Matx23d patch_from_image(a, -b, kPatchSize / 2.0 - (a * c.x() - b * c.y()),
+                                       b, a, kPatchSize / 2.0 - (b * c.x() + a * c.y()));
+    cv::Mat colour, grey, patch;
+    cv::warpAffine(image, colour, patch_from_image, cv::Size(kPatchSize, kPatchSize), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    cv::cvtColor(colour, grey, cv::COLOR_BGR2GRAY);
+    grey.convertTo(patch, CV_32F);
+    patch -= cv::mean(patch)[0];
+    const double norm = cv::norm(patch);
+    if (norm > 1e-6) patch /= norm;  // a featureless patch stays all zero: similarity 0
+    return patch;
   }
 
   DlibTrackerOptions options_;
@@ -224,6 +265,10 @@ class DlibTrackerImpl final : public Tracker {
   Points previous_;
   double score_ = 0;
   int frames_since_verify_ = 0;
+  cv::Mat reference_patch_;
+  struct {
+    int64_t full_detections = 0, verifications = 0, verifications_failed = 0, appearance_changes = 0;
+  } counts_;
 };
 
 }  // namespace

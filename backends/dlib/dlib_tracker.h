@@ -10,7 +10,9 @@
 //     landmarks (dlib's box-to-landmarks relation, measured on 300-W faces); a fresh
 //     detection is refined once through the same relation, so detected and tracked frames
 //     are consistent.
-//   * Loss: every `verify_interval` frames the detector runs in a window around the tracked
+//   * Loss: every `verify_interval` frames, and at once whenever the face's appearance
+//     changes (normalised cross-correlation of an upright 32x32 grey face patch with the
+//     patch at the last confirmation < 0.6), the detector runs in a window around the tracked
 //     face and must find a face overlapping the tracked box (IoU >= 0.3); and every frame
 //     the landmarks must pass sanity checks (centroid inside the image, size >= 8 px RMS,
 //     size change <= 30% and centroid jump <= 1 face size from the previous frame). On loss

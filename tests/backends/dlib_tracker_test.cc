@@ -136,3 +136,41 @@ TEST_CASE("tracking follows a moving face frame to frame") {
     previous_x = x;
   }
 }
+
+TEST_CASE("the face leaves and comes back: frames without it are success = 0 at once") {
+  const cv::Mat photo = cv::imread(testing::GraceHopperPhoto());
+  const cv::Mat grey(600, 512, CV_8UC3, cv::Scalar(128, 128, 128));
+  Tracker& tracker = SharedTracker();
+  std::vector<bool> success;
+  for (int i = 0; i < 30; ++i) {
+    // Frames 0-9 and 18-29 show the face; 10-17 are empty (no verify_interval wait: the
+    // appearance check sends the tracker to the detector on the first empty frame).
+    Frame frame = Still(i >= 10 && i < 18 ? grey : photo);
+    frame.index = i;
+    frame.starts_sequence = i == 0;
+    const TrackResult r = tracker.Track(frame);
+    success.push_back(r.success);
+    if (i == 10) CHECK(r.message.find("no face detected") == 0);
+  }
+  for (int i = 0; i < 30; ++i) {
+    CAPTURE(i);
+    CHECK(success[static_cast<size_t>(i)] == !(i >= 10 && i < 18));
+  }
+}
+
+TEST_CASE("a cut to another position is followed at once") {
+  const cv::Mat photo = cv::imread(testing::GraceHopperPhoto());
+  Tracker& tracker = SharedTracker();
+  for (int i = 0; i < 12; ++i) {
+    cv::Mat canvas(600, 1100, CV_8UC3, cv::Scalar(100, 100, 100));
+    const int x = i < 6 ? 0 : 560;  // the face jumps 560 px at frame 6
+    photo.copyTo(canvas(cv::Rect(x, 0, 512, 600)));
+    Frame frame = Still(canvas);
+    frame.index = i;
+    frame.starts_sequence = i == 0;
+    const TrackResult r = tracker.Track(frame);
+    CAPTURE(i);
+    REQUIRE(r.success);
+    CHECK(std::abs(r.landmarks.points(30, 0) - (x + 266)) < 20);
+  }
+}
