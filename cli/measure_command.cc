@@ -173,20 +173,26 @@ void WriteJson(const nlohmann::json& j, const std::string& path) {
 
 void PrintSummary(const nlohmann::json& summary, const std::string& out) {
   const auto& frames = summary["frames"];
+  char line[200];
+  std::snprintf(line, sizeof(line), "frames:  %lld (%lld tracked, %lld without a face), %.1f fps",
+                static_cast<long long>(frames["total"].get<int64_t>()), static_cast<long long>(frames["success"].get<int64_t>()),
+                static_cast<long long>(frames["failed"].get<int64_t>()), summary["fps"].get<double>());
   std::cout << "input:   " << summary["input"]["path"].get<std::string>() << "\n"
             << "tracker: " << summary["tracker"]["name"].get<std::string>() << "\n"
-            << "frames:  " << frames["total"] << " (" << frames["success"] << " tracked, " << frames["failed"] << " without a face)"
-            << ", " << summary["fps"].get<double>() << " fps\n";
-  for (const auto& [column, stats] : summary["statistics"].items()) {
-    if (!stats.contains("mean")) {
-      std::cout << "  " << column << ": no value\n";
-      continue;
+            << line << "\n";
+  for (const auto& measure : summary["measures"]) {
+    for (const auto& column_name : measure["columns"]) {
+      const std::string column = column_name.get<std::string>();
+      const auto& stats = summary["statistics"][column];
+      if (!stats.contains("mean")) {
+        std::cout << "  " << column << ": no value\n";
+        continue;
+      }
+      std::snprintf(line, sizeof(line), "  %-24s mean %.4f  median %.4f  p95 %.4f  max %.4f (frame %lld)", column.c_str(),
+                    stats["mean"].get<double>(), stats["median"].get<double>(), stats["p95"].get<double>(),
+                    stats["max"].get<double>(), static_cast<long long>(stats["frame_of_max"].get<int64_t>()));
+      std::cout << line << "\n";
     }
-    char line[200];
-    std::snprintf(line, sizeof(line), "  %-28s mean %.4f  median %.4f  p95 %.4f  max %.4f (frame %lld)", column.c_str(),
-                  stats["mean"].get<double>(), stats["median"].get<double>(), stats["p95"].get<double>(),
-                  stats["max"].get<double>(), static_cast<long long>(stats["frame_of_max"].get<int64_t>()));
-    std::cout << line << "\n";
   }
   std::cout << "results: " << (fs::path(out) / "frames.csv").string() << "\n"
             << "         " << (fs::path(out) / "summary.json").string() << "\n";

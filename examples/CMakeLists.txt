@@ -1,1 +1,1 @@
-
+hemiface_add_executable(NAME asymmetry_of_pts SRCS asymmetry_of_pts.cc LINK hemiface_measures)
