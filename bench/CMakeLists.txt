@@ -8,3 +8,9 @@ hemiface_add_executable(
     hemiface_measures
     dlib::dlib
 )
+
+hemiface_add_executable(
+  NAME hemiface_shape_predictor_bench
+  SRCS shape_predictor_bench.cc
+  LINK hemiface_backends dlib::dlib
+)

@@ -10,6 +10,7 @@
 // about the numbers.
 
 #include <sched.h>
+#include <sys/resource.h>
 #include <stdlib.h>
 
 #include <chrono>
@@ -27,10 +28,10 @@
 #include "backends/dlib/dlib_tracker.h"
 #include "bench/naive_dlib_loop.h"
 #include "framework/errors.h"
-#include "framework/time_format.h"
 #include "framework/frames_csv.h"
 #include "framework/pipeline.h"
 #include "framework/statistics.h"
+#include "framework/time_format.h"
 #include "framework/video_source.h"
 #include "measures/builtin_measures.h"
 
@@ -228,7 +229,11 @@ int Run(const Arguments& args) {
 
   const PipelineStats hemiface = RunHemiface(std::move(source), *tracker);
   std::cout << "hemiface (dlib tracker defaults, procrustes, frames.csv and statistics): " << hemiface.frames << " frames, "
-            << hemiface.frames_success << " tracked, " << Fixed(hemiface.fps, 1) << " fps\n"
+            << hemiface.frames_success << " tracked, " << Fixed(hemiface.fps, 1) << " fps\n";
+  // Before the naive loop loads its own copy of the model: the process peak so far.
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  std::cout << "peak RSS after the hemiface phase: " << Fixed(static_cast<double>(usage.ru_maxrss) / 1024.0, 1) << " MiB\n"
             << std::flush;
 
   const NaiveLoopResult naive = RunNaiveDlibLoop(args.video, tracker_options.model_path, args.max_frames);

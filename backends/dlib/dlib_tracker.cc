@@ -23,7 +23,7 @@ constexpr double kVerifyIoU = 0.3;
 constexpr double kMaxSizeChange = 1.3;
 constexpr double kMinRmsSize = 8.0;
 // In verification windows the face is scaled to about this many pixels (HOG window is 80).
-constexpr double kVerifyFacePixels = 110.0;
+constexpr double kVerifyFacePixels = 100.0;
 // The tracked face is compared each frame with its look at the last (re-)detection; below
 // this normalised cross-correlation the face is re-detected at once (a cut, an occlusion,
 // the face leaving) instead of at the next verify_interval.
@@ -215,10 +215,11 @@ class DlibTrackerImpl final : public Tracker {
     return true;
   }
 
-  // Looks for the tracked face in a window three boxes wide around `expected`.
+  // Looks for the tracked face in a window two boxes wide around `expected` (the face moves
+  // far less than half a box between frames; a smaller window keeps verification cheap).
   bool Verify(const cv::Mat& image, const Box& expected) {
     ++counts_.verifications;
-    const double half = 1.5 * expected.side;
+    const double half = expected.side;
     const cv::Rect window = cv::Rect(static_cast<int>(expected.cx - half), static_cast<int>(expected.cy - half),
                                      static_cast<int>(2 * half), static_cast<int>(2 * half)) &
                             cv::Rect(0, 0, image.cols, image.rows);
