@@ -20,10 +20,12 @@ cmake -S "$root" -B "$build" "${configure[@]}" >/dev/null
 cmake --build "$build" -j1 --target hemiface_throughput_bench >/dev/null
 bench=$build/bench/hemiface_throughput_bench
 
-demo=$build/demo/demo.mp4
-[ -f "$demo" ] || "$root/scripts/make_demo_video.sh" "$demo"
+# The demo video's motion for 60 s instead of 10: start-up (the first full-frame detection,
+# cold caches) would otherwise weigh on a run of under a second.
+demo=$build/demo/demo_60s.mp4
+[ -f "$demo" ] || "$root/scripts/make_demo_video.sh" "$demo" "" 60
 
-echo "== demo video (scripts/make_demo_video.sh) =="
+echo "== demo video, 60 s (scripts/make_demo_video.sh) =="
 "$bench" "$demo"
 
 talking_face=$data/videos/talking_face.mp4

@@ -5,7 +5,7 @@
 //   2. hemiface: the pipeline exactly as `hemiface measure --tracker dlib --measure procrustes`
 //      runs it, writing frames.csv and statistics into a temporary folder;
 //   3. the naive dlib loop: full-frame HOG detection and the shape predictor on every frame.
-// Decode only runs again at the end and the mean of both runs is the reference, since a
+// Decode only and hemiface run again at the end and the means of both runs are compared, since a
 // shared machine drifts. Prints one fact per line, to paste into a README; asserts nothing
 // about the numbers.
 
@@ -201,8 +201,10 @@ int Run(const Arguments& args) {
   std::unique_ptr<VideoSource> video = OpenVideoSource(args.video, VideoSourceOptions{});
   const VideoInfo info = video->info();
   // Decoding runs ahead in its own thread, as in `hemiface measure`.
-  std::unique_ptr<VideoSource> source =
-      CreatePrefetchingSource(std::make_unique<FrameLimitedSource>(std::move(video), args.max_frames));
+  auto open_source = [&](std::unique_ptr<VideoSource> opened) {
+    return CreatePrefetchingSource(std::make_unique<FrameLimitedSource>(std::move(opened), args.max_frames));
+  };
+  std::unique_ptr<VideoSource> source = open_source(std::move(video));
   const DlibTrackerOptions tracker_options;
   const std::unique_ptr<Tracker> tracker = CreateDlibTracker(tracker_options);
 
@@ -227,9 +229,9 @@ int Run(const Arguments& args) {
   std::cout << "decode-only run 1: " << decode_first.frames << " frames, " << Fixed(decode_first.fps(), 1) << " fps\n"
             << std::flush;
 
-  const PipelineStats hemiface = RunHemiface(std::move(source), *tracker);
-  std::cout << "hemiface (dlib tracker defaults, procrustes, frames.csv and statistics): " << hemiface.frames << " frames, "
-            << hemiface.frames_success << " tracked, " << Fixed(hemiface.fps, 1) << " fps\n";
+  const PipelineStats hemiface_first = RunHemiface(std::move(source), *tracker);
+  std::cout << "hemiface run 1 (dlib tracker defaults, procrustes, frames.csv and statistics): " << hemiface_first.frames
+            << " frames, " << hemiface_first.frames_success << " tracked, " << Fixed(hemiface_first.fps, 1) << " fps\n";
   // Before the naive loop loads its own copy of the model: the process peak so far.
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
@@ -243,13 +245,19 @@ int Run(const Arguments& args) {
             << std::flush;
 
   const Throughput decode_second = DecodeOnly(args.video, args.max_frames);
-  const double decode_fps = 0.5 * (decode_first.fps() + decode_second.fps());
-  const double hemiface_ratio = hemiface.fps / decode_fps;
   std::cout << "decode-only run 2: " << decode_second.frames << " frames, " << Fixed(decode_second.fps(), 1) << " fps\n"
+            << std::flush;
+  const PipelineStats hemiface_second = RunHemiface(open_source(OpenVideoSource(args.video, VideoSourceOptions{})), *tracker);
+  const double decode_fps = 0.5 * (decode_first.fps() + decode_second.fps());
+  const double hemiface_fps = 0.5 * (hemiface_first.fps + hemiface_second.fps);
+  const double hemiface_ratio = hemiface_fps / decode_fps;
+  std::cout << "hemiface run 2: " << hemiface_second.frames << " frames, " << hemiface_second.frames_success << " tracked, "
+            << Fixed(hemiface_second.fps, 1) << " fps\n"
             << "decode-only mean: " << Fixed(decode_fps, 1) << " fps\n"
+            << "hemiface mean: " << Fixed(hemiface_fps, 1) << " fps\n"
             << "hemiface / decode-only: " << Fixed(hemiface_ratio, 3) << "x\n"
             << "naive / decode-only: " << Fixed(naive_fps / decode_fps, 3) << "x\n"
-            << "hemiface / naive: " << Fixed(hemiface.fps / naive_fps, 2) << "x\n"
+            << "hemiface / naive: " << Fixed(hemiface_fps / naive_fps, 2) << "x\n"
             << "target: hemiface >= " << Fixed(kTargetRatio, 1) << "x decode-only (issue goal " << Fixed(kIssueGoalRatio, 1)
             << "x): " << TargetVerdict(hemiface_ratio) << "\n";
   return 0;
