@@ -25,16 +25,19 @@ ErrorKind KindOfOpening(const std::string& path, std::string* message) {
   return ErrorKind::kUsage;
 }
 
+// An MJPG .avi of `frames` frames whose blue channel steps by `step` per frame.
+std::string WriteTestVideo(const std::string& name, int frames, double fps, cv::Size size, int step) {
+  const std::string path = testing::FreshDir(name) + "/v.avi";
+  cv::VideoWriter writer(path, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps, size);
+  REQUIRE(writer.isOpened());
+  for (int i = 0; i < frames; ++i) writer.write(cv::Mat(size, CV_8UC3, cv::Scalar(i * step, 0, 0)));
+  return path;
+}
+
 }  // namespace
 
 TEST_CASE("video file: frames in order with index / fps timestamps") {
-  const std::string dir = testing::FreshDir("video_source_video");
-  const std::string path = dir + "/v.avi";
-  {
-    cv::VideoWriter writer(path, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 20.0, cv::Size(64, 48));
-    REQUIRE(writer.isOpened());
-    for (int i = 0; i < 7; ++i) writer.write(cv::Mat(48, 64, CV_8UC3, cv::Scalar(i * 30, 0, 0)));
-  }
+  const std::string path = WriteTestVideo("video_source_video", 7, 20.0, cv::Size(64, 48), 30);
   auto source = OpenVideoSource(path, VideoSourceOptions());
   CHECK(source->info().kind == "video");
   CHECK(source->info().fps == doctest::Approx(20.0));
@@ -118,13 +121,7 @@ TEST_CASE("landmark-only source: frames without images") {
 }
 
 TEST_CASE("prefetching gives the same frames in the same order, and stops early cleanly") {
-  const std::string dir = testing::FreshDir("video_source_prefetch");
-  const std::string path = dir + "/v.avi";
-  {
-    cv::VideoWriter writer(path, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 25.0, cv::Size(32, 32));
-    REQUIRE(writer.isOpened());
-    for (int i = 0; i < 30; ++i) writer.write(cv::Mat(32, 32, CV_8UC3, cv::Scalar(i * 8, 0, 0)));
-  }
+  const std::string path = WriteTestVideo("video_source_prefetch", 30, 25.0, cv::Size(32, 32), 8);
   auto plain = OpenVideoSource(path, VideoSourceOptions());
   auto prefetched = CreatePrefetchingSource(OpenVideoSource(path, VideoSourceOptions()), 3);
   CHECK(prefetched->info().expected_frames == plain->info().expected_frames);
