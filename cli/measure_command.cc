@@ -238,7 +238,14 @@ int RunMeasure(const std::vector<std::string>& args) {
   std::string error;
   if (!source_options.Check(&error)) throw Error(ErrorKind::kUsage, "--fps: " + error);
   const bool landmark_only = s.tracker == "replay" && s.tracker_config.replay.landmarks_path.empty();
-  if (landmark_only) s.tracker_config.replay.landmarks_path = s.input;
+  if (landmark_only) {
+    const std::string extension = fs::path(s.input).extension().string();
+    if (!fs::is_directory(s.input) && extension != ".csv" && extension != ".CSV")
+      throw Error(ErrorKind::kUsage, "with --tracker replay, INPUT '" + s.input +
+                                         "' must be a landmark .csv or .pts folder; to replay over a video, give the "
+                                         "landmarks with --landmarks FILE");
+    s.tracker_config.replay.landmarks_path = s.input;
+  }
 
   // Validate and open everything before touching the output folder.
   std::unique_ptr<VideoSource> source =

@@ -82,6 +82,7 @@ TEST_CASE("model problems: missing and corrupt model files") {
 
 TEST_CASE("replay CSV with wrong columns, bad rows, or a bad scheme") {
   const std::string dir = hemiface::testing::FreshDir("bad_replay");
+  ExpectError("measure " + Demo() + " --tracker replay --out '" + dir + "/o0'", kUsage, "give the landmarks with --landmarks");
   std::ofstream(dir + "/cols.csv") << "frame,timestamp,success,x_0,y_0\n0,0,1,1,1\n";
   ExpectError("measure '" + dir + "/cols.csv' --tracker replay --out '" + dir + "/o1'", kData,
               "has 1 landmark columns x_0.. but the scheme has 68 points");
