@@ -50,6 +50,9 @@ bool LandmarkScheme::Check(std::string* error) const {
   }
   if (!in_range(normalisation_a) || !in_range(normalisation_b) || normalisation_a == normalisation_b)
     return fail("normalisation must name two distinct points in range");
+  if (reference_shape.rows() != 0 && reference_shape.rows() != num_points)
+    return fail("reference_shape has " + std::to_string(reference_shape.rows()) + " points, not " + std::to_string(num_points));
+  if (reference_shape.rows() != 0 && !reference_shape.allFinite()) return fail("reference_shape holds a non-finite value");
   return true;
 }
 
@@ -97,6 +100,25 @@ LandmarkScheme LandmarkScheme::IBug68() {
   };
   s.normalisation_a = 36;
   s.normalisation_b = 45;
+  // Generalised Procrustes mean (similarity, 10 iterations) of the 1,675 ground-truth shapes
+  // of ../shared/data/faces68/train, eyes levelled, each pair averaged with its mirror image,
+  // scaled to unit inter-ocular distance (36-45).
+  static const double kReference[68][2] = {
+      {-0.8185, -0.4187}, {-0.8122, -0.2040}, {-0.7874, 0.0102}, {-0.7425, 0.2204}, {-0.6585, 0.4156}, {-0.5291, 0.5858},
+      {-0.3718, 0.7286}, {-0.1977, 0.8439}, {0.0000, 0.8764}, {0.1977, 0.8439}, {0.3718, 0.7286}, {0.5291, 0.5858},
+      {0.6585, 0.4156}, {0.7425, 0.2204}, {0.7874, 0.0102}, {0.8122, -0.2040}, {0.8185, -0.4187}, {-0.6658, -0.5941},
+      {-0.5632, -0.6816}, {-0.4223, -0.7071}, {-0.2770, -0.6868}, {-0.1374, -0.6341}, {0.1374, -0.6341}, {0.2770, -0.6868},
+      {0.4223, -0.7071}, {0.5632, -0.6816}, {0.6658, -0.5941}, {0.0000, -0.4584}, {0.0000, -0.3161}, {0.0000, -0.1751},
+      {0.0000, -0.0303}, {-0.1631, 0.0632}, {-0.0844, 0.0917}, {0.0000, 0.1179}, {0.0844, 0.0917}, {0.1631, 0.0632},
+      {-0.5000, -0.4397}, {-0.4137, -0.4928}, {-0.3056, -0.4911}, {-0.2175, -0.4203}, {-0.3153, -0.3983}, {-0.4209, -0.4002},
+      {0.2175, -0.4203}, {0.3056, -0.4911}, {0.4137, -0.4928}, {0.5000, -0.4397}, {0.4209, -0.4002}, {0.3153, -0.3983},
+      {-0.3143, 0.3303}, {-0.2005, 0.2815}, {-0.0814, 0.2558}, {0.0000, 0.2765}, {0.0814, 0.2558}, {0.2005, 0.2815},
+      {0.3143, 0.3303}, {0.2043, 0.4425}, {0.0885, 0.4914}, {0.0000, 0.5003}, {-0.0885, 0.4914}, {-0.2043, 0.4425},
+      {-0.2666, 0.3367}, {-0.0826, 0.3275}, {0.0000, 0.3362}, {0.0826, 0.3275}, {0.2666, 0.3367}, {0.0841, 0.3835},
+      {0.0000, 0.3934}, {-0.0841, 0.3835}
+  };
+  s.reference_shape.resize(68, 2);
+  for (int i = 0; i < 68; ++i) s.reference_shape.row(i) << kReference[i][0], kReference[i][1];
   return s;
 }
 
@@ -129,6 +151,14 @@ LandmarkScheme LoadLandmarkScheme(const std::string& path) {
     if (norm.size() != 2) throw Error(ErrorKind::kData, "scheme file '" + path + "': normalisation must be [a, b]");
     s.normalisation_a = norm[0];
     s.normalisation_b = norm[1];
+    if (j.contains("reference_shape")) {
+      const auto rows = j.at("reference_shape").get<std::vector<std::vector<double>>>();
+      s.reference_shape.resize(static_cast<Eigen::Index>(rows.size()), 2);
+      for (size_t i = 0; i < rows.size(); ++i) {
+        if (rows[i].size() != 2) throw Error(ErrorKind::kData, "scheme file '" + path + "': reference_shape rows must be [x, y]");
+        s.reference_shape.row(static_cast<Eigen::Index>(i)) << rows[i][0], rows[i][1];
+      }
+    }
   } catch (const nlohmann::json::exception& e) {
     throw Error(ErrorKind::kData, "scheme file '" + path + "': " + e.what());
   }
@@ -148,6 +178,11 @@ void SaveLandmarkScheme(const LandmarkScheme& s, const std::string& path) {
   j["midline"] = s.midline;
   j["regions"] = s.regions;
   j["normalisation"] = {s.normalisation_a, s.normalisation_b};
+  if (s.reference_shape.rows() > 0) {
+    j["reference_shape"] = nlohmann::json::array();
+    for (Eigen::Index i = 0; i < s.reference_shape.rows(); ++i)
+      j["reference_shape"].push_back({s.reference_shape(i, 0), s.reference_shape(i, 1)});
+  }
   std::ofstream out(path);
   out << j.dump(2) << "\n";
   if (!out) throw Error(ErrorKind::kOutput, "cannot write scheme file '" + path + "'");

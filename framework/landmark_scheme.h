@@ -7,6 +7,8 @@
 // eye and 42-47 the subject's LEFT eye; jaw point 0 is on the subject's right, 16 on the left.
 
 #include <map>
+
+#include "framework/landmarks.h"
 #include <string>
 #include <vector>
 
@@ -27,6 +29,9 @@ class LandmarkScheme {
   // Two points whose distance normalises lengths (iBUG 68: outer eye corners 36 and 45).
   int normalisation_a = -1;
   int normalisation_b = -1;
+  // A mirror-symmetric mean face (midline on x = 0, unit normalisation distance, centroid
+  // height 0), the canonical frontal frame of texture measures. Empty when the scheme has none.
+  Points reference_shape;
 
   // True when every point index is in range, every point is in at most one pair or the
   // midline, and the normalisation points are set. Otherwise names the problem in *error.
@@ -39,14 +44,15 @@ class LandmarkScheme {
   std::vector<std::string> RegionNames() const;
 
   // The iBUG/300-W 68-point markup: 29 mirror pairs, 10 midline points; regions jaw,
-  // brows, nose, eyes, mouth.
+  // brows, nose, eyes, mouth; reference shape = generalised Procrustes mean of the 1,675
+  // 300-W faces in ../shared/data/faces68, made symmetric.
   static LandmarkScheme IBug68();
 };
 
 // Loads a scheme from a JSON file:
 //   {"format": "hemiface-scheme", "version": 1, "name": "...", "num_points": N,
 //    "pairs": [[left, right], ...], "midline": [...], "regions": {"mouth": [...], ...},
-//    "normalisation": [a, b]}
+//    "normalisation": [a, b], "reference_shape": [[x, y], ...] (optional)}
 // Indices are 0-based. Throws Error(kData) naming the problem; Error(kInput) if unreadable.
 LandmarkScheme LoadLandmarkScheme(const std::string& path);
 void SaveLandmarkScheme(const LandmarkScheme& scheme, const std::string& path);

@@ -59,6 +59,7 @@ TEST_CASE("scheme file: write -> read round trip") {
   CHECK(r.regions == s.regions);
   CHECK(r.normalisation_a == s.normalisation_a);
   CHECK(r.normalisation_b == s.normalisation_b);
+  CHECK((r.reference_shape - s.reference_shape).cwiseAbs().maxCoeff() < 1e-12);
   CHECK(ResolveLandmarkScheme("ibug68").num_points == 68);
 }
 
@@ -90,4 +91,18 @@ TEST_CASE("scheme file: bad files are data errors with a clear message") {
   } catch (const Error& e) {
     CHECK(e.kind() == ErrorKind::kInput);
   }
+}
+
+TEST_CASE("iBUG 68 reference shape: mirror-symmetric, unit inter-ocular distance, upright") {
+  const LandmarkScheme s = LandmarkScheme::IBug68();
+  const Points& r = s.reference_shape;
+  REQUIRE(r.rows() == 68);
+  for (const MirrorPair& p : s.pairs) {
+    CHECK(r(p.left, 0) == doctest::Approx(-r(p.right, 0)));
+    CHECK(r(p.left, 1) == doctest::Approx(r(p.right, 1)));
+    CHECK(r(p.left, 0) > 0);  // subject's left on +x, as in an unmirrored image
+  }
+  for (int m : s.midline) CHECK(r(m, 0) == 0.0);
+  CHECK((r.row(45) - r.row(36)).norm() == doctest::Approx(1.0).epsilon(1e-3));
+  CHECK(r(8, 1) > r(27, 1));  // chin below the nose bridge (y down)
 }
