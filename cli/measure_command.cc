@@ -9,6 +9,8 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <sstream>
 #include <iostream>
 #include <opencv2/core/version.hpp>
 
@@ -20,6 +22,7 @@
 #include "framework/file_hash.h"
 #include "framework/frames_csv.h"
 #include "framework/pipeline.h"
+#include "framework/pts_io.h"
 #include "framework/statistics.h"
 #include "framework/version.h"
 #include "measures/builtin_measures.h"
@@ -40,6 +43,13 @@ struct Settings {
   TrackerConfig tracker_config;
   std::vector<std::string> procrustes_regions, procrustes_points, procrustes_weights;
   bool procrustes_no_midline = false;
+  int texture_pixels_per_iod = TextureReflectionOptions().pixels_per_iod;
+  bool texture_no_equalise = false;
+  int neutral_frame = -1;
+  double neutral_time = -1;
+  std::string neutral_landmarks;
+  double neutral_window = 3.0;
+  bool movement_scale = false, movement_no_midline = false;
 };
 
 po::options_description MeasureOptions(Settings* s) {
@@ -74,8 +84,20 @@ po::options_description MeasureOptions(Settings* s) {
       ("procrustes-points", po::value(&s->procrustes_points)->composing(), "point indices to include instead of regions")
       ("procrustes-weight", po::value(&s->procrustes_weights)->composing(), "REGION=W weight of a region (repeatable; default 1)")
       ("procrustes-no-midline", po::bool_switch(&s->procrustes_no_midline), "do not pair midline points with themselves");
+  po::options_description texture("Measure texture");
+  texture.add_options()
+      ("texture-pixels-per-iod", po::value(&s->texture_pixels_per_iod)->default_value(s->texture_pixels_per_iod), "canonical frame resolution (pixels per inter-ocular distance)")
+      ("texture-no-equalise", po::bool_switch(&s->texture_no_equalise), "do not equalise the two halves' mean intensity");
+  po::options_description movement("Measure movement (neutral face: one of --neutral-frame, --neutral-time, --neutral-landmarks; default automatic)");
+  movement.add_options()
+      ("neutral-frame", po::value(&s->neutral_frame), "the neutral face is this frame (0-based)")
+      ("neutral-time", po::value(&s->neutral_time), "the neutral face is the first frame at or after this time (s)")
+      ("neutral-landmarks", po::value(&s->neutral_landmarks), "the neutral face from a .pts file (1-based, 300-W convention)")
+      ("neutral-window", po::value(&s->neutral_window)->default_value(s->neutral_window), "automatic neutral: search the first this many seconds")
+      ("movement-scale", po::bool_switch(&s->movement_scale), "also allow scale when aligning a half to the neutral half")
+      ("movement-no-midline", po::bool_switch(&s->movement_no_midline), "leave the midline points out of both halves");
   po::options_description all;
-  all.add(general).add(dlib).add(replay).add(procrustes);
+  all.add(general).add(dlib).add(replay).add(procrustes).add(texture).add(movement);
   return all;
 }
 
@@ -110,20 +132,112 @@ ProcrustesAsymmetryOptions ProcrustesFromSettings(const Settings& s) {
   return p;
 }
 
-// Options that belong to one tracker may not be given with another.
-void CheckTrackerSpecificOptions(const po::variables_map& vm, const std::string& tracker) {
-  const std::vector<std::pair<std::string, std::vector<std::string>>> owned = {
-      {"dlib", {"model", "face", "verify-interval", "detect-upsample", "detect-threshold", "detect-every-frame"}},
-      {"replay", {"landmarks", "scheme"}}};
+bool Given(const po::variables_map& vm, const std::string& name) {
+  auto it = vm.find(name);
+  return it != vm.end() && !it->second.defaulted() && !(it->second.value().type() == typeid(bool) && !it->second.as<bool>());
+}
+
+// Options that belong to one tracker (or measure) may not be given when it is not selected.
+void CheckOwnedOptions(const po::variables_map& vm, const std::string& kind,
+                       const std::vector<std::pair<std::string, std::vector<std::string>>>& owned,
+                       const std::vector<std::string>& selected) {
   for (const auto& [owner, names] : owned) {
-    if (owner == tracker) continue;
+    if (std::find(selected.begin(), selected.end(), owner) != selected.end()) continue;
     for (const std::string& name : names) {
-      auto it = vm.find(name);
-      const bool given = it != vm.end() && !it->second.defaulted() &&
-                         !(it->second.value().type() == typeid(bool) && !it->second.as<bool>());
-      if (given) throw Error(ErrorKind::kUsage, "--" + name + " applies to tracker '" + owner + "', not '" + tracker + "'");
+      if (!Given(vm, name)) continue;
+      if (kind == "tracker")
+        throw Error(ErrorKind::kUsage, "--" + name + " applies to tracker '" + owner + "', not '" + selected.front() + "'");
+      throw Error(ErrorKind::kUsage, "--" + name + " applies to measure '" + owner + "', which is not selected");
     }
   }
+}
+
+void CheckOptionConflicts(const po::variables_map& vm, const std::string& tracker, const std::vector<std::string>& measures) {
+  CheckOwnedOptions(vm, "tracker",
+                    {{"dlib", {"model", "face", "verify-interval", "detect-upsample", "detect-threshold", "detect-every-frame"}},
+                     {"replay", {"landmarks", "scheme"}}},
+                    {tracker});
+  CheckOwnedOptions(vm, "measure",
+                    {{"procrustes", {"procrustes-regions", "procrustes-points", "procrustes-weight", "procrustes-no-midline"}},
+                     {"texture", {"texture-pixels-per-iod", "texture-no-equalise"}},
+                     {"movement", {"neutral-frame", "neutral-time", "neutral-landmarks", "neutral-window", "movement-scale",
+                                   "movement-no-midline"}}},
+                    measures);
+  const int neutral_choices = Given(vm, "neutral-frame") + Given(vm, "neutral-time") + Given(vm, "neutral-landmarks");
+  if (neutral_choices > 1)
+    throw Error(ErrorKind::kUsage, "give at most one of --neutral-frame, --neutral-time, --neutral-landmarks");
+  if (Given(vm, "neutral-window") && neutral_choices > 0)
+    throw Error(ErrorKind::kUsage, "--neutral-window is for the automatic neutral face; it conflicts with the neutral given");
+}
+
+std::string Number(double value) {
+  std::ostringstream text;
+  text << value;
+  return text.str();
+}
+
+// Tracks the first frames of the input with a fresh source and tracker to find the neutral
+// face before the main pass (the main pass streams, so it cannot look ahead).
+MovementOptions ResolveNeutral(const Settings& s, const LandmarkScheme& scheme,
+                               const std::function<std::unique_ptr<VideoSource>()>& open_source,
+                               const std::function<std::unique_ptr<Tracker>()>& create_tracker) {
+  MovementOptions m;
+  m.allow_scale = s.movement_scale;
+  m.include_midline = !s.movement_no_midline;
+  if (!s.neutral_landmarks.empty()) {
+    m.neutral = ReadPts(s.neutral_landmarks, scheme.num_points);
+    m.neutral_origin = {{"rule", "landmark file"}, {"path", s.neutral_landmarks}, {"sha256", Sha256OfFile(s.neutral_landmarks)}};
+    return m;
+  }
+  if (s.neutral_frame < -1 || (s.neutral_time < 0 && s.neutral_time != -1))
+    throw Error(ErrorKind::kUsage, "--neutral-frame and --neutral-time must be >= 0");
+  if (!(s.neutral_window > 0)) throw Error(ErrorKind::kUsage, "--neutral-window must be > 0");
+  const bool automatic = s.neutral_frame < 0 && s.neutral_time < 0;
+  std::unique_ptr<VideoSource> source = open_source();
+  std::unique_ptr<Tracker> tracker = create_tracker();
+  std::vector<NeutralCandidate> candidates;
+  Frame frame;
+  TrackResult wanted;
+  int64_t wanted_frame = -1;
+  while (source->Next(&frame)) {
+    const bool is_wanted = s.neutral_frame >= 0 ? frame.index == s.neutral_frame : frame.timestamp_s >= s.neutral_time - 1e-9;
+    if (automatic && frame.timestamp_s >= s.neutral_window) break;
+    TrackResult track;
+    if (frame.decode_error.empty()) {
+      track = tracker->Track(frame);
+    } else {
+      track.message = frame.decode_error;
+    }
+    if (automatic) {
+      candidates.push_back({frame.index, track.success, track.landmarks.points});
+    } else if (is_wanted) {
+      wanted = track;
+      wanted_frame = frame.index;
+      break;
+    }
+  }
+  if (automatic) {
+    const int chosen = ChooseNeutralFrame(candidates);
+    if (chosen < 0)
+      throw Error(ErrorKind::kData, "no face in the first " + Number(s.neutral_window) +
+                                        " s to choose a neutral face from; give --neutral-frame or --neutral-landmarks");
+    m.neutral = candidates[static_cast<size_t>(chosen)].points;
+    m.neutral_origin = {{"rule", "automatic: the most typical low-motion frame of the first " +
+                                     Number(s.neutral_window) + " s (frames at most the median frame-to-frame change, "
+                                     "nearest the median shape after similarity alignment)"},
+                        {"frame", candidates[static_cast<size_t>(chosen)].frame},
+                        {"frames_searched", candidates.size()}};
+    return m;
+  }
+  const std::string which = s.neutral_frame >= 0 ? "frame " + std::to_string(s.neutral_frame)
+                                                  : "time " + Number(s.neutral_time) + " s";
+  if (wanted_frame < 0) throw Error(ErrorKind::kUsage, "neutral " + which + " is past the end of the input");
+  if (!wanted.success)
+    throw Error(ErrorKind::kData, "neutral " + which + " (frame " + std::to_string(wanted_frame) + ") has no face (" +
+                                      wanted.message + "); choose another");
+  m.neutral = wanted.landmarks.points;
+  m.neutral_origin = {{"rule", s.neutral_frame >= 0 ? "--neutral-frame" : "--neutral-time"}, {"frame", wanted_frame}};
+  return m;
 }
 
 class ProgressPrinter {
@@ -194,6 +308,11 @@ void PrintSummary(const nlohmann::json& summary, const std::string& out) {
       std::cout << line << "\n";
     }
   }
+  for (const auto& [name, relation] : summary["relations"].items()) {
+    std::cout << "  " << name << ": "
+              << (relation["value"].is_null() ? std::string("undefined") : std::to_string(relation["value"].get<double>()))
+              << " (" << relation["frames"] << " frames)\n";
+  }
   std::cout << "results: " << (fs::path(out) / "frames.csv").string() << "\n"
             << "         " << (fs::path(out) / "summary.json").string() << "\n";
 }
@@ -230,7 +349,7 @@ int RunMeasure(const std::vector<std::string>& args) {
     for (const auto& e : measures.entries()) measure_names.push_back(e.name);
   }
   for (const std::string& name : measure_names) measures.Get(name);
-  CheckTrackerSpecificOptions(vm, s.tracker);
+  CheckOptionConflicts(vm, s.tracker, measure_names);
 
   VideoSourceOptions source_options;
   source_options.stills = s.stills;
@@ -248,13 +367,20 @@ int RunMeasure(const std::vector<std::string>& args) {
   }
 
   // Validate and open everything before touching the output folder.
-  std::unique_ptr<VideoSource> source =
-      landmark_only ? CreateLandmarkOnlySource(s.input, ReadReplayTimestamps(s.input))
-                    : CreatePrefetchingSource(OpenVideoSource(s.input, source_options));
+  auto open_source = [&]() -> std::unique_ptr<VideoSource> {
+    if (landmark_only) return CreateLandmarkOnlySource(s.input, ReadReplayTimestamps(s.input));
+    return OpenVideoSource(s.input, source_options);
+  };
+  std::unique_ptr<VideoSource> source = CreatePrefetchingSource(open_source());
   std::unique_ptr<Tracker> tracker = tracker_entry.create(s.tracker_config);
   MeasureConfig measure_config;
   measure_config.scheme = tracker->scheme();
   measure_config.procrustes = ProcrustesFromSettings(s);
+  measure_config.texture.pixels_per_iod = s.texture_pixels_per_iod;
+  measure_config.texture.equalise_halves = !s.texture_no_equalise;
+  if (std::find(measure_names.begin(), measure_names.end(), "movement") != measure_names.end())
+    measure_config.movement = ResolveNeutral(s, tracker->scheme(), open_source,
+                                             [&] { return tracker_entry.create(s.tracker_config); });
   std::vector<std::unique_ptr<Measure>> measure_objects;
   std::vector<Measure*> measure_pointers;
   std::vector<std::vector<std::string>> columns;
@@ -315,6 +441,11 @@ int RunMeasure(const std::vector<std::string>& args) {
                                 std::to_string(stats.frames) + " could be decoded";
   summary["tracker"]["settings"] = tracker->Describe();  // now with the run's counts
   summary["statistics"] = statistics.ToJson();
+  summary["relations"] = nlohmann::json::object();
+  for (const ColumnRelation& r : BuiltinRelations()) {
+    nlohmann::json relation = statistics.Relation(r.kind, r.column_a, r.column_b);
+    if (!relation.empty()) summary["relations"][r.name] = relation;
+  }
   summary["wall_time_s"] = stats.wall_s;
   summary["fps"] = stats.fps;
   summary["finished"] = NowIso8601();

@@ -27,6 +27,12 @@ SeriesStatistics ComputeStatistics(const std::vector<double>& values, const std:
 
 nlohmann::json ToJson(const SeriesStatistics& stats);
 
+// Pearson correlation of paired values; NaN when fewer than 2 pairs or a series is constant.
+double PearsonCorrelation(const std::vector<double>& a, const std::vector<double>& b);
+
+// Least-squares slope of b on a (b ~ slope * a + intercept); NaN as for Pearson.
+double LeastSquaresSlope(const std::vector<double>& a, const std::vector<double>& b);
+
 class StatisticsSink final : public FrameSink {
  public:
   // measure_columns[k] are the column names of the k-th measure.
@@ -38,11 +44,20 @@ class StatisticsSink final : public FrameSink {
   // the number of frames that gave no value.
   nlohmann::json ToJson() const;
 
+  // A statistic between two columns over the frames where both have a finite value:
+  // kind "pearson" or "share_greater" (share of frames where a > b). Returns {"value",
+  // "frames", "frames_excluded"}; an empty object when a column does not exist.
+  nlohmann::json Relation(const std::string& kind, const std::string& column_a, const std::string& column_b) const;
+
  private:
   std::vector<std::vector<std::string>> columns_;
+  // Values of a column by name with their frames, or false if there is no such column.
+  bool Series(const std::string& column, const std::vector<double>** values, const std::vector<int64_t>** frames) const;
+
   std::vector<std::vector<std::vector<double>>> values_;  // [measure][column][frame]
   std::vector<std::vector<int64_t>> frames_;              // [measure][frame]
   std::vector<int64_t> invalid_;                          // [measure]
+  int64_t frames_total_ = 0;
 };
 
 }  // namespace hemiface

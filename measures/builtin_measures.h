@@ -4,7 +4,9 @@
 #include "framework/landmark_scheme.h"
 #include "framework/measure.h"
 #include "framework/registry.h"
+#include "measures/movement.h"
 #include "measures/procrustes_asymmetry.h"
+#include "measures/texture_reflection.h"
 
 namespace hemiface {
 
@@ -12,11 +14,23 @@ namespace hemiface {
 struct MeasureConfig {
   LandmarkScheme scheme = LandmarkScheme::IBug68();
   ProcrustesAsymmetryOptions procrustes;
+  TextureReflectionOptions texture;
+  MovementOptions movement;  // its neutral face is resolved by the caller before creation
 };
 
 using MeasureRegistry = Registry<Measure, MeasureConfig>;
 
 // One line per implementation.
 void RegisterBuiltinMeasures(MeasureRegistry* registry);
+
+// Statistics across measure columns for summary.json, computed on frames where both columns
+// have a value: "pearson" (Pearson correlation) or "share_greater" (share of frames where
+// column_a > column_b).
+struct ColumnRelation {
+  std::string name;
+  std::string kind;
+  std::string column_a, column_b;
+};
+std::vector<ColumnRelation> BuiltinRelations();
 
 }  // namespace hemiface

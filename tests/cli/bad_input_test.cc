@@ -43,7 +43,7 @@ TEST_CASE("unknown tracker, measure, option and command list the valid choices")
   const std::string out = hemiface::testing::FreshDir("bad_usage");
   ExpectError("measure " + Demo() + " --tracker aan --out '" + out + "'", kUsage, "unknown tracker 'aan'; known: dlib, replay");
   ExpectError("measure " + Demo() + " --measure procrustse --out '" + out + "'", kUsage,
-              "unknown measure 'procrustse'; known: procrustes");
+              "unknown measure 'procrustse'; known: movement, procrustes, texture");
   ExpectError("measure " + Demo() + " --trakcer dlib --out '" + out + "'", kUsage, "did you mean '--tracker'?");
   ExpectError("measure " + Demo() + " --track dlib --out '" + out + "'", kUsage, "unknown option");  // no abbreviations
   ExpectError("mesure " + Demo(), kUsage, "unknown command 'mesure'; known: list, measure");
@@ -60,6 +60,20 @@ TEST_CASE("options of another tracker conflict") {
   ExpectError("measure " + Demo() + " --tracker replay --landmarks x.csv --model m.dat --out '" + out + "'", kUsage,
               "--model applies to tracker 'dlib', not 'replay'");
   ExpectError("measure " + Demo() + " --landmarks x.csv --out '" + out + "'", kUsage, "--landmarks applies to tracker 'replay'");
+}
+
+TEST_CASE("measure options without their measure, conflicting neutral choices, a neutral past the end") {
+  const std::string out = hemiface::testing::FreshDir("bad_measure_options");
+  ExpectError("measure " + Demo() + " --neutral-frame 3 --out '" + out + "'", kUsage,
+              "--neutral-frame applies to measure 'movement', which is not selected");
+  ExpectError("measure " + Demo() + " --texture-no-equalise --out '" + out + "'", kUsage, "applies to measure 'texture'");
+  ExpectError("measure " + Demo() + " -m movement --neutral-frame 3 --neutral-time 1 --out '" + out + "'", kUsage,
+              "at most one of --neutral-frame, --neutral-time, --neutral-landmarks");
+  ExpectError("measure " + Demo() + " -m movement --neutral-frame 100000 --out '" + out + "'", kUsage,
+              "neutral frame 100000 is past the end");
+  ExpectError("measure " + Demo() + " -m movement --neutral-landmarks '" + out + "/absent.pts' --out '" + out + "'", kInput,
+              "cannot read landmark file");
+  ExpectError("measure " + Demo() + " -m texture --texture-pixels-per-iod 2 --out '" + out + "'", kUsage, "pixels_per_iod");
 }
 
 TEST_CASE("an unwritable output folder and existing results are output errors") {

@@ -177,3 +177,61 @@ TEST_CASE("procrustes options reach the measure") {
   const nlohmann::json s = ReadJson(dir + "/summary.json");
   CHECK(s["measures"][0]["settings"]["region_weights"]["mouth"] == 2.0);
 }
+
+TEST_CASE("--measure all: every measure's columns, relations in summary.json, neutral recorded") {
+  const std::string dir = testing::FreshDir("cli_all");
+  const auto r = RunHemiface("measure '" + testing::DemoVideo() + "' --measure all --movement-scale --out '" + dir + "' --quiet");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const Table t = ReadTable(dir + "/frames.csv");
+  REQUIRE(t.rows.size() == 250);
+  CHECK(t.Column("movement_laterality") > 0);
+  CHECK(t.Column("texture_asym_mean") > 0);
+  CHECK(t.Column("procrustes_asym") > 0);
+  const nlohmann::json s = ReadJson(dir + "/summary.json");
+  for (const char* relation : {"share_left_moves_more", "pearson_left_right_movement", "pearson_asymmetry_movement",
+                               "pearson_shape_texture"}) {
+    CAPTURE(relation);
+    REQUIRE(s["relations"].contains(relation));
+    CHECK(s["relations"][relation]["frames"] == 250);
+    CHECK(s["relations"][relation]["frames_excluded"] == 0);
+  }
+  const auto& movement = s["measures"][0];
+  REQUIRE(movement["name"] == "movement");
+  const int neutral = movement["settings"]["neutral"]["frame"].get<int>();
+  CHECK(neutral >= 0);
+  CHECK(neutral < 75);  // within the first 3 s at 25 fps
+  // Pure head motion with scale allowed: the halves hardly move; the neutral frame itself not at all.
+  CHECK(s["statistics"]["movement"]["median"].get<double>() < 0.03);
+  CHECK(t.Value(static_cast<size_t>(neutral), "movement_px") < 1e-6);
+  // The same face throughout: texture asymmetry stays in a narrow band.
+  CHECK(s["statistics"]["texture_asym_mean"]["p95"].get<double>() < 1.5 * s["statistics"]["texture_asym_mean"]["median"].get<double>());
+}
+
+TEST_CASE("the neutral face by frame, by time and from a .pts file") {
+  const std::string dir = testing::FreshDir("cli_neutral");
+  auto run = [&](const std::string& option, const std::string& name) {
+    const auto r = RunHemiface("measure '" + DemoRun() + "/frames.csv' --tracker replay --measure movement " + option +
+                               " --out '" + dir + "/" + name + "' --quiet");
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    return ReadTable(dir + "/" + name + "/frames.csv");
+  };
+  const Table by_frame = run("--neutral-frame 40", "frame");
+  CHECK(by_frame.Value(40, "movement_px") < 1e-9);
+  CHECK(by_frame.Value(41, "movement_px") > 0);
+  const Table by_time = run("--neutral-time 1.6", "time");  // 1.6 s x 25 fps = frame 40
+  CHECK(by_time.Value(40, "movement_px") < 1e-9);
+  // Frame 40's landmarks as a .pts file (WritePts writes 1-based, ReadPts reads them back).
+  const Table demo = ReadTable(DemoRun() + "/frames.csv");
+  std::ofstream pts(dir + "/neutral.pts");
+  pts << "version: 1\nn_points: 68\n{\n";
+  for (int i = 0; i < 68; ++i)
+    pts << demo.rows[40][static_cast<size_t>(demo.Column("x_" + std::to_string(i)))] << " "
+        << demo.rows[40][static_cast<size_t>(demo.Column("y_" + std::to_string(i)))] << "\n";
+  pts << "}\n";
+  pts.close();
+  const Table by_file = run("--neutral-landmarks '" + dir + "/neutral.pts'", "file");
+  // The file is 1-based: every point is 1 px off frame 40 along both axes, a pure translation.
+  CHECK(by_file.Value(40, "movement_px") < 1e-6);
+}

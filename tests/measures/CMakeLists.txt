@@ -1,1 +1,3 @@
-hemiface_add_test(FOLDER measures UNIT procrustes_asymmetry LINK hemiface_measures)
+foreach(unit movement procrustes_asymmetry texture_reflection)
+  hemiface_add_test(FOLDER measures UNIT ${unit} LINK hemiface_measures)
+endforeach()

@@ -1,0 +1,92 @@
+#include "measures/movement.h"
+
+#include <doctest/doctest.h>
+
+#include <Eigen/Geometry>
+#include <random>
+
+#include "framework/errors.h"
+#include "tests/support/test_support.h"
+
+using namespace hemiface;
+
+namespace {
+
+std::vector<double> Move(const Points& neutral, const Points& current, bool allow_scale = false) {
+  MovementOptions options;
+  options.neutral = neutral;
+  options.allow_scale = allow_scale;
+  auto measure = CreateMovement(options, LandmarkScheme::IBug68());
+  TrackResult track;
+  track.success = true;
+  track.landmarks = Landmarks::AllVisible(current);
+  const MeasureResult r = measure->Compute(Frame(), track);
+  REQUIRE(r.valid);
+  return r.values;
+}
+
+Points Rigid(const Points& p, double angle, double scale, double tx, double ty) {
+  const Eigen::Matrix2d r = Eigen::Rotation2Dd(angle).toRotationMatrix();
+  return (scale * p * r.transpose()).rowwise() + Eigen::RowVector2d(tx, ty);
+}
+
+}  // namespace
+
+TEST_CASE("no movement for the neutral face itself or a rigid motion of it") {
+  const Points neutral = testing::RealFace68();
+  for (double v : {Move(neutral, neutral)[0], Move(neutral, Rigid(neutral, 0.3, 1.0, 20, -5))[2]}) CHECK(std::abs(v) < 1e-9);
+  CHECK(Move(neutral, Rigid(neutral, 0.0, 1.2, 0, 0))[2] > 1.0);                 // rigid: a zoom counts as movement
+  CHECK(std::abs(Move(neutral, Rigid(neutral, 0.2, 1.2, 3, 3), true)[2]) < 1e-9);  // unless scale is allowed
+}
+
+TEST_CASE("a left-only mouth pull moves the left half only: laterality +1") {
+  const Points neutral = testing::RealFace68();
+  Points smile = neutral;
+  smile(54, 0) += 6;  // subject's left mouth corner (image right) out and up
+  smile(54, 1) -= 4;
+  smile(64, 0) += 4;
+  const std::vector<double> v = Move(neutral, smile);
+  CHECK(v[0] > 0.5);
+  CHECK(v[1] < 1e-9);
+  CHECK(v[2] == doctest::Approx(0.5 * v[0]));
+  const double iod = (neutral.row(36) - neutral.row(45)).norm();
+  CHECK(v[3] == doctest::Approx(v[0] / iod));
+  CHECK(v[6] == doctest::Approx(1.0));
+  Points right_smile = neutral;
+  right_smile(48, 0) -= 6;
+  CHECK(Move(neutral, right_smile)[6] == doctest::Approx(-1.0));
+  const std::vector<double> both = Move(neutral, Rigid(neutral, 0, 1, 0, 0));
+  CHECK(std::isnan(both[6]));  // no movement at all: laterality undefined, not 0
+}
+
+TEST_CASE("the automatic neutral is a still, typical frame") {
+  const Points face = testing::RealFace68();
+  std::mt19937 random(7);
+  std::normal_distribution<double> noise(0.0, 0.3);
+  std::vector<NeutralCandidate> candidates;
+  for (int i = 0; i < 40; ++i) {
+    Points p = Rigid(face, 0.01 * i, 1.0 + 0.002 * i, 2.0 * i, 0);  // the head drifts: not movement
+    if (i >= 30) {  // the last quarter: a growing, changing expression (the mouth opens)
+      for (int m = 55; m <= 59; ++m) p(m, 1) += 2.5 * (i - 29);
+      p(54, 1) -= 1.5 * (i - 29);
+    }
+    for (Eigen::Index r = 0; r < p.rows(); ++r) p(r, 1) += noise(random);
+    candidates.push_back({i, i != 3, p});  // frame 3 lost
+  }
+  const int chosen = ChooseNeutralFrame(candidates);
+  CAPTURE(chosen);
+  CHECK(chosen >= 0);
+  CHECK(chosen < 30);
+  CHECK(chosen != 3);
+  std::vector<NeutralCandidate> none = {{0, false, Points()}};
+  CHECK(ChooseNeutralFrame(none) == -1);
+}
+
+TEST_CASE("bad neutral faces are usage errors") {
+  MovementOptions options;
+  CHECK_THROWS_AS(CreateMovement(options, LandmarkScheme::IBug68()), Error);
+  options.neutral = Points::Zero(68, 2);
+  std::string error;
+  CHECK_FALSE(options.Check(LandmarkScheme::IBug68(), &error));
+  CHECK(error.find("normalisation points coincide") != std::string::npos);
+}
