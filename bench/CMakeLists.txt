@@ -14,3 +14,9 @@ hemiface_add_executable(
   SRCS shape_predictor_bench.cc
   LINK hemiface_backends dlib::dlib
 )
+
+hemiface_add_executable(
+  NAME hemiface_stage_bench
+  SRCS stage_bench.cc
+  LINK hemiface_backends hemiface_measures
+)

@@ -17,7 +17,7 @@ talking_face_frames=1200
 configure=(-DCMAKE_BUILD_TYPE=Release)
 [ -f "$build/CMakeCache.txt" ] || configure+=(-DHEMIFACE_BUILD_TESTS=OFF)
 cmake -S "$root" -B "$build" "${configure[@]}" >/dev/null
-cmake --build "$build" -j1 --target hemiface_throughput_bench >/dev/null
+cmake --build "$build" -j1 --target hemiface_throughput_bench hemiface_stage_bench hemiface_shape_predictor_bench >/dev/null
 bench=$build/bench/hemiface_throughput_bench
 
 # The demo video's motion for 60 s instead of 10: start-up (the first full-frame detection,
@@ -27,6 +27,10 @@ demo=$build/demo/demo_60s.mp4
 
 echo "== demo video, 60 s (scripts/make_demo_video.sh) =="
 "$bench" "$demo"
+echo
+"$build/bench/hemiface_stage_bench" "$demo"
+echo
+"$build/bench/hemiface_shape_predictor_bench"
 
 talking_face=$data/videos/talking_face.mp4
 echo
