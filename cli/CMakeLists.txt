@@ -5,6 +5,7 @@ hemiface_add_executable(
     main.cc
     measure_command.cc
     option_parsing.cc
+    phantom_command.cc
   LINK
     hemiface_backends
     hemiface_measures

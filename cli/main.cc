@@ -17,6 +17,7 @@ constexpr const char* kUsage =
     "\n"
     "commands:\n"
     "  measure INPUT --out DIR   per-frame landmarks and facial asymmetry of a video or image folder\n"
+    "  phantom --out DIR         a validation video from a face photo, with known, injected asymmetry\n"
     "  list                      available trackers and measures\n"
     "\n"
     "'hemiface COMMAND --help' shows a command's options.\n"
@@ -38,8 +39,9 @@ int main(int argc, char** argv) {
   args.erase(args.begin());
   try {
     if (command == "measure") return hemiface::cli::RunMeasure(args);
+    if (command == "phantom") return hemiface::cli::RunPhantom(args);
     if (command == "list") return hemiface::cli::RunList(args);
-    throw hemiface::Error(hemiface::ErrorKind::kUsage, "unknown command '" + command + "'; known: list, measure");
+    throw hemiface::Error(hemiface::ErrorKind::kUsage, "unknown command '" + command + "'; known: list, measure, phantom");
   } catch (const hemiface::Error& e) {
     std::cerr << "hemiface: " << e.what() << "\n";
     return hemiface::ExitCode(e.kind());

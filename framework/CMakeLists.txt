@@ -5,6 +5,7 @@ hemiface_add_library(
     file_hash.cc
     frames_csv.cc
     landmark_scheme.cc
+    phantom.cc
     piecewise_affine.cc
     pipeline.cc
     procrustes.cc

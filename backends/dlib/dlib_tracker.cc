@@ -29,6 +29,8 @@ constexpr double kVerifyFacePixels = 100.0;
 // the face leaving) instead of at the next verify_interval.
 constexpr double kMinPatchSimilarity = 0.6;
 constexpr int kPatchSize = 32;
+// Passes through the landmark-derived box after a detection (it settles in 2-4 on 300-W faces).
+constexpr int kMaxRefinements = 5;
 
 struct Box {
   double cx = 0, cy = 0, side = 0;  // centre and side of a square box, in image pixels
@@ -125,7 +127,17 @@ class DlibTrackerImpl final : public Tracker {
       result.message = lost.empty() ? "no face detected" : "no face detected (" + lost + ")";
       return result;
     }
-    Points points = Predict(image, kDetectorBox.Apply(Predict(image, detection.box)));
+    // Refine through the landmark-derived box until it settles, so a detected frame agrees
+    // with the tracked frames that follow it (one pass can leave the mouth ~9 px wider).
+    Points points = Predict(image, detection.box);
+    Box box = kDetectorBox.Apply(points);
+    for (int pass = 0; pass < kMaxRefinements; ++pass) {
+      points = Predict(image, box);
+      const Box next = kDetectorBox.Apply(points);
+      const bool settled = std::hypot(next.cx - box.cx, next.cy - box.cy) < 0.5 && std::abs(next.side - box.side) < 0.5;
+      box = next;
+      if (settled) break;
+    }
     score_ = detection.score;
     frames_since_verify_ = 0;
     reference_patch_ = FacePatch(frame.image, points);

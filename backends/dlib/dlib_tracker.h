@@ -8,7 +8,7 @@
 //     whenever the face is lost; the face is chosen by `face` when several are present.
 //   * Otherwise the shape predictor starts from a box derived from the previous frame's
 //     landmarks (dlib's box-to-landmarks relation, measured on 300-W faces); a fresh
-//     detection is refined once through the same relation, so detected and tracked frames
+//     detection is refined through the same relation until the box settles, so detected and tracked frames
 //     are consistent.
 //   * Loss: every `verify_interval` frames, and at once whenever the face's appearance
 //     changes (normalised cross-correlation of an upright 32x32 grey face patch with the

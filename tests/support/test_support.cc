@@ -3,11 +3,15 @@
 #include <sys/wait.h>
 
 #include <array>
+#include <cassert>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <stdexcept>
 
+#include "framework/csv.h"
 #include "framework/landmark_scheme.h"
 
 namespace hemiface::testing {
@@ -39,14 +43,14 @@ std::string FreshDir(const std::string& name) {
 
 Points RealFace68() {
   static const int kPoints[68][2] = {
-      {180, 205}, {182, 225}, {186, 247}, {190, 269}, {198, 289}, {209, 308}, {225, 321}, {245, 329}, {267, 332},
-      {289, 329}, {309, 321}, {325, 308}, {337, 288}, {347, 267}, {351, 245}, {354, 221}, {354, 198}, {192, 183},
-      {198, 169}, {212, 161}, {228, 162}, {242, 168}, {285, 165}, {299, 156}, {316, 154}, {331, 160}, {339, 174},
-      {266, 188}, {266, 205}, {267, 221}, {267, 237}, {246, 246}, {257, 249}, {268, 252}, {279, 249}, {289, 245},
-      {212, 195}, {219, 187}, {230, 187}, {239, 195}, {230, 197}, {220, 197}, {291, 192}, {300, 184}, {311, 183},
-      {319, 190}, {311, 193}, {301, 193}, {232, 281}, {244, 273}, {258, 271}, {267, 273}, {277, 270}, {289, 272},
-      {301, 277}, {290, 284}, {278, 288}, {268, 290}, {257, 289}, {244, 286}, {238, 280}, {257, 278}, {267, 279},
-      {277, 277}, {295, 277}, {278, 278}, {268, 280}, {258, 279}
+      {172, 202}, {176, 224}, {182, 245}, {187, 266}, {195, 287}, {206, 305}, {222, 319}, {243, 329}, {267, 331},
+      {290, 328}, {308, 318}, {324, 304}, {335, 284}, {342, 263}, {345, 240}, {348, 217}, {349, 193}, {185, 189},
+      {192, 173}, {209, 165}, {227, 164}, {244, 171}, {282, 168}, {298, 160}, {315, 159}, {330, 165}, {338, 180},
+      {264, 189}, {266, 205}, {267, 221}, {268, 237}, {246, 245}, {257, 249}, {268, 252}, {278, 248}, {288, 245},
+      {208, 195}, {216, 188}, {227, 187}, {238, 195}, {228, 196}, {217, 197}, {290, 193}, {300, 184}, {310, 184},
+      {318, 190}, {311, 193}, {300, 194}, {231, 277}, {244, 273}, {258, 271}, {267, 273}, {278, 270}, {290, 272},
+      {302, 276}, {291, 283}, {278, 288}, {268, 289}, {258, 288}, {244, 285}, {236, 277}, {257, 278}, {267, 278},
+      {278, 277}, {298, 276}, {278, 278}, {268, 279}, {258, 278}
   };
   Points p(68, 2);
   for (int i = 0; i < 68; ++i) p.row(i) << kPoints[i][0], kPoints[i][1];
@@ -66,6 +70,52 @@ Points SymmetricFace68() {
     symmetric(i, 1) = 0.5 * (p(i, 1) + p(j, 1));
   }
   return symmetric;
+}
+
+namespace {
+
+// Centred sums: sxx, syy, sxy.
+std::array<double, 3> CentredSums(const std::vector<double>& x, const std::vector<double>& y) {
+  assert(x.size() == y.size() && x.size() >= 2);
+  double mean_x = 0, mean_y = 0;
+  for (size_t i = 0; i < x.size(); ++i) mean_x += x[i], mean_y += y[i];
+  mean_x /= static_cast<double>(x.size());
+  mean_y /= static_cast<double>(y.size());
+  std::array<double, 3> sums = {0, 0, 0};
+  for (size_t i = 0; i < x.size(); ++i) {
+    sums[0] += (x[i] - mean_x) * (x[i] - mean_x);
+    sums[1] += (y[i] - mean_y) * (y[i] - mean_y);
+    sums[2] += (x[i] - mean_x) * (y[i] - mean_y);
+  }
+  return sums;
+}
+
+}  // namespace
+
+double Pearson(const std::vector<double>& x, const std::vector<double>& y) {
+  const std::array<double, 3> s = CentredSums(x, y);
+  return s[2] / std::sqrt(s[0] * s[1]);
+}
+
+double LeastSquaresSlope(const std::vector<double>& x, const std::vector<double>& y) {
+  const std::array<double, 3> s = CentredSums(x, y);
+  return s[2] / s[0];
+}
+
+std::vector<double> ReadCsvColumn(const std::string& path, const std::string& column) {
+  CsvReader reader(path);
+  const int index = reader.Column(column);
+  if (index < 0) throw std::runtime_error("'" + path + "' has no column '" + column + "'");
+  std::vector<double> values;
+  std::vector<std::string> fields;
+  while (reader.Next(&fields)) {
+    const std::string& field = fields.at(static_cast<size_t>(index));
+    double value = NAN;
+    if (!field.empty() && !ParseFiniteDouble(field, &value))
+      throw std::runtime_error("'" + path + "' line " + std::to_string(reader.line_number()) + ": '" + field + "' is not a number");
+    values.push_back(value);
+  }
+  return values;
 }
 
 CommandResult RunHemiface(const std::string& args) {

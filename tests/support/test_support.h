@@ -2,6 +2,7 @@
 // Helpers shared by the tests: paths, synthetic faces, running the hemiface binary.
 
 #include <string>
+#include <vector>
 
 #include "framework/landmarks.h"
 
@@ -24,11 +25,20 @@ std::string SharedDataOrSkip(const std::string& relative);
 // A fresh empty folder under the build tree for one test.
 std::string FreshDir(const std::string& name);
 
-// Landmarks of a real face: the dlib tracker's output on the Grace Hopper photo as decoded
+// Landmarks of a real face: the dlib tracker's output on the Grace Hopper photo (rounded) as decoded
 // by cv::imread (FFmpeg's JPEG decoding differs slightly, and so do the landmarks).
 Points RealFace68();
 // RealFace68 made exactly mirror-symmetric about x = 0 (midline points on x = 0).
 Points SymmetricFace68();
+
+// Pearson correlation of x and y, and the least-squares slope of y on x (y = a + slope x).
+// requires: equal sizes >= 2, x not constant.
+double Pearson(const std::vector<double>& x, const std::vector<double>& y);
+double LeastSquaresSlope(const std::vector<double>& x, const std::vector<double>& y);
+
+// One column of a CSV file as numbers (empty fields are NaN). Throws std::runtime_error if
+// the column is missing or a field is not a number.
+std::vector<double> ReadCsvColumn(const std::string& path, const std::string& column);
 
 struct CommandResult {
   int exit_code = -1;

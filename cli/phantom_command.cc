@@ -1,0 +1,225 @@
+// `hemiface phantom --out DIR`: a validation video made from a real face photo, with known,
+// injected asymmetry, its ground-truth landmarks and the asymmetry injected in every frame.
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <opencv2/core/version.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "backends/builtin_trackers.h"
+#include "cli/commands.h"
+#include "cli/option_parsing.h"
+#include "framework/errors.h"
+#include "framework/file_hash.h"
+#include "framework/frames_csv.h"
+#include "framework/phantom.h"
+#include "framework/pts_io.h"
+#include "framework/time_format.h"
+#include "framework/version.h"
+
+namespace hemiface::cli {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr const char* kDefaultImage = "/usr/share/matplotlib/mpl-data/sample_data/grace_hopper.jpg";
+constexpr const char* kOutputFiles[] = {"video.avi", "landmarks.csv", "truth.csv", "phantom.json"};
+
+struct Settings {
+  std::string script, image, landmarks, out;
+  bool no_symmetrise = false, overwrite = false;
+};
+
+po::options_description PhantomOptions(Settings* s) {
+  po::options_description options("Options");
+  options.add_options()
+      ("help,h", "show this help")
+      ("script", po::value(&s->script), "expression script (default: the built-in script shown below)")
+      ("image", po::value(&s->image)->default_value(kDefaultImage), "photo of a face, neutral and frontal")
+      ("landmarks", po::value(&s->landmarks), "the photo's neutral landmarks (.pts, 68 points; default: the dlib tracker's)")
+      ("no-symmetrise", po::bool_switch(&s->no_symmetrise), "keep the photo's own asymmetry in the neutral face (default: warp it to its nearest symmetric shape)")
+      ("out,o", po::value(&s->out), "output folder (required): video.avi, landmarks.csv, truth.csv, phantom.json")
+      ("overwrite", po::bool_switch(&s->overwrite), "replace a phantom already in the output folder");
+  return options;
+}
+
+cv::Mat ReadImage(const std::string& path) {
+  if (!fs::is_regular_file(path)) throw Error(ErrorKind::kInput, "cannot read image '" + path + "': no such file");
+  cv::Mat image = cv::imread(path, cv::IMREAD_COLOR);
+  if (image.empty()) throw Error(ErrorKind::kInput, "cannot read image '" + path + "': not an image OpenCV can decode");
+  return image;
+}
+
+// The photo's landmarks from the dlib tracker, as `hemiface measure` would find them.
+Points TrackPhoto(const cv::Mat& image, const std::string& image_path, nlohmann::json* source) {
+  TrackerRegistry trackers("tracker");
+  RegisterBuiltinTrackers(&trackers);
+  const std::unique_ptr<Tracker> tracker = trackers.Get("dlib").create(TrackerConfig());
+  Frame frame;
+  frame.image = image;
+  frame.starts_sequence = true;
+  const TrackResult result = tracker->Track(frame);
+  if (!result.success)
+    throw Error(ErrorKind::kData, "the dlib tracker found no face in '" + image_path + "' (" + result.message +
+                                      "); give its landmarks with --landmarks FILE.pts");
+  *source = {{"kind", "tracker"}, {"tracker", "dlib"}, {"confidence", result.confidence}, {"settings", tracker->Describe()}};
+  return result.landmarks.points;
+}
+
+// Lossless FFV1 when FFmpeg can write it; otherwise OpenCV's own MJPEG writer at quality 95.
+cv::VideoWriter OpenVideo(const std::string& path, double fps, cv::Size size, nlohmann::json* description) {
+  cv::VideoWriter writer(path, cv::CAP_FFMPEG, cv::VideoWriter::fourcc('F', 'F', 'V', '1'), fps, size);
+  if (writer.isOpened()) {
+    *description = {{"codec", "FFV1"}, {"lossless", true}};
+    return writer;
+  }
+  writer.open(path, cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps, size,
+              {cv::VIDEOWRITER_PROP_QUALITY, 95});
+  if (!writer.isOpened()) throw Error(ErrorKind::kOutput, "cannot write video '" + path + "' (neither FFV1 nor MJPG)");
+  *description = {{"codec", "MJPG"}, {"lossless", false}, {"quality", 95}};
+  return writer;
+}
+
+nlohmann::json PointsToJson(const Points& points) {
+  nlohmann::json j = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < points.rows(); ++i) j.push_back({points(i, 0), points(i, 1)});
+  return j;
+}
+
+nlohmann::json SegmentsToJson(const PhantomScript& script) {
+  nlohmann::json j = nlohmann::json::array();
+  for (const PhantomSegment& s : script.segments)
+    j.push_back({{"line", s.line}, {"seconds", s.duration_s}, {"expression", ToString(s.expression)}, {"side", ToString(s.side)},
+                 {"amount", s.amount}, {"dx", s.dx}, {"dy", s.dy}});
+  return j;
+}
+
+void WriteJson(const nlohmann::json& j, const std::string& path) {
+  const std::string temporary = path + ".tmp";
+  {
+    std::ofstream out(temporary);
+    out << j.dump(2) << "\n";
+    if (!out) throw Error(ErrorKind::kOutput, "cannot write '" + path + "'");
+  }
+  std::error_code ec;
+  fs::rename(temporary, path, ec);
+  if (ec) throw Error(ErrorKind::kOutput, "cannot write '" + path + "': " + ec.message());
+}
+
+}  // namespace
+
+int RunPhantom(const std::vector<std::string>& args) {
+  Settings s;
+  const po::options_description options = PhantomOptions(&s);
+  po::variables_map vm;
+  ParseStrict("phantom", args, options, po::positional_options_description(), &vm);
+  if (vm.count("help")) {
+    std::cout << "usage: hemiface phantom [--script FILE] [--image FILE] [--landmarks FILE.pts] --out DIR [--overwrite]\n\n"
+                 "Warps a face photo into a video of scripted expressions with known, injected asymmetry.\n"
+                 "Writes DIR/video.avi, its ground-truth landmarks DIR/landmarks.csv (frames.csv format, for\n"
+                 "'hemiface measure DIR/video.avi --tracker replay --landmarks DIR/landmarks.csv'), the injected\n"
+                 "asymmetry per frame DIR/truth.csv, and the settings DIR/phantom.json.\n"
+              << options << "\nThe default script (the format is described in README.md, 'Validation phantoms'):\n\n"
+              << kDefaultPhantomScript;
+    return 0;
+  }
+  if (s.out.empty()) throw Error(ErrorKind::kUsage, "missing --out DIR (see 'hemiface phantom --help')");
+
+  // Validate and read everything before touching the output folder.
+  std::string script_text = kDefaultPhantomScript;
+  const PhantomScript script =
+      s.script.empty() ? ParsePhantomScript(script_text, "default script") : ReadPhantomScript(s.script, &script_text);
+  const cv::Mat image = ReadImage(s.image);
+  nlohmann::json photo_source;
+  Points photo_landmarks;
+  if (s.landmarks.empty()) {
+    photo_landmarks = TrackPhoto(image, s.image, &photo_source);
+  } else {
+    photo_landmarks = ReadPts(s.landmarks, 68);
+    photo_source = {{"kind", "pts"}, {"path", s.landmarks}, {"sha256", Sha256OfFile(s.landmarks)}};
+  }
+  PhantomRendererOptions renderer_options;
+  renderer_options.symmetrise = !s.no_symmetrise;
+  const PhantomRenderer renderer(image, photo_landmarks, renderer_options);
+  const int64_t frames = script.FrameCount();
+  for (int64_t k = 0; k < frames; ++k) renderer.CheckUnfolded(PhantomStateAt(script, k));
+
+  std::error_code ec;
+  fs::create_directories(s.out, ec);
+  if (ec || !fs::is_directory(s.out)) throw Error(ErrorKind::kOutput, "cannot create output folder '" + s.out + "'");
+  auto in_out = [&](const char* name) { return (fs::path(s.out) / name).string(); };
+  if (!s.overwrite)
+    for (const char* name : kOutputFiles)
+      if (fs::exists(in_out(name)))
+        throw Error(ErrorKind::kOutput, "output folder '" + s.out + "' already holds a phantom; pass --overwrite to replace it");
+  // phantom.json is written last, so a folder with it holds a complete phantom.
+  fs::remove(in_out("phantom.json"), ec);
+
+  nlohmann::json video;
+  cv::VideoWriter writer = OpenVideo(in_out("video.avi"), script.fps, image.size(), &video);
+  FramesCsvWriter landmarks_csv(in_out("landmarks.csv"), 68, {});
+  std::ofstream truth(in_out("truth.csv"));
+  if (!truth) throw Error(ErrorKind::kOutput, "cannot create '" + in_out("truth.csv") + "'");
+  truth << "frame,timestamp,segment,expression,side,amount_left,amount_right,pan_x,pan_y,injected_asym\n";
+  char row[256];
+  for (int64_t k = 0; k < frames; ++k) {
+    const PhantomState state = PhantomStateAt(script, k);
+    writer.write(renderer.Render(state));
+    Frame frame;
+    frame.index = k;
+    frame.timestamp_s = state.timestamp_s;
+    TrackResult track;
+    track.success = true;
+    track.confidence = 1.0;
+    track.landmarks = Landmarks::AllVisible(renderer.Landmarks(state));
+    landmarks_csv.Consume(frame, track, {});
+    std::snprintf(row, sizeof(row), "%lld,%.6f,%d,%s,%s,%.6f,%.6f,%.4f,%.4f,%.9g\n", static_cast<long long>(k),
+                  state.timestamp_s, state.segment, ToString(state.expression), ToString(state.side), state.amount_left,
+                  state.amount_right, state.pan.x(), state.pan.y(), renderer.InjectedAsymmetry(state));
+    truth << row;
+  }
+  writer.release();
+  landmarks_csv.Close();
+  truth.close();
+  if (!truth) throw Error(ErrorKind::kOutput, "write error on '" + in_out("truth.csv") + "'");
+  if (!fs::is_regular_file(in_out("video.avi")) || fs::file_size(in_out("video.avi")) == 0)
+    throw Error(ErrorKind::kOutput, "write error on '" + in_out("video.avi") + "'");
+
+  video["file"] = "video.avi";
+  video["width"] = image.cols;
+  video["height"] = image.rows;
+  nlohmann::json settings;
+  settings["hemiface_version"] = kVersion;
+  settings["command"] = "phantom";
+  settings["created"] = NowIso8601();
+  settings["script"] = {{"source", s.script.empty() ? "built-in default" : s.script}, {"text", script_text},
+                        {"segments", SegmentsToJson(script)}};
+  settings["image"] = {{"path", s.image}, {"sha256", Sha256OfFile(s.image)}, {"width", image.cols}, {"height", image.rows}};
+  settings["photo_landmarks"] = photo_source;
+  settings["photo_landmarks"]["points"] = PointsToJson(photo_landmarks);
+  settings["neutral"] = {{"symmetrised", renderer_options.symmetrise}, {"points", PointsToJson(renderer.neutral())}};
+  settings["model"] = renderer_options.model.ToJson();
+  settings["injected_asym"] =
+      "RMS over the iBUG 68 mirror pairs (l, r) and midline points (m, m) of |d_l - Reflect(d_r)| / 2, divided by the "
+      "neutral inter-ocular distance |p45 - p36|; d = displacement from neutral excluding the pan, Reflect negates the "
+      "component along the eye line";
+  settings["fps"] = script.fps;
+  settings["frames"] = frames;
+  settings["duration_s"] = script.DurationSeconds();
+  settings["video"] = video;
+  settings["options"] = OptionsToJson(options, vm);
+  settings["versions"] = {{"hemiface", kVersion}, {"opencv", CV_VERSION}};
+  WriteJson(settings, in_out("phantom.json"));
+
+  std::cout << "phantom: " << frames << " frames at " << script.fps << " fps, " << image.cols << "x" << image.rows << ", "
+            << video["codec"].get<std::string>() << (video["lossless"].get<bool>() ? " (lossless)" : "") << "\n"
+            << "video:     " << in_out("video.avi") << "\n"
+            << "landmarks: " << in_out("landmarks.csv") << "\n"
+            << "truth:     " << in_out("truth.csv") << "\n"
+            << "settings:  " << in_out("phantom.json") << "\n";
+  return 0;
+}
+
+}  // namespace hemiface::cli

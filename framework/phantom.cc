@@ -1,0 +1,452 @@
+#include "framework/phantom.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "framework/csv.h"
+#include "framework/errors.h"
+#include "framework/procrustes.h"
+
+namespace hemiface {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+// Segment boundaries are sums of decimal durations, so t = k / fps lands on a boundary only
+// up to rounding; this tolerance puts such a frame into the segment that starts there.
+constexpr double kTimeTolerance = 1e-9;
+
+const std::map<std::string, PhantomExpression>& Expressions() {
+  static const std::map<std::string, PhantomExpression> expressions = {
+      {"brow", PhantomExpression::kBrow},         {"eye_close", PhantomExpression::kEyeClose},
+      {"neutral", PhantomExpression::kNeutral},   {"pan", PhantomExpression::kPan},
+      {"mouth_pull", PhantomExpression::kMouthPull}, {"smile", PhantomExpression::kSmile}};
+  return expressions;
+}
+
+std::string Join(const std::vector<std::string>& names) {
+  std::string joined;
+  for (const std::string& n : names) joined += (joined.empty() ? "" : ", ") + n;
+  return joined;
+}
+
+// The keys each expression takes.
+std::vector<std::string> KeysOf(PhantomExpression expression) {
+  switch (expression) {
+    case PhantomExpression::kNeutral: return {};
+    case PhantomExpression::kPan: return {"dx", "dy"};
+    default: return {"amount", "side"};
+  }
+}
+
+std::vector<std::string> Tokens(const std::string& line) {
+  std::istringstream stream(line.substr(0, line.find('#')));
+  std::vector<std::string> tokens;
+  std::string token;
+  while (stream >> token) tokens.push_back(token);
+  return tokens;
+}
+
+// True when `text` as a whole is a decimal number (finite or not), so "-1" and "inf" get a
+// range message rather than a syntax one.
+bool LooksNumeric(const std::string& text) {
+  char* end = nullptr;
+  std::strtod(text.c_str(), &end);
+  return !text.empty() && end == text.c_str() + text.size();
+}
+
+enum class Bound { kAny, kNonNegative, kPositive };
+
+class LineParser {
+ public:
+  LineParser(const std::string& source_name, int line) : prefix_("'" + source_name + "' line " + std::to_string(line) + ": ") {}
+
+  [[noreturn]] void Fail(const std::string& what) const { throw Error(ErrorKind::kData, prefix_ + what); }
+
+  double Number(const std::string& name, const std::string& text, Bound bound) const {
+    double value = 0;
+    const bool finite = ParseFiniteDouble(text, &value);
+    switch (bound) {
+      case Bound::kAny:
+        if (!finite) Fail(name + " must be a finite number, got '" + text + "'");
+        break;
+      case Bound::kNonNegative:
+        if (!finite || value < 0) Fail(name + " must be a finite number >= 0, got '" + text + "'");
+        break;
+      case Bound::kPositive:
+        if (!finite || value <= 0) Fail(name + " must be a finite number > 0, got '" + text + "'");
+        break;
+    }
+    return value;
+  }
+
+ private:
+  std::string prefix_;
+};
+
+PhantomSegment ParseSegment(const std::vector<std::string>& tokens, const LineParser& parser) {
+  PhantomSegment segment;
+  segment.duration_s = parser.Number("SECONDS", tokens[0], Bound::kPositive);
+  if (tokens.size() < 2) parser.Fail("segment of " + tokens[0] + " s has no EXPRESSION");
+  const auto found = Expressions().find(tokens[1]);
+  if (found == Expressions().end()) {
+    std::vector<std::string> known;
+    for (const auto& entry : Expressions()) known.push_back(entry.first);
+    parser.Fail("unknown expression '" + tokens[1] + "'; known: " + Join(known));
+  }
+  segment.expression = found->second;
+  const std::vector<std::string> allowed = KeysOf(segment.expression);
+  std::vector<std::string> seen;
+  for (size_t i = 2; i < tokens.size(); ++i) {
+    const std::string& token = tokens[i];
+    const size_t eq = token.find('=');
+    if (eq == std::string::npos || eq == 0) parser.Fail("expected KEY=VALUE, got '" + token + "'");
+    const std::string key = token.substr(0, eq), value = token.substr(eq + 1);
+    if (key != "side" && key != "amount" && key != "dx" && key != "dy")
+      parser.Fail("unknown key '" + key + "'; known: amount, dx, dy, side");
+    if (std::find(allowed.begin(), allowed.end(), key) == allowed.end())
+      parser.Fail("key '" + key + "' does not apply to " + tokens[1] + " (" + tokens[1] + " takes " +
+                  (allowed.empty() ? std::string("no keys") : Join(allowed)) + ")");
+    if (std::find(seen.begin(), seen.end(), key) != seen.end()) parser.Fail("key '" + key + "' given twice");
+    seen.push_back(key);
+    if (key == "side") {
+      if (value == "left") segment.side = PhantomSide::kLeft;
+      else if (value == "right") segment.side = PhantomSide::kRight;
+      else if (value == "both") segment.side = PhantomSide::kBoth;
+      else parser.Fail("side must be left, right or both, got '" + value + "'");
+    } else if (key == "amount") {
+      segment.amount = parser.Number("amount", value, Bound::kNonNegative);
+      // At 1 the lid has moved the model's fullest way towards the lower lid; much beyond it
+      // would pass the lower lid, whatever the face.
+      if (segment.expression == PhantomExpression::kEyeClose && segment.amount > 1)
+        parser.Fail("eye_close amount must be <= 1 (the model's fullest closure), got '" + value + "'");
+    } else {
+      (key == "dx" ? segment.dx : segment.dy) = parser.Number(key, value, Bound::kAny);
+    }
+  }
+  return segment;
+}
+
+// Unit vectors of the face's own axes: `across` from the subject's right outer eye corner to
+// the left one, `up` perpendicular to it towards the brows (image y points down).
+struct FaceAxes {
+  Eigen::Vector2d across, up;
+  double iod;
+};
+
+FaceAxes AxesOf(const Points& neutral, int right_corner, int left_corner) {
+  const Eigen::Vector2d span = (neutral.row(left_corner) - neutral.row(right_corner)).transpose();
+  FaceAxes axes;
+  axes.iod = span.norm();
+  axes.across = span / axes.iod;
+  axes.up = Eigen::Vector2d(axes.across.y(), -axes.across.x());
+  return axes;
+}
+
+}  // namespace
+
+const char* ToString(PhantomExpression expression) {
+  switch (expression) {
+    case PhantomExpression::kNeutral: return "neutral";
+    case PhantomExpression::kSmile: return "smile";
+    case PhantomExpression::kBrow: return "brow";
+    case PhantomExpression::kEyeClose: return "eye_close";
+    case PhantomExpression::kMouthPull: return "mouth_pull";
+    case PhantomExpression::kPan: return "pan";
+  }
+  return "?";
+}
+
+const char* ToString(PhantomSide side) {
+  switch (side) {
+    case PhantomSide::kLeft: return "left";
+    case PhantomSide::kRight: return "right";
+    case PhantomSide::kBoth: return "both";
+  }
+  return "?";
+}
+
+const char* const kDefaultPhantomScript =
+    "# hemiface phantom default script: each expression alone, then a pan.\n"
+    "fps 25\n"
+    "# SECONDS EXPRESSION [side=left|right|both] [amount=A] [dx=PX] [dy=PX]\n"
+    "1.0 neutral\n"
+    "2.0 smile side=both amount=1\n"
+    "2.0 smile side=left amount=1\n"
+    "2.0 smile side=right amount=1\n"
+    "2.0 brow side=left amount=1\n"
+    "2.0 eye_close side=right amount=1\n"
+    "3.0 pan dx=60 dy=0\n";
+
+double PhantomScript::DurationSeconds() const {
+  double total = 0;
+  for (const PhantomSegment& s : segments) total += s.duration_s;
+  return total;
+}
+
+int64_t PhantomScript::FrameCount() const {
+  return static_cast<int64_t>(std::ceil(DurationSeconds() * fps - kTimeTolerance * fps));
+}
+
+PhantomScript ParsePhantomScript(const std::string& text, const std::string& source_name) {
+  PhantomScript script;
+  int fps_line = 0;
+  std::istringstream in(text);
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    const std::vector<std::string> tokens = Tokens(line);
+    if (tokens.empty()) continue;
+    const LineParser parser(source_name, number);
+    if (tokens[0] == "fps") {
+      if (fps_line > 0) parser.Fail("fps given twice (first on line " + std::to_string(fps_line) + ")");
+      if (tokens.size() < 2) parser.Fail("fps needs a value");
+      if (tokens.size() > 2) parser.Fail("fps takes one value, got " + std::to_string(tokens.size() - 1));
+      script.fps = parser.Number("fps", tokens[1], Bound::kPositive);
+      fps_line = number;
+    } else if (LooksNumeric(tokens[0])) {
+      script.segments.push_back(ParseSegment(tokens, parser));
+      script.segments.back().line = number;
+    } else {
+      parser.Fail("expected 'fps N' or 'SECONDS EXPRESSION [KEY=VALUE ...]', got '" + tokens[0] + "'");
+    }
+  }
+  if (script.segments.empty())
+    throw Error(ErrorKind::kData, "'" + source_name + "': no segments, so the total duration is 0 s");
+  if (script.FrameCount() < 1) {
+    std::ostringstream what;
+    what << "'" << source_name << "': the total duration " << script.DurationSeconds() << " s at " << script.fps
+         << " fps is shorter than one frame";
+    throw Error(ErrorKind::kData, what.str());
+  }
+  return script;
+}
+
+PhantomScript ReadPhantomScript(const std::string& path, std::string* text) {
+  std::ifstream in(path);
+  if (!in) throw Error(ErrorKind::kInput, "cannot read script '" + path + "'");
+  std::ostringstream contents;
+  contents << in.rdbuf();
+  if (in.bad()) throw Error(ErrorKind::kInput, "cannot read script '" + path + "'");
+  if (text) *text = contents.str();
+  return ParsePhantomScript(contents.str(), path);
+}
+
+PhantomState PhantomStateAt(const PhantomScript& script, int64_t frame) {
+  assert(frame >= 0 && frame < script.FrameCount());
+  PhantomState state;
+  state.frame = frame;
+  state.timestamp_s = static_cast<double>(frame) / script.fps;
+  double start = 0;
+  for (size_t i = 0; i < script.segments.size(); ++i) {
+    const PhantomSegment& s = script.segments[i];
+    const double end = start + s.duration_s;
+    const bool last = i + 1 == script.segments.size();
+    if (state.timestamp_s < end - kTimeTolerance || last) {
+      const double progress = std::clamp((state.timestamp_s - start) / s.duration_s, 0.0, 1.0);
+      state.segment = static_cast<int>(i);
+      state.expression = s.expression;
+      state.side = s.side;
+      if (s.expression == PhantomExpression::kPan) {
+        state.pan += progress * Eigen::Vector2d(s.dx, s.dy);
+      } else if (s.expression != PhantomExpression::kNeutral) {
+        const double ramp = std::sin(kPi * progress);
+        const double amount = s.amount * ramp * ramp;
+        if (s.side != PhantomSide::kRight) state.amount_left = amount;
+        if (s.side != PhantomSide::kLeft) state.amount_right = amount;
+      }
+      return state;
+    }
+    if (s.expression == PhantomExpression::kPan) state.pan += Eigen::Vector2d(s.dx, s.dy);
+    start = end;
+  }
+  return state;
+}
+
+nlohmann::json PhantomModel::ToJson() const {
+  return {{"units", "neutral inter-ocular distance |p45 - p36| per unit amount; eye_close: fraction of the lid gap"},
+          {"smile_out", smile_out},
+          {"smile_up", smile_up},
+          {"brow_up", brow_up},
+          {"eye_close", eye_close},
+          {"mouth_pull_out", mouth_pull_out},
+          {"mouth_pull_up", mouth_pull_up}};
+}
+
+Points PhantomDisplacement(const Points& neutral, PhantomExpression expression, double amount_left, double amount_right,
+                           const PhantomModel& model) {
+  assert(neutral.rows() == 68);
+  const FaceAxes axes = AxesOf(neutral, 36, 45);
+  Points d = Points::Zero(neutral.rows(), 2);
+  // The subject's left side, then the right; `outward` is +across on the left, -across on the right.
+  // A point that follows the mouth corner with fractions (outward, up) of its movement.
+  struct Follower {
+    int point;
+    double outward, up;
+  };
+  struct Side {
+    double amount;
+    double outward;
+    std::vector<Follower> smile;
+    std::vector<int> brow;
+    std::vector<std::pair<int, int>> lids;  // (upper, lower below it)
+  };
+  const Side sides[2] = {
+      {amount_left, +1.0,
+       {{54, 1, 1}, {64, 1, 1}, {53, 0.5, 0.9}, {63, 0.5, 0.9}, {52, 0.2, 0.7}, {55, 0.5, 0.5}, {65, 0.5, 0.9},
+        {56, 0.3, 0.4}, {12, 0.2, 0.3}, {13, 0.15, 0.25}},
+       {22, 23, 24, 25, 26}, {{43, 47}, {44, 46}}},
+      {amount_right, -1.0,
+       {{48, 1, 1}, {60, 1, 1}, {49, 0.5, 0.9}, {61, 0.5, 0.9}, {50, 0.2, 0.7}, {59, 0.5, 0.5}, {67, 0.5, 0.9},
+        {58, 0.3, 0.4}, {4, 0.2, 0.3}, {3, 0.15, 0.25}},
+       {17, 18, 19, 20, 21}, {{37, 41}, {38, 40}}}};
+  for (const Side& side : sides) {
+    if (side.amount == 0) continue;
+    const double scale = side.amount * axes.iod;
+    switch (expression) {
+      case PhantomExpression::kSmile:
+        for (const Follower& f : side.smile)
+          d.row(f.point) = (scale * (f.outward * model.smile_out * side.outward * axes.across +
+                                     f.up * model.smile_up * axes.up))
+                               .transpose();
+        break;
+      case PhantomExpression::kBrow:
+        for (int i : side.brow) d.row(i) = scale * model.brow_up * axes.up.transpose();
+        break;
+      case PhantomExpression::kMouthPull: {
+        // A smooth sideways stretch of that half of the mouth: each point moves in proportion
+        // to its distance from the mouth's midline, the corner the most, so no triangle folds.
+        const Eigen::Vector2d centre =
+            0.25 * (neutral.row(51) + neutral.row(57) + neutral.row(62) + neutral.row(66)).transpose();
+        const int corner = side.outward > 0 ? 54 : 48;
+        const double half_width = (neutral.row(corner).transpose() - centre).dot(side.outward * axes.across);
+        for (int i = 48; i <= 67; ++i) {
+          const double from_midline = (neutral.row(i).transpose() - centre).dot(side.outward * axes.across);
+          if (from_midline <= 0 || half_width <= 0) continue;
+          const double f = std::min(1.0, from_midline / half_width);
+          d.row(i) += (scale * f * (model.mouth_pull_out * side.outward * axes.across + model.mouth_pull_up * axes.up))
+                          .transpose();
+        }
+        break;
+      }
+      case PhantomExpression::kEyeClose:
+        for (const auto& [upper, lower] : side.lids)
+          d.row(upper) = side.amount * model.eye_close * (neutral.row(lower) - neutral.row(upper));
+        break;
+      case PhantomExpression::kNeutral:
+      case PhantomExpression::kPan:
+        break;
+    }
+  }
+  return d;
+}
+
+double InjectedAsymmetry(const LandmarkScheme& scheme, const Points& neutral, const Points& displacement) {
+  assert(neutral.rows() == scheme.num_points && displacement.rows() == scheme.num_points);
+  const FaceAxes axes = AxesOf(neutral, scheme.normalisation_a, scheme.normalisation_b);
+  // Displacements in face coordinates (across, up), where mirroring is a sign change of `across`.
+  auto in_face = [&](int i) {
+    const Eigen::Vector2d v = displacement.row(i).transpose();
+    return Eigen::Vector2d(v.dot(axes.across), v.dot(axes.up));
+  };
+  double sum_squares = 0;
+  int count = 0;
+  auto add = [&](int left, int right) {
+    Eigen::Vector2d reflected_right = in_face(right);
+    reflected_right.x() = -reflected_right.x();
+    sum_squares += (0.5 * (in_face(left) - reflected_right)).squaredNorm();
+    ++count;
+  };
+  for (const MirrorPair& p : scheme.pairs) add(p.left, p.right);
+  for (int m : scheme.midline) add(m, m);
+  return count > 0 ? std::sqrt(sum_squares / count) / axes.iod : 0.0;
+}
+
+Points SymmetrisedShape(const LandmarkScheme& scheme, const Points& points) {
+  assert(points.rows() == scheme.num_points);
+  const std::vector<int> partner = scheme.MirrorPartners();
+  const Points reflected = ReflectX(points);
+  // Row i of `mirrored` is the reflection of i's partner, so it corresponds to point i.
+  Points mirrored(points.rows(), 2);
+  Eigen::VectorXd weights = Eigen::VectorXd::Ones(points.rows());
+  for (int i = 0; i < scheme.num_points; ++i) {
+    const int j = partner[static_cast<size_t>(i)];
+    mirrored.row(i) = reflected.row(j < 0 ? i : j);
+    if (j < 0) weights(i) = 0;
+  }
+  // The best reflection-plus-alignment T maps the shape onto itself with partners swapped;
+  // T and its inverse fit equally well, so T is an involution (a pure mirror), and averaging
+  // each point with T of its partner gives a shape that T maps exactly onto itself.
+  const Points mirror_image = AlignProcrustes(mirrored, points, weights).aligned;
+  Points symmetric = 0.5 * (points + mirror_image);
+  for (int i = 0; i < scheme.num_points; ++i)
+    if (partner[static_cast<size_t>(i)] < 0) symmetric.row(i) = points.row(i);
+  return symmetric;
+}
+
+PhantomRenderer::PhantomRenderer(cv::Mat image, Points photo_landmarks, const PhantomRendererOptions& options)
+    : image_(std::move(image)), photo_landmarks_(std::move(photo_landmarks)), options_(options), scheme_(LandmarkScheme::IBug68()) {
+  if (photo_landmarks_.rows() != 68)
+    throw Error(ErrorKind::kData, "phantom: the photo's landmarks have " + std::to_string(photo_landmarks_.rows()) + " points, not 68");
+  if (!photo_landmarks_.allFinite()) throw Error(ErrorKind::kData, "phantom: the photo's landmarks hold a non-finite value");
+  if ((photo_landmarks_.row(45) - photo_landmarks_.row(36)).norm() < 1.0)
+    throw Error(ErrorKind::kData, "phantom: the photo's outer eye corners (points 36 and 45) are less than 1 px apart");
+  neutral_ = options_.symmetrise ? SymmetrisedShape(scheme_, photo_landmarks_) : photo_landmarks_;
+  const double w = image_.cols - 1, h = image_.rows - 1;
+  border_.resize(8, 2);
+  border_ << 0, 0, w / 2, 0, w, 0, w, h / 2, w, h, w / 2, h, 0, h, 0, h / 2;
+  // Triangulated where the frames are drawn (the neutral face), so a frame's triangles can
+  // only fold when its own displacements turn them over; thin triangles of a closed mouth
+  // may invert between the photo and its symmetrised shape, which only mirrors a sliver of
+  // texture.
+  Points all(neutral_.rows() + border_.rows(), 2);
+  all << neutral_, border_;
+  triangles_ = DelaunayTriangles(all);
+}
+
+Points PhantomRenderer::Displacement(const PhantomState& state) const {
+  return PhantomDisplacement(neutral_, state.expression, state.amount_left, state.amount_right, options_.model);
+}
+
+Points PhantomRenderer::Landmarks(const PhantomState& state) const {
+  return (neutral_ + Displacement(state)).rowwise() + state.pan.transpose();
+}
+
+double PhantomRenderer::InjectedAsymmetry(const PhantomState& state) const {
+  return hemiface::InjectedAsymmetry(scheme_, neutral_, Displacement(state));
+}
+
+Points PhantomRenderer::Target(const PhantomState& state) const {
+  Points target(neutral_.rows() + border_.rows(), 2);
+  target << Landmarks(state), border_.rowwise() + state.pan.transpose();
+  return target;
+}
+
+void PhantomRenderer::CheckUnfolded(const PhantomState& state) const {
+  const Points target = Target(state);
+  Points neutral(target.rows(), 2);
+  neutral << neutral_, border_;
+  auto signed_area = [](const Points& p, const Triangle& t) {
+    const Eigen::RowVector2d a = p.row(t[1]) - p.row(t[0]), b = p.row(t[2]) - p.row(t[0]);
+    return a.x() * b.y() - a.y() * b.x();
+  };
+  for (const Triangle& t : triangles_) {
+    if (signed_area(neutral, t) * signed_area(target, t) > 0) continue;
+    throw Error(ErrorKind::kData, "phantom frame " + std::to_string(state.frame) + ": the " + ToString(state.expression) +
+                                      " turns the warp's triangle (" + std::to_string(t[0]) + ", " + std::to_string(t[1]) +
+                                      ", " + std::to_string(t[2]) + ") over; lower the amount");
+  }
+}
+
+cv::Mat PhantomRenderer::Render(const PhantomState& state) const {
+  CheckUnfolded(state);
+  Points source(photo_landmarks_.rows() + border_.rows(), 2);
+  source << photo_landmarks_, border_;
+  const PiecewiseAffineWarp warp(Target(state), triangles_, image_.size());
+  return warp.Warp(image_, source, cv::INTER_LINEAR, cv::Scalar::all(128));
+}
+
+}  // namespace hemiface
