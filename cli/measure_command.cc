@@ -16,6 +16,7 @@
 
 #include "backends/builtin_trackers.h"
 #include "cli/commands.h"
+#include "cli/json_file.h"
 #include "cli/option_parsing.h"
 #include "framework/errors.h"
 #include "framework/time_format.h"
@@ -273,18 +274,6 @@ class ProgressPrinter {
   double last_line_s_ = -1e9;
 };
 
-void WriteJson(const nlohmann::json& j, const std::string& path) {
-  const std::string temporary = path + ".tmp";
-  {
-    std::ofstream out(temporary);
-    out << j.dump(2) << "\n";
-    if (!out) throw Error(ErrorKind::kOutput, "cannot write '" + path + "'");
-  }
-  std::error_code ec;
-  fs::rename(temporary, path, ec);
-  if (ec) throw Error(ErrorKind::kOutput, "cannot write '" + path + "': " + ec.message());
-}
-
 void PrintSummary(const nlohmann::json& summary, const std::string& out) {
   const auto& frames = summary["frames"];
   char line[200];
@@ -418,7 +407,7 @@ int RunMeasure(const std::vector<std::string>& args) {
                                        std::to_string(EIGEN_MINOR_VERSION)},
                          {"boost", BOOST_LIB_VERSION}};
   summary["status"] = "running";
-  WriteJson(summary, summary_path);
+  WriteJsonFile(summary, summary_path);
 
   FramesCsvWriter csv(csv_path, tracker->scheme().num_points, columns);
   StatisticsSink statistics(columns);
@@ -450,7 +439,7 @@ int RunMeasure(const std::vector<std::string>& args) {
   summary["fps"] = stats.fps;
   summary["finished"] = NowIso8601();
   summary["status"] = stats.interrupted ? "interrupted" : "complete";
-  WriteJson(summary, summary_path);
+  WriteJsonFile(summary, summary_path);
   PrintSummary(summary, s.out);
   if (stats.interrupted) {
     std::cerr << "hemiface: interrupted after " << stats.frames << " frames; results so far are in '" << s.out << "'\n";

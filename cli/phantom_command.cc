@@ -11,6 +11,7 @@
 
 #include "backends/builtin_trackers.h"
 #include "cli/commands.h"
+#include "cli/json_file.h"
 #include "cli/option_parsing.h"
 #include "framework/errors.h"
 #include "framework/file_hash.h"
@@ -94,18 +95,6 @@ nlohmann::json SegmentsToJson(const PhantomScript& script) {
     j.push_back({{"line", s.line}, {"seconds", s.duration_s}, {"expression", ToString(s.expression)}, {"side", ToString(s.side)},
                  {"amount", s.amount}, {"dx", s.dx}, {"dy", s.dy}});
   return j;
-}
-
-void WriteJson(const nlohmann::json& j, const std::string& path) {
-  const std::string temporary = path + ".tmp";
-  {
-    std::ofstream out(temporary);
-    out << j.dump(2) << "\n";
-    if (!out) throw Error(ErrorKind::kOutput, "cannot write '" + path + "'");
-  }
-  std::error_code ec;
-  fs::rename(temporary, path, ec);
-  if (ec) throw Error(ErrorKind::kOutput, "cannot write '" + path + "': " + ec.message());
 }
 
 }  // namespace
@@ -211,7 +200,7 @@ int RunPhantom(const std::vector<std::string>& args) {
   settings["video"] = video;
   settings["options"] = OptionsToJson(options, vm);
   settings["versions"] = {{"hemiface", kVersion}, {"opencv", CV_VERSION}};
-  WriteJson(settings, in_out("phantom.json"));
+  WriteJsonFile(settings, in_out("phantom.json"));
 
   std::cout << "phantom: " << frames << " frames at " << script.fps << " fps, " << image.cols << "x" << image.rows << ", "
             << video["codec"].get<std::string>() << (video["lossless"].get<bool>() ? " (lossless)" : "") << "\n"

@@ -1,6 +1,7 @@
 #include "framework/statistics.h"
 
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <cmath>
 #include <limits>
@@ -54,40 +55,38 @@ nlohmann::json ToJson(const SeriesStatistics& s) {
   return j;
 }
 
-double PearsonCorrelation(const std::vector<double>& a, const std::vector<double>& b) {
+namespace {
+
+// Sums of centred squares and products of paired values: {s_aa, s_bb, s_ab}.
+std::array<double, 3> CentredSums(const std::vector<double>& a, const std::vector<double>& b) {
   assert(a.size() == b.size());
   const double n = static_cast<double>(a.size());
-  if (a.size() < 2) return std::numeric_limits<double>::quiet_NaN();
   double mean_a = 0, mean_b = 0;
   for (size_t i = 0; i < a.size(); ++i) {
     mean_a += a[i] / n;
     mean_b += b[i] / n;
   }
-  double sab = 0, saa = 0, sbb = 0;
+  std::array<double, 3> sums = {0, 0, 0};
   for (size_t i = 0; i < a.size(); ++i) {
-    sab += (a[i] - mean_a) * (b[i] - mean_b);
-    saa += (a[i] - mean_a) * (a[i] - mean_a);
-    sbb += (b[i] - mean_b) * (b[i] - mean_b);
+    sums[0] += (a[i] - mean_a) * (a[i] - mean_a);
+    sums[1] += (b[i] - mean_b) * (b[i] - mean_b);
+    sums[2] += (a[i] - mean_a) * (b[i] - mean_b);
   }
-  if (saa <= 0 || sbb <= 0) return std::numeric_limits<double>::quiet_NaN();
-  return sab / std::sqrt(saa * sbb);
+  return sums;
+}
+
+}  // namespace
+
+double PearsonCorrelation(const std::vector<double>& a, const std::vector<double>& b) {
+  if (a.size() < 2) return std::numeric_limits<double>::quiet_NaN();
+  const std::array<double, 3> s = CentredSums(a, b);
+  return s[0] > 0 && s[1] > 0 ? s[2] / std::sqrt(s[0] * s[1]) : std::numeric_limits<double>::quiet_NaN();
 }
 
 double LeastSquaresSlope(const std::vector<double>& a, const std::vector<double>& b) {
-  assert(a.size() == b.size());
-  const double n = static_cast<double>(a.size());
   if (a.size() < 2) return std::numeric_limits<double>::quiet_NaN();
-  double mean_a = 0, mean_b = 0;
-  for (size_t i = 0; i < a.size(); ++i) {
-    mean_a += a[i] / n;
-    mean_b += b[i] / n;
-  }
-  double sab = 0, saa = 0;
-  for (size_t i = 0; i < a.size(); ++i) {
-    sab += (a[i] - mean_a) * (b[i] - mean_b);
-    saa += (a[i] - mean_a) * (a[i] - mean_a);
-  }
-  return saa > 0 ? sab / saa : std::numeric_limits<double>::quiet_NaN();
+  const std::array<double, 3> s = CentredSums(a, b);
+  return s[0] > 0 ? s[2] / s[0] : std::numeric_limits<double>::quiet_NaN();
 }
 
 StatisticsSink::StatisticsSink(std::vector<std::vector<std::string>> measure_columns)

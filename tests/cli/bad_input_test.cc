@@ -13,14 +13,8 @@ namespace {
 
 constexpr int kUsage = 2, kInput = 3, kModel = 4, kOutput = 5, kData = 6;
 
-// Runs hemiface and checks the exit code and that the output is one line containing `text`.
 void ExpectError(const std::string& args, int code, const std::string& text) {
-  const auto r = RunHemiface(args);
-  INFO("hemiface " << args << "\n" << r.output);
-  CHECK(r.exit_code == code);
-  CHECK(r.output.find(text) != std::string::npos);
-  CHECK(std::count(r.output.begin(), r.output.end(), '\n') == 1);
-  CHECK(r.output.rfind("hemiface: ", 0) == 0);
+  hemiface::testing::ExpectOneLineError(args, code, text);
 }
 
 std::string Demo() { return "'" + hemiface::testing::DemoVideo() + "'"; }

@@ -14,6 +14,7 @@
 #include "framework/file_hash.h"
 #include "framework/phantom.h"
 #include "framework/pts_io.h"
+#include "framework/statistics.h"
 #include "tests/support/test_support.h"
 
 using namespace hemiface;
@@ -82,16 +83,11 @@ Agreement Compare(const std::string& results) {
   const std::vector<double> measured = testing::ReadCsvColumn(results + "/frames.csv", "procrustes_asym");
   REQUIRE(measured.size() == injected.size());
   for (double m : measured) REQUIRE(std::isfinite(m));  // every frame tracked
-  return {testing::Pearson(injected, measured), testing::LeastSquaresSlope(injected, measured)};
+  return {PearsonCorrelation(injected, measured), LeastSquaresSlope(injected, measured)};
 }
 
 void ExpectError(const std::string& args, int code, const std::string& text) {
-  const auto r = RunHemiface(args);
-  INFO("hemiface " << args << "\n" << r.output);
-  CHECK(r.exit_code == code);
-  CHECK(r.output.find(text) != std::string::npos);
-  CHECK(std::count(r.output.begin(), r.output.end(), '\n') == 1);
-  CHECK(r.output.rfind("hemiface: ", 0) == 0);
+  hemiface::testing::ExpectOneLineError(args, code, text);
 }
 
 }  // namespace

@@ -1,7 +1,10 @@
 #include "tests/support/test_support.h"
 
+#include <doctest/doctest.h>
+
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <array>
 #include <cassert>
 #include <cmath>
@@ -74,33 +77,7 @@ Points SymmetricFace68() {
 
 namespace {
 
-// Centred sums: sxx, syy, sxy.
-std::array<double, 3> CentredSums(const std::vector<double>& x, const std::vector<double>& y) {
-  assert(x.size() == y.size() && x.size() >= 2);
-  double mean_x = 0, mean_y = 0;
-  for (size_t i = 0; i < x.size(); ++i) mean_x += x[i], mean_y += y[i];
-  mean_x /= static_cast<double>(x.size());
-  mean_y /= static_cast<double>(y.size());
-  std::array<double, 3> sums = {0, 0, 0};
-  for (size_t i = 0; i < x.size(); ++i) {
-    sums[0] += (x[i] - mean_x) * (x[i] - mean_x);
-    sums[1] += (y[i] - mean_y) * (y[i] - mean_y);
-    sums[2] += (x[i] - mean_x) * (y[i] - mean_y);
-  }
-  return sums;
-}
-
 }  // namespace
-
-double Pearson(const std::vector<double>& x, const std::vector<double>& y) {
-  const std::array<double, 3> s = CentredSums(x, y);
-  return s[2] / std::sqrt(s[0] * s[1]);
-}
-
-double LeastSquaresSlope(const std::vector<double>& x, const std::vector<double>& y) {
-  const std::array<double, 3> s = CentredSums(x, y);
-  return s[2] / s[0];
-}
 
 std::vector<double> ReadCsvColumn(const std::string& path, const std::string& column) {
   CsvReader reader(path);
@@ -129,6 +106,19 @@ CommandResult RunHemiface(const std::string& args) {
   const int status = pclose(pipe);
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return result;
+}
+
+}  // namespace hemiface::testing
+
+namespace hemiface::testing {
+
+void ExpectOneLineError(const std::string& args, int exit_code, const std::string& text) {
+  const CommandResult r = RunHemiface(args);
+  INFO("hemiface " << args << "\n" << r.output);
+  CHECK(r.exit_code == exit_code);
+  CHECK(r.output.find(text) != std::string::npos);
+  CHECK(std::count(r.output.begin(), r.output.end(), '\n') == 1);
+  CHECK(r.output.rfind("hemiface: ", 0) == 0);
 }
 
 }  // namespace hemiface::testing

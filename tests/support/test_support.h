@@ -31,10 +31,6 @@ Points RealFace68();
 // RealFace68 made exactly mirror-symmetric about x = 0 (midline points on x = 0).
 Points SymmetricFace68();
 
-// Pearson correlation of x and y, and the least-squares slope of y on x (y = a + slope x).
-// requires: equal sizes >= 2, x not constant.
-double Pearson(const std::vector<double>& x, const std::vector<double>& y);
-double LeastSquaresSlope(const std::vector<double>& x, const std::vector<double>& y);
 
 // One column of a CSV file as numbers (empty fields are NaN). Throws std::runtime_error if
 // the column is missing or a field is not a number.
@@ -46,5 +42,9 @@ struct CommandResult {
 };
 // Runs `hemiface ARGS` through the shell (ARGS is pasted as is).
 CommandResult RunHemiface(const std::string& args);
+
+// Runs `hemiface ARGS` and checks (doctest CHECKs) the exit code, and that the output is one
+// line, starting "hemiface: ", containing `text`.
+void ExpectOneLineError(const std::string& args, int exit_code, const std::string& text);
 
 }  // namespace hemiface::testing
