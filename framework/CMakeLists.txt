@@ -10,6 +10,7 @@ hemiface_add_library(
     pipeline.cc
     procrustes.cc
     pts_io.cc
+    shape_model.cc
     statistics.cc
     time_format.cc
     video_source.cc

@@ -5,7 +5,12 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <filesystem>
+
 #include "framework/csv.h"
+#include "framework/pts_io.h"
+#include "framework/shape_model.h"
 #include "tests/support/test_support.h"
 
 using hemiface::testing::RunHemiface;
@@ -55,4 +60,28 @@ TEST_CASE("faces68: ground-truth .pts replayed over the annotated photos as stil
   CHECK(s["frames"]["total"] == 1675);
   CHECK(s["frames"]["success"] == 1675);
   CHECK(s["statistics"]["procrustes_asym"]["count"] == 1675);
+}
+
+TEST_CASE("faces68: a shape model from 300-W ground truth keeps 98% of the variance in a few modes") {
+  const std::string faces = hemiface::testing::SharedDataOrSkip("faces68/train");
+  std::vector<hemiface::Points> train, held_out;
+  std::vector<std::string> files;
+  for (const auto& entry : std::filesystem::directory_iterator(faces))
+    if (entry.path().extension() == ".pts") files.push_back(entry.path().string());
+  std::sort(files.begin(), files.end());
+  for (size_t i = 0; i < files.size(); ++i) (i % 5 == 0 ? held_out : train).push_back(hemiface::ReadPts(files[i], 68));
+  const hemiface::ShapeModel model = hemiface::ShapeModel::Train(train, hemiface::LandmarkScheme::IBug68());
+  // Held-out faces rebuilt from the model: error per point over the inter-ocular distance.
+  double error = 0;
+  for (const hemiface::Points& face : held_out) {
+    const double iod = (face.row(36) - face.row(45)).norm();
+    error += (model.Constrain(face) - face).rowwise().norm().mean() / iod / static_cast<double>(held_out.size());
+  }
+  MESSAGE("faces68 shape model: " << train.size() << " training shapes, " << model.num_modes() << " modes keep "
+                                  << model.variance_kept() << " of the variance; held-out (" << held_out.size()
+                                  << ") rebuild error " << error << " of the inter-ocular distance");
+  CHECK(model.variance_kept() >= 0.98);
+  CHECK(model.num_modes() >= 5);
+  CHECK(model.num_modes() <= 40);
+  CHECK(error < 0.05);
 }
