@@ -7,6 +7,7 @@ hemiface_add_executable(
     measure_command.cc
     option_parsing.cc
     phantom_command.cc
+    select_frames_command.cc
   LINK
     hemiface_backends
     hemiface_measures

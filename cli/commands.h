@@ -10,5 +10,6 @@ namespace hemiface::cli {
 int RunMeasure(const std::vector<std::string>& args);
 int RunList(const std::vector<std::string>& args);
 int RunPhantom(const std::vector<std::string>& args);
+int RunSelectFrames(const std::vector<std::string>& args);
 
 }  // namespace hemiface::cli

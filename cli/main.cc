@@ -18,6 +18,8 @@ constexpr const char* kUsage =
     "commands:\n"
     "  measure INPUT --out DIR   per-frame landmarks and facial asymmetry of a video or image folder\n"
     "  phantom --out DIR         a validation video from a face photo, with known, injected asymmetry\n"
+    "  select-frames VIDEO --count N --out DIR [--annotate dlib]\n"
+    "                            keyframes for a person-specific model, optionally annotated\n"
     "  list                      available trackers and measures\n"
     "\n"
     "'hemiface COMMAND --help' shows a command's options.\n"
@@ -40,8 +42,9 @@ int main(int argc, char** argv) {
   try {
     if (command == "measure") return hemiface::cli::RunMeasure(args);
     if (command == "phantom") return hemiface::cli::RunPhantom(args);
+    if (command == "select-frames") return hemiface::cli::RunSelectFrames(args);
     if (command == "list") return hemiface::cli::RunList(args);
-    throw hemiface::Error(hemiface::ErrorKind::kUsage, "unknown command '" + command + "'; known: list, measure, phantom");
+    throw hemiface::Error(hemiface::ErrorKind::kUsage, "unknown command '" + command + "'; known: list, measure, phantom, select-frames");
   } catch (const hemiface::Error& e) {
     std::cerr << "hemiface: " << e.what() << "\n";
     return hemiface::ExitCode(e.kind());

@@ -4,6 +4,7 @@ hemiface_add_library(
     csv.cc
     file_hash.cc
     frames_csv.cc
+    keyframes.cc
     landmark_scheme.cc
     phantom.cc
     piecewise_affine.cc

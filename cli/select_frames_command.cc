@@ -1,0 +1,135 @@
+// `hemiface select-frames VIDEO --count N --out DIR [--annotate TRACKER]`: keyframes for a
+// person-specific model, by the MSc report's rule, optionally annotated by a tracker so a
+// model can be trained without hand annotation.
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <opencv2/imgcodecs.hpp>
+
+#include "backends/builtin_trackers.h"
+#include "cli/commands.h"
+#include "cli/json_file.h"
+#include "cli/option_parsing.h"
+#include "framework/errors.h"
+#include "framework/file_hash.h"
+#include "framework/keyframes.h"
+#include "framework/pts_io.h"
+#include "framework/time_format.h"
+#include "framework/version.h"
+#include "framework/video_source.h"
+
+namespace hemiface::cli {
+namespace fs = std::filesystem;
+namespace {
+
+struct Settings {
+  std::string video, out, annotate;
+  int count = 20;
+  bool overwrite = false;
+};
+
+std::string FrameName(int64_t index) {
+  char name[32];
+  std::snprintf(name, sizeof(name), "frame_%06lld", static_cast<long long>(index));
+  return name;
+}
+
+}  // namespace
+
+int RunSelectFrames(const std::vector<std::string>& args) {
+  Settings s;
+  po::options_description options("Options");
+  options.add_options()
+      ("help,h", "show this help")
+      ("video", po::value(&s.video), "the video to pick frames from")
+      ("count,n", po::value(&s.count)->default_value(s.count), "about how many frames to keep")
+      ("annotate", po::value(&s.annotate), "write a .pts file beside each frame from this tracker (e.g. dlib)")
+      ("out,o", po::value(&s.out), "output folder (required): frame_NNNNNN.png (+ .pts), selection.json")
+      ("overwrite", po::bool_switch(&s.overwrite), "replace a selection already in the output folder");
+  po::positional_options_description positional;
+  positional.add("video", 1);
+  po::variables_map vm;
+  ParseStrict("select-frames", args, options, positional, &vm);
+  if (vm.count("help")) {
+    std::cout << "usage: hemiface select-frames VIDEO --count N --out DIR [--annotate dlib]\n\n"
+                 "Keeps frame 0 and every frame whose 64-px grey thumbnail differs from the last kept frame's by\n"
+                 "more than a tolerance (mean absolute grey level); the tolerance is searched so that about N\n"
+                 "frames are kept. Frames are written as PNG; with --annotate, the tracker's landmarks of each\n"
+                 "frame (detected afresh) as a .pts file beside it (300-W convention, 1-based).\n"
+              << options << "\n";
+    return 0;
+  }
+  if (s.video.empty()) throw Error(ErrorKind::kUsage, "missing VIDEO (see 'hemiface select-frames --help')");
+  if (s.out.empty()) throw Error(ErrorKind::kUsage, "missing --out DIR (see 'hemiface select-frames --help')");
+  if (s.count < 1) throw Error(ErrorKind::kUsage, "--count must be >= 1, got " + std::to_string(s.count));
+  std::unique_ptr<Tracker> tracker;
+  if (!s.annotate.empty()) {
+    TrackerRegistry trackers("tracker");
+    RegisterBuiltinTrackers(&trackers);
+    tracker = trackers.Get(s.annotate).create(TrackerConfig());
+  }
+
+  // Pass 1: thumbnails of every frame (64 px wide grey: ~3 KB a frame).
+  std::vector<cv::Mat> thumbnails;
+  {
+    std::unique_ptr<VideoSource> source = CreatePrefetchingSource(OpenVideoSource(s.video, VideoSourceOptions()));
+    Frame frame;
+    while (source->Next(&frame)) thumbnails.push_back(KeyframeThumbnail(frame.image));
+  }
+  const KeyframeSelection selection = SelectAboutKeyframes(thumbnails, s.count);
+
+  std::error_code ec;
+  fs::create_directories(s.out, ec);
+  if (ec || !fs::is_directory(s.out)) throw Error(ErrorKind::kOutput, "cannot create output folder '" + s.out + "'");
+  const std::string summary_path = (fs::path(s.out) / "selection.json").string();
+  if (!s.overwrite && fs::exists(summary_path))
+    throw Error(ErrorKind::kOutput, "output folder '" + s.out + "' already holds a selection; pass --overwrite to replace it");
+
+  // Pass 2: write the kept frames (and their landmarks).
+  nlohmann::json frames = nlohmann::json::array();
+  int64_t annotated = 0;
+  {
+    std::unique_ptr<VideoSource> source = OpenVideoSource(s.video, VideoSourceOptions());
+    Frame frame;
+    size_t next = 0;
+    while (next < selection.frames.size() && source->Next(&frame)) {
+      if (frame.index != selection.frames[next]) continue;
+      ++next;
+      const std::string stem = (fs::path(s.out) / FrameName(frame.index)).string();
+      if (!cv::imwrite(stem + ".png", frame.image)) throw Error(ErrorKind::kOutput, "cannot write '" + stem + ".png'");
+      nlohmann::json entry = {{"frame", frame.index}, {"timestamp", frame.timestamp_s}, {"image", FrameName(frame.index) + ".png"}};
+      if (tracker) {
+        frame.starts_sequence = true;  // each keyframe detected afresh
+        const TrackResult track = tracker->Track(frame);
+        if (track.success) {
+          WritePts(stem + ".pts", track.landmarks.points);
+          entry["landmarks"] = FrameName(frame.index) + ".pts";
+          ++annotated;
+        } else {
+          entry["landmarks"] = nullptr;
+          entry["annotation_failed"] = track.message;
+        }
+      }
+      frames.push_back(entry);
+    }
+  }
+  nlohmann::json summary = {{"hemiface_version", kVersion},
+                            {"command", "select-frames"},
+                            {"created", NowIso8601()},
+                            {"video", {{"path", s.video}, {"sha256", Sha256OfFile(s.video)}, {"frames", thumbnails.size()}}},
+                            {"rule", "keep frame 0 and each frame whose 64-px grey thumbnail differs from the last kept "
+                                     "one's by more than the tolerance (mean absolute grey level)"},
+                            {"count_requested", s.count},
+                            {"tolerance", selection.tolerance},
+                            {"frames", frames}};
+  if (tracker) summary["annotation"] = {{"tracker", s.annotate}, {"settings", tracker->Describe()}, {"annotated", annotated}};
+  WriteJsonFile(summary, summary_path);
+  std::cout << "kept " << selection.frames.size() << " of " << thumbnails.size() << " frames (tolerance "
+            << selection.tolerance << " grey levels)";
+  if (tracker) std::cout << ", " << annotated << " annotated by " << s.annotate;
+  std::cout << "\nframes: " << s.out << "\nsummary: " << summary_path << "\n";
+  return 0;
+}
+
+}  // namespace hemiface::cli
