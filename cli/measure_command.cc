@@ -338,6 +338,11 @@ int RunMeasure(const std::vector<std::string>& args) {
     for (const auto& e : measures.entries()) measure_names.push_back(e.name);
   }
   for (const std::string& name : measure_names) measures.Get(name);
+  // A measure named twice is measured once (its columns would otherwise repeat).
+  std::vector<std::string> unique_names;
+  for (const std::string& name : measure_names)
+    if (std::find(unique_names.begin(), unique_names.end(), name) == unique_names.end()) unique_names.push_back(name);
+  measure_names = unique_names;
   CheckOptionConflicts(vm, s.tracker, measure_names);
 
   VideoSourceOptions source_options;

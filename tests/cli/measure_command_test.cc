@@ -167,7 +167,8 @@ TEST_CASE("an image folder of stills: each photo detected afresh") {
 
 TEST_CASE("procrustes options reach the measure") {
   const std::string dir = testing::FreshDir("cli_options");
-  const auto r = RunHemiface("measure '" + DemoRun() + "/frames.csv' --tracker replay --procrustes-regions eyes,mouth "
+  // procrustes named twice is measured once.
+  const auto r = RunHemiface("measure '" + DemoRun() + "/frames.csv' --tracker replay -m procrustes -m procrustes --procrustes-regions eyes,mouth "
                              "--procrustes-weight mouth=2 --out '" + dir + "' --quiet");
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
