@@ -20,3 +20,9 @@ hemiface_add_executable(
   SRCS stage_bench.cc
   LINK hemiface_backends hemiface_measures
 )
+
+hemiface_add_executable(
+  NAME hemiface_dlib_box_relation_bench
+  SRCS dlib_box_relation_bench.cc
+  LINK hemiface_backends dlib::dlib
+)

@@ -51,11 +51,12 @@ double IoU(const Box& a, const Box& b) {
 }
 
 // Where dlib's detector puts its box relative to the landmarks (centroid, RMS size), so
-// the tracker can hand the predictor the box the detector would have given. Measured on
-// 529 faces of ../shared/data/faces68/train (every 3rd image with one detection):
-// dx = -0.008 (sd 0.09), dy = -0.143 (sd 0.12), side = 2.825 (sd 0.24). Predicting from this
-// box instead of the raw detection box lowered the mean NME on 533 other faces from 0.0292
-// to 0.0284, so detections are refined once through it too.
+// the tracker can hand the predictor the box the detector would have given. Measured by
+// bench/dlib_box_relation_bench on 529 faces of ../shared/data/faces68/train (every 3rd
+// image with one detection): dx = -0.008 (sd 0.09), dy = -0.143 (sd 0.12), side = 2.825
+// (sd 0.24). Predicting from this box instead of the raw detection box lowered the mean NME
+// on 533 other faces from 0.0288 to 0.0280 (also 0.0280 when refined until it settles), so
+// detections are refined through it too.
 struct BoxRelation {
   double dx = -0.008, dy = -0.143, side = 2.825;  // in units of the landmarks' RMS size
 
