@@ -2,7 +2,8 @@
 
 #include <doctest/doctest.h>
 
-#include <Eigen/Geometry>
+#include <Eigen/LU>
+
 #include <cmath>
 
 #include "tests/support/test_support.h"
@@ -10,16 +11,6 @@
 using hemiface::AlignProcrustes;
 using hemiface::Points;
 using hemiface::ProcrustesOptions;
-
-namespace {
-
-Points Transform(const Points& p, double angle, double scale, double tx, double ty) {
-  const Eigen::Matrix2d r = Eigen::Rotation2Dd(angle).toRotationMatrix();
-  Points out = (scale * p * r.transpose()).rowwise() + Eigen::RowVector2d(tx, ty);
-  return out;
-}
-
-}  // namespace
 
 TEST_CASE("centroid, centring and RMS size") {
   Points p(4, 2);
@@ -34,7 +25,7 @@ TEST_CASE("centroid, centring and RMS size") {
 
 TEST_CASE("recovers a rigid transform exactly") {
   const Points source = hemiface::testing::RealFace68();
-  const Points target = Transform(source, 0.4, 1.0, 12.5, -7.0);
+  const Points target = hemiface::testing::SimilarityTransformed(source, 0.4, 1.0, 12.5, -7.0);
   const auto fit = AlignProcrustes(source, target);
   CHECK(fit.rms < 1e-9);
   CHECK(fit.rotation.determinant() == doctest::Approx(1.0));
@@ -44,7 +35,7 @@ TEST_CASE("recovers a rigid transform exactly") {
 
 TEST_CASE("similarity alignment recovers the scale; rigid alignment does not") {
   const Points source = hemiface::testing::RealFace68();
-  const Points target = Transform(source, -0.2, 1.7, 3, 4);
+  const Points target = hemiface::testing::SimilarityTransformed(source, -0.2, 1.7, 3, 4);
   ProcrustesOptions similarity;
   similarity.allow_scale = true;
   const auto fit = AlignProcrustes(source, target, Eigen::VectorXd(), similarity);
@@ -68,7 +59,7 @@ TEST_CASE("a proper rotation cannot undo a reflection; an orthogonal one can") {
 
 TEST_CASE("weights: a zero-weight outlier does not disturb the fit") {
   const Points source = hemiface::testing::RealFace68();
-  Points target = Transform(source, 0.1, 1.0, 5, 5);
+  Points target = hemiface::testing::SimilarityTransformed(source, 0.1, 1.0, 5, 5);
   target(30, 0) += 50;
   Eigen::VectorXd w = Eigen::VectorXd::Ones(68);
   w(30) = 0;

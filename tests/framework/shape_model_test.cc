@@ -2,7 +2,6 @@
 
 #include <doctest/doctest.h>
 
-#include <Eigen/Geometry>
 #include <random>
 #include <sstream>
 
@@ -12,11 +11,6 @@
 using namespace hemiface;
 
 namespace {
-
-Points Similar(const Points& p, double angle, double scale, double tx, double ty) {
-  const Eigen::Matrix2d r = Eigen::Rotation2Dd(angle).toRotationMatrix();
-  return (scale * p * r.transpose()).rowwise() + Eigen::RowVector2d(tx, ty);
-}
 
 // Faces made of the symmetric face plus two known deformations (mouth opening, brow raise)
 // with random amplitudes, in random poses. Seeded.
@@ -31,7 +25,7 @@ std::vector<Points> SyntheticFaces(int count, unsigned seed) {
     const double mouth = 4.0 * amplitude(random), brows = 2.0 * amplitude(random);
     for (int i : {56, 57, 58, 65, 66, 67}) p(i, 1) += mouth;
     for (int i = 17; i <= 26; ++i) p(i, 1) -= brows;
-    faces.push_back(Similar(p, angle(random), scale(random), shift(random), shift(random)));
+    faces.push_back(testing::SimilarityTransformed(p, angle(random), scale(random), shift(random), shift(random)));
   }
   return faces;
 }
@@ -41,7 +35,7 @@ std::vector<Points> SyntheticFaces(int count, unsigned seed) {
 TEST_CASE("generalised Procrustes: poses of one shape align onto one normalised mean") {
   const Points face = testing::RealFace68();
   std::vector<Points> shapes;
-  for (int k = 0; k < 6; ++k) shapes.push_back(Similar(face, 0.2 * k - 0.5, 0.5 + 0.3 * k, 10.0 * k, -5.0 * k));
+  for (int k = 0; k < 6; ++k) shapes.push_back(testing::SimilarityTransformed(face, 0.2 * k - 0.5, 0.5 + 0.3 * k, 10.0 * k, -5.0 * k));
   const GeneralisedProcrustesResult gpa = GeneralisedProcrustes(shapes);
   CHECK(gpa.converged);
   CHECK(RmsSize(gpa.mean) == doctest::Approx(1.0));

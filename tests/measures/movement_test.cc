@@ -2,7 +2,6 @@
 
 #include <doctest/doctest.h>
 
-#include <Eigen/Geometry>
 #include <random>
 
 #include "framework/errors.h"
@@ -25,18 +24,13 @@ std::vector<double> Move(const Points& neutral, const Points& current, bool allo
   return r.values;
 }
 
-Points Rigid(const Points& p, double angle, double scale, double tx, double ty) {
-  const Eigen::Matrix2d r = Eigen::Rotation2Dd(angle).toRotationMatrix();
-  return (scale * p * r.transpose()).rowwise() + Eigen::RowVector2d(tx, ty);
-}
-
 }  // namespace
 
 TEST_CASE("no movement for the neutral face itself or a rigid motion of it") {
   const Points neutral = testing::RealFace68();
-  for (double v : {Move(neutral, neutral)[0], Move(neutral, Rigid(neutral, 0.3, 1.0, 20, -5))[2]}) CHECK(std::abs(v) < 1e-9);
-  CHECK(Move(neutral, Rigid(neutral, 0.0, 1.2, 0, 0))[2] > 1.0);                 // rigid: a zoom counts as movement
-  CHECK(std::abs(Move(neutral, Rigid(neutral, 0.2, 1.2, 3, 3), true)[2]) < 1e-9);  // unless scale is allowed
+  for (double v : {Move(neutral, neutral)[0], Move(neutral, testing::SimilarityTransformed(neutral, 0.3, 1.0, 20, -5))[2]}) CHECK(std::abs(v) < 1e-9);
+  CHECK(Move(neutral, testing::SimilarityTransformed(neutral, 0.0, 1.2, 0, 0))[2] > 1.0);                 // rigid: a zoom counts as movement
+  CHECK(std::abs(Move(neutral, testing::SimilarityTransformed(neutral, 0.2, 1.2, 3, 3), true)[2]) < 1e-9);  // unless scale is allowed
 }
 
 TEST_CASE("a left-only mouth pull moves the left half only: laterality +1") {
@@ -55,7 +49,7 @@ TEST_CASE("a left-only mouth pull moves the left half only: laterality +1") {
   Points right_smile = neutral;
   right_smile(48, 0) -= 6;
   CHECK(Move(neutral, right_smile)[6] == doctest::Approx(-1.0));
-  const std::vector<double> both = Move(neutral, Rigid(neutral, 0, 1, 0, 0));
+  const std::vector<double> both = Move(neutral, testing::SimilarityTransformed(neutral, 0, 1, 0, 0));
   CHECK(std::isnan(both[6]));  // no movement at all: laterality undefined, not 0
 }
 
@@ -65,7 +59,7 @@ TEST_CASE("the automatic neutral is a still, typical frame") {
   std::normal_distribution<double> noise(0.0, 0.3);
   std::vector<NeutralCandidate> candidates;
   for (int i = 0; i < 40; ++i) {
-    Points p = Rigid(face, 0.01 * i, 1.0 + 0.002 * i, 2.0 * i, 0);  // the head drifts: not movement
+    Points p = testing::SimilarityTransformed(face, 0.01 * i, 1.0 + 0.002 * i, 2.0 * i, 0);  // the head drifts: not movement
     if (i >= 30) {  // the last quarter: a growing, changing expression (the mouth opens)
       for (int m = 55; m <= 59; ++m) p(m, 1) += 2.5 * (i - 29);
       p(54, 1) -= 1.5 * (i - 29);

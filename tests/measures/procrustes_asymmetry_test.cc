@@ -2,7 +2,6 @@
 
 #include <doctest/doctest.h>
 
-#include <Eigen/Geometry>
 #include <cmath>
 
 #include "framework/errors.h"
@@ -21,11 +20,6 @@ std::vector<double> Measure68(const Points& points, const ProcrustesAsymmetryOpt
   const MeasureResult result = measure->Compute(Frame(), track);
   REQUIRE(result.valid);
   return result.values;
-}
-
-Points Rigid(const Points& p, double angle, double scale, double tx, double ty) {
-  const Eigen::Matrix2d r = Eigen::Rotation2Dd(angle).toRotationMatrix();
-  return (scale * p * r.transpose()).rowwise() + Eigen::RowVector2d(tx, ty);
 }
 
 // The anatomical mirror image: flip x and swap every point with its partner, so the new
@@ -48,7 +42,7 @@ TEST_CASE("columns: px, normalised, one per region") {
 }
 
 TEST_CASE("a mirror-symmetric face scores exactly zero") {
-  const Points face = Rigid(testing::SymmetricFace68(), 0.3, 1.2, 200, 150);
+  const Points face = testing::SimilarityTransformed(testing::SymmetricFace68(), 0.3, 1.2, 200, 150);
   for (double v : Measure68(face)) CHECK(std::abs(v) < 1e-9);
 }
 
@@ -56,8 +50,8 @@ TEST_CASE("rotation, scale, translation and flips of the whole face change nothi
   const Points face = testing::RealFace68();
   const std::vector<double> base = Measure68(face);
   CHECK(base[1] > 0.01);  // the real face is measurably asymmetric
-  const std::vector<Points> variants = {Rigid(face, 0.5, 1.0, 0, 0), Rigid(face, 0.0, 1.0, -300, 77),
-                                        Rigid(face, -1.1, 2.5, 40, -10), ReflectX(face), AnatomicalMirror(face)};
+  const std::vector<Points> variants = {testing::SimilarityTransformed(face, 0.5, 1.0, 0, 0), testing::SimilarityTransformed(face, 0.0, 1.0, -300, 77),
+                                        testing::SimilarityTransformed(face, -1.1, 2.5, 40, -10), ReflectX(face), AnatomicalMirror(face)};
   const std::vector<double> scales = {1.0, 1.0, 2.5, 1.0, 1.0};
   for (size_t k = 0; k < variants.size(); ++k) {
     CAPTURE(k);
@@ -68,7 +62,7 @@ TEST_CASE("rotation, scale, translation and flips of the whole face change nothi
 }
 
 TEST_CASE("displacing one mouth corner raises the score monotonically") {
-  const Points symmetric = Rigid(testing::SymmetricFace68(), 0.0, 1.0, 250, 250);
+  const Points symmetric = testing::SimilarityTransformed(testing::SymmetricFace68(), 0.0, 1.0, 250, 250);
   double previous_total = -1, previous_mouth = -1;
   for (double d = 0; d <= 12; d += 1.5) {
     Points face = symmetric;
@@ -135,7 +129,7 @@ TEST_CASE("invisible points are left out, not filled") {
 }
 
 TEST_CASE("options: regions, points and weights choose what counts") {
-  Points face = Rigid(testing::SymmetricFace68(), 0.0, 1.0, 250, 250);
+  Points face = testing::SimilarityTransformed(testing::SymmetricFace68(), 0.0, 1.0, 250, 250);
   face(54, 1) -= 8;  // mouth asymmetry only
   ProcrustesAsymmetryOptions eyes_only;
   eyes_only.regions = {"eyes"};

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 
 #include <algorithm>
+#include <Eigen/Geometry>
 #include <array>
 #include <cassert>
 #include <cmath>
@@ -58,6 +59,11 @@ Points RealFace68() {
   Points p(68, 2);
   for (int i = 0; i < 68; ++i) p.row(i) << kPoints[i][0], kPoints[i][1];
   return p;
+}
+
+Points SimilarityTransformed(const Points& p, double angle, double scale, double tx, double ty) {
+  const Eigen::Matrix2d r = Eigen::Rotation2Dd(angle).toRotationMatrix();
+  return (scale * p * r.transpose()).rowwise() + Eigen::RowVector2d(tx, ty);
 }
 
 Points SymmetricFace68() {

@@ -28,6 +28,9 @@ std::string FreshDir(const std::string& name);
 // Landmarks of a real face: the dlib tracker's output on the Grace Hopper photo (rounded) as decoded
 // by cv::imread (FFmpeg's JPEG decoding differs slightly, and so do the landmarks).
 Points RealFace68();
+// scale * R(angle) * p + (tx, ty), row by row: a whole face moved, turned and resized.
+Points SimilarityTransformed(const Points& p, double angle, double scale, double tx, double ty);
+
 // RealFace68 made exactly mirror-symmetric about x = 0 (midline points on x = 0).
 Points SymmetricFace68();
 
