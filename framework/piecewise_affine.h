@@ -23,6 +23,7 @@ std::vector<Triangle> DelaunayTriangles(const Points& points);
 // warping many images into the same layout costs one remap each.
 class PiecewiseAffineWarp {
  public:
+  PiecewiseAffineWarp() = default;  // an empty layout (no pixels)
   // requires: every triangle index < target.rows().
   PiecewiseAffineWarp(const Points& target, std::vector<Triangle> triangles, cv::Size size);
 
@@ -31,6 +32,8 @@ class PiecewiseAffineWarp {
   // CV_32S, the triangle of each pixel or -1.
   const cv::Mat& triangle_of_pixel() const { return triangle_of_pixel_; }
   const std::vector<Triangle>& triangles() const { return triangles_; }
+  // CV_32FC2, the barycentric (a, b) of each covered pixel in its triangle; c = 1 - a - b.
+  const cv::Mat& barycentric() const { return barycentric_; }
   cv::Size size() const { return mask_.size(); }
 
   // Backward maps (CV_32F) for cv::remap: output pixel p in triangle T with barycentric

@@ -6,6 +6,7 @@
 #include <istream>
 #include <ostream>
 
+#include "framework/binary_io.h"
 #include "framework/errors.h"
 
 namespace hemiface {
@@ -14,7 +15,17 @@ namespace {
 constexpr const char* kMagic = "hemiface-shape-model";
 constexpr int32_t kFormatVersion = 1;
 
-// Shapes as vectors (x0, y0, x1, y1, ...) for PCA; Points stay N x 2 everywhere else.
+// Centred, unit RMS size.
+Points Normalised(const Points& p) { return Centred(p) / RmsSize(p); }
+
+ProcrustesOptions Similarity() {
+  ProcrustesOptions o;
+  o.allow_scale = true;
+  return o;
+}
+
+}  // namespace
+
 Eigen::VectorXd ToVector(const Points& p) {
   Eigen::VectorXd v(2 * p.rows());
   for (Eigen::Index i = 0; i < p.rows(); ++i) v.segment<2>(2 * i) = p.row(i).transpose();
@@ -26,49 +37,6 @@ Points FromVector(const Eigen::VectorXd& v) {
   for (Eigen::Index i = 0; i < p.rows(); ++i) p.row(i) = v.segment<2>(2 * i).transpose();
   return p;
 }
-
-// Centred, unit RMS size.
-Points Normalised(const Points& p) { return Centred(p) / RmsSize(p); }
-
-ProcrustesOptions Similarity() {
-  ProcrustesOptions o;
-  o.allow_scale = true;
-  return o;
-}
-
-template <typename T>
-void Write(std::ostream& out, const T& value) {
-  out.write(reinterpret_cast<const char*>(&value), sizeof(T));
-}
-
-template <typename T>
-T Read(std::istream& in, const std::string& what) {
-  T value{};
-  if (!in.read(reinterpret_cast<char*>(&value), sizeof(T))) throw Error(ErrorKind::kModel, "shape model truncated in " + what);
-  return value;
-}
-
-void WriteString(std::ostream& out, const std::string& s) {
-  Write<int32_t>(out, static_cast<int32_t>(s.size()));
-  out.write(s.data(), static_cast<std::streamsize>(s.size()));
-}
-
-std::string ReadString(std::istream& in, const std::string& what, int32_t max_length) {
-  const int32_t length = Read<int32_t>(in, what);
-  if (length < 0 || length > max_length) throw Error(ErrorKind::kModel, "shape model: bad " + what + " length");
-  std::string s(static_cast<size_t>(length), '\0');
-  if (!in.read(s.data(), length)) throw Error(ErrorKind::kModel, "shape model truncated in " + what);
-  return s;
-}
-
-void ReadDoubles(std::istream& in, double* data, Eigen::Index count, const std::string& what) {
-  if (!in.read(reinterpret_cast<char*>(data), static_cast<std::streamsize>(count * sizeof(double))))
-    throw Error(ErrorKind::kModel, "shape model truncated in " + what);
-  for (Eigen::Index i = 0; i < count; ++i)
-    if (!std::isfinite(data[i])) throw Error(ErrorKind::kModel, "shape model: non-finite value in " + what);
-}
-
-}  // namespace
 
 GeneralisedProcrustesResult GeneralisedProcrustes(const std::vector<Points>& shapes, int max_iterations, double tolerance) {
   GeneralisedProcrustesResult result;
@@ -89,6 +57,18 @@ GeneralisedProcrustesResult GeneralisedProcrustes(const std::vector<Points>& sha
       break;
     }
   }
+  // Turn the mean to the training faces' average orientation in their images (the circular
+  // mean of the angles that carry the mean onto each shape), so that "upright" in the model
+  // frame means upright in an image, not "like the first shape".
+  double sin_sum = 0, cos_sum = 0;
+  for (const Points& s : shapes) {
+    const Eigen::Matrix2d r = AlignProcrustes(result.mean, s, {}, Similarity()).rotation;
+    sin_sum += r(1, 0);
+    cos_sum += r(0, 0);
+  }
+  const double angle = std::atan2(sin_sum, cos_sum);
+  const Eigen::Matrix2d turn = (Eigen::Matrix2d() << std::cos(angle), -std::sin(angle), std::sin(angle), std::cos(angle)).finished();
+  result.mean = result.mean * turn.transpose();
   for (const Points& s : shapes) result.aligned.push_back(AlignProcrustes(s, result.mean, {}, Similarity()).aligned);
   return result;
 }
@@ -182,42 +162,44 @@ Points ShapeModel::Constrain(const Points& image_shape, Eigen::VectorXd* paramet
 }
 
 void ShapeModel::Save(std::ostream& out) const {
-  WriteString(out, kMagic);
-  Write<int32_t>(out, kFormatVersion);
-  WriteString(out, scheme_name_);
-  Write<int32_t>(out, static_cast<int32_t>(mean_.rows()));
-  Write<int32_t>(out, static_cast<int32_t>(modes_.cols()));
-  Write<double>(out, variance_kept_);
-  Write<double>(out, limit_sd_);
+  BinaryWriter writer(out, "shape model");
+  writer.String(kMagic);
+  writer.Value<int32_t>(kFormatVersion);
+  writer.String(scheme_name_);
+  writer.Value<int32_t>(static_cast<int32_t>(mean_.rows()));
+  writer.Value<int32_t>(static_cast<int32_t>(modes_.cols()));
+  writer.Value<double>(variance_kept_);
+  writer.Value<double>(limit_sd_);
   const Eigen::VectorXd mean = ToVector(mean_);
   out.write(reinterpret_cast<const char*>(mean.data()), static_cast<std::streamsize>(mean.size() * sizeof(double)));
   out.write(reinterpret_cast<const char*>(modes_.data()), static_cast<std::streamsize>(modes_.size() * sizeof(double)));
   out.write(reinterpret_cast<const char*>(variances_.data()), static_cast<std::streamsize>(variances_.size() * sizeof(double)));
-  if (!out) throw Error(ErrorKind::kOutput, "cannot write shape model");
+  writer.Finish();
 }
 
 ShapeModel ShapeModel::Load(std::istream& in, const std::string& expected_scheme) {
-  if (ReadString(in, "magic", 64) != kMagic) throw Error(ErrorKind::kModel, "not a hemiface shape model (bad magic)");
-  const int32_t version = Read<int32_t>(in, "version");
+  BinaryReader reader(in, "shape model");
+  if (reader.String("magic", 64) != kMagic) throw Error(ErrorKind::kModel, "not a hemiface shape model (bad magic)");
+  const int32_t version = reader.Value<int32_t>("version");
   if (version != kFormatVersion)
     throw Error(ErrorKind::kModel, "shape model format version " + std::to_string(version) + "; this build reads version " +
                                        std::to_string(kFormatVersion));
   ShapeModel model;
-  model.scheme_name_ = ReadString(in, "scheme", 256);
+  model.scheme_name_ = reader.String("scheme", 256);
   if (model.scheme_name_ != expected_scheme)
     throw Error(ErrorKind::kModel, "shape model is for scheme '" + model.scheme_name_ + "', not '" + expected_scheme + "'");
-  const int32_t points = Read<int32_t>(in, "point count");
-  const int32_t modes = Read<int32_t>(in, "mode count");
-  if (points < 1 || points > 100000 || modes < 0 || modes > 2 * points) throw Error(ErrorKind::kModel, "shape model: bad sizes");
-  model.variance_kept_ = Read<double>(in, "variance kept");
-  model.limit_sd_ = Read<double>(in, "limit");
+  const int32_t points = reader.Value<int32_t>("point count");
+  const int32_t modes = reader.Value<int32_t>("mode count");
+  if (points < 1 || points > 100000 || modes < 0 || modes > 2 * points) reader.Fail("bad sizes");
+  model.variance_kept_ = reader.Value<double>("variance kept");
+  model.limit_sd_ = reader.Value<double>("limit");
   Eigen::VectorXd mean(2 * points);
-  ReadDoubles(in, mean.data(), mean.size(), "mean");
+  reader.Finite(mean.data(), mean.size(), "mean");
   model.mean_ = FromVector(mean);
   model.modes_.resize(2 * points, modes);
-  ReadDoubles(in, model.modes_.data(), model.modes_.size(), "modes");
+  reader.Finite(model.modes_.data(), model.modes_.size(), "modes");
   model.variances_.resize(modes);
-  ReadDoubles(in, model.variances_.data(), model.variances_.size(), "variances");
+  reader.Finite(model.variances_.data(), model.variances_.size(), "variances");
   return model;
 }
 

@@ -14,8 +14,12 @@
 
 namespace hemiface {
 
+// Shapes as vectors (x0, y0, x1, y1, ...) for PCA and model bases; Points (N x 2) everywhere else.
+Eigen::VectorXd ToVector(const Points& points);
+Points FromVector(const Eigen::VectorXd& vector);
+
 struct GeneralisedProcrustesResult {
-  Points mean;                  // centred, unit RMS size, oriented like the first shape
+  Points mean;                  // centred, unit RMS size, upright: the shapes' average orientation
   std::vector<Points> aligned;  // every input shape similarity-aligned onto the mean
   int iterations = 0;
   bool converged = false;

@@ -1,0 +1,100 @@
+#pragma once
+// Little helpers for hemiface's binary model files (shape, AAM, ASM models): fixed-size
+// values, length-prefixed strings and arrays, with read errors that name the file kind and
+// the field ("AAM model truncated in texture modes") instead of returning garbage.
+// Files are written in the machine's byte order; every model file starts with a magic
+// string and a format version, checked by its reader.
+
+#include <Eigen/Core>
+#include <cmath>
+#include <cstdint>
+#include <istream>
+#include <ostream>
+#include <string>
+
+#include "framework/errors.h"
+
+namespace hemiface {
+
+class BinaryWriter {
+ public:
+  // `kind` names the file in errors ("shape model").
+  BinaryWriter(std::ostream& out, std::string kind) : out_(out), kind_(std::move(kind)) {}
+
+  template <typename T>
+  void Value(const T& value) {
+    out_.write(reinterpret_cast<const char*>(&value), sizeof(T));
+  }
+  void String(const std::string& s) {
+    Value<int32_t>(static_cast<int32_t>(s.size()));
+    out_.write(s.data(), static_cast<std::streamsize>(s.size()));
+  }
+  // Any dense Eigen array, as its rows and columns then its values (column-major).
+  template <typename Derived>
+  void Matrix(const Eigen::DenseBase<Derived>& m) {
+    using Scalar = typename Derived::Scalar;
+    Value<int64_t>(m.rows());
+    Value<int64_t>(m.cols());
+    const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> plain = m;
+    out_.write(reinterpret_cast<const char*>(plain.data()), static_cast<std::streamsize>(plain.size() * sizeof(Scalar)));
+  }
+  // Throws Error(kOutput) if any write failed.
+  void Finish() const {
+    if (!out_) throw Error(ErrorKind::kOutput, "cannot write " + kind_);
+  }
+
+ private:
+  std::ostream& out_;
+  std::string kind_;
+};
+
+class BinaryReader {
+ public:
+  BinaryReader(std::istream& in, std::string kind) : in_(in), kind_(std::move(kind)) {}
+
+  // Each read throws Error(kModel) "<kind> truncated in <what>" at the end of the data.
+  template <typename T>
+  T Value(const std::string& what) {
+    T value{};
+    Bytes(reinterpret_cast<char*>(&value), sizeof(T), what);
+    return value;
+  }
+  std::string String(const std::string& what, int32_t max_length) {
+    const int32_t length = Value<int32_t>(what);
+    if (length < 0 || length > max_length) Fail("bad " + what + " length");
+    std::string s(static_cast<size_t>(length), '\0');
+    Bytes(s.data(), static_cast<size_t>(length), what);
+    return s;
+  }
+  // Values that must all be finite.
+  template <typename Scalar>
+  void Finite(Scalar* data, Eigen::Index count, const std::string& what) {
+    Bytes(reinterpret_cast<char*>(data), static_cast<size_t>(count) * sizeof(Scalar), what);
+    for (Eigen::Index i = 0; i < count; ++i)
+      if (!std::isfinite(data[i])) Fail("non-finite value in " + what);
+  }
+  // A matrix written by BinaryWriter::Matrix, checked against the expected size (-1: any,
+  // up to `max_size` values).
+  template <typename Scalar>
+  Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> Matrix(const std::string& what, int64_t rows = -1,
+                                                               int64_t cols = -1, int64_t max_size = int64_t{1} << 31) {
+    const int64_t r = Value<int64_t>(what + " rows");
+    const int64_t c = Value<int64_t>(what + " columns");
+    if (r < 0 || c < 0 || (rows >= 0 && r != rows) || (cols >= 0 && c != cols) || (r > 0 && c > max_size / r))
+      Fail("bad size of " + what + " (" + std::to_string(r) + " x " + std::to_string(c) + ")");
+    Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> m(r, c);
+    Finite(m.data(), m.size(), what);
+    return m;
+  }
+  [[noreturn]] void Fail(const std::string& what) const { throw Error(ErrorKind::kModel, kind_ + ": " + what); }
+
+ private:
+  void Bytes(char* data, size_t count, const std::string& what) {
+    if (!in_.read(data, static_cast<std::streamsize>(count))) throw Error(ErrorKind::kModel, kind_ + " truncated in " + what);
+  }
+
+  std::istream& in_;
+  std::string kind_;
+};
+
+}  // namespace hemiface
