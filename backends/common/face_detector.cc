@@ -1,0 +1,151 @@
+#include "backends/common/face_detector.h"
+
+#include <dlib/image_processing/frontal_face_detector.h>
+#include <dlib/opencv/cv_image.h>
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "framework/procrustes.h"
+
+namespace hemiface {
+namespace {
+
+// In confirmation windows the face is scaled to about this many pixels (HOG window is 80).
+constexpr double kConfirmFacePixels = 100.0;
+
+}  // namespace
+
+struct FaceDetector::Impl {
+  dlib::frontal_face_detector detector = dlib::get_frontal_face_detector();
+};
+
+double IoU(const FaceBox& a, const FaceBox& b) {
+  const double ix = std::max(0.0, std::min(a.cx + a.side / 2, b.cx + b.side / 2) - std::max(a.cx - a.side / 2, b.cx - b.side / 2));
+  const double iy = std::max(0.0, std::min(a.cy + a.side / 2, b.cy + b.side / 2) - std::max(a.cy - a.side / 2, b.cy - b.side / 2));
+  const double inter = ix * iy;
+  return inter / (a.side * a.side + b.side * b.side - inter);
+}
+
+FaceBox FaceBoxRelation::Apply(const Points& points) const {
+  const Eigen::Vector2d c = Centroid(points);
+  const double size = RmsSize(points);
+  return {c.x() + dx * size, c.y() + dy * size, side * size, 0.0};
+}
+
+Points FaceBoxRelation::Place(const FaceBox& box, const Points& unit_shape) const {
+  const double size = box.side / side;
+  const Eigen::RowVector2d centre(box.cx - dx * size, box.cy - dy * size);
+  return (unit_shape * size).rowwise() + centre;
+}
+
+FaceBoxRelation MeasureFaceBoxRelation(FaceDetector* detector, const std::vector<cv::Mat>& images,
+                                       const std::vector<Points>& shapes) {
+  constexpr double kMinIoU = 0.3;
+  const FaceBoxRelation prior;
+  double sum_dx = 0, sum_dy = 0, sum_side = 0;
+  int faces = 0;
+  for (size_t i = 0; i < images.size() && i < shapes.size(); ++i) {
+    const FaceBox expected = prior.Apply(shapes[i]);
+    const FaceBox* best = nullptr;
+    double best_iou = kMinIoU;
+    const std::vector<FaceBox> boxes = detector->DetectAll(images[i]);
+    for (const FaceBox& b : boxes) {
+      const double iou = IoU(b, expected);
+      if (iou >= best_iou) {
+        best_iou = iou;
+        best = &b;
+      }
+    }
+    if (!best) continue;
+    const Eigen::Vector2d c = Centroid(shapes[i]);
+    const double size = RmsSize(shapes[i]);
+    sum_dx += (best->cx - c.x()) / size;
+    sum_dy += (best->cy - c.y()) / size;
+    sum_side += best->side / size;
+    ++faces;
+  }
+  if (faces == 0) return prior;
+  FaceBoxRelation relation;
+  relation.dx = sum_dx / faces;
+  relation.dy = sum_dy / faces;
+  relation.side = sum_side / faces;
+  relation.faces = faces;
+  return relation;
+}
+
+bool FaceDetectorOptions::Check(std::string* error, const std::string& prefix) const {
+  auto fail = [&](const std::string& what) {
+    if (error) *error = prefix + ": " + what;
+    return false;
+  };
+  if (face != "largest" && face != "center" && face != "leftmost" && face != "rightmost")
+    return fail("face must be one of largest, center, leftmost, rightmost; got '" + face + "'");
+  if (upsample < 0 || upsample > 2) return fail("detect_upsample must be in [0, 2], got " + std::to_string(upsample));
+  if (!std::isfinite(threshold)) return fail("detect_threshold must be finite");
+  return true;
+}
+
+FaceDetector::FaceDetector(const FaceDetectorOptions& options) : options_(options), impl_(std::make_unique<Impl>()) {}
+FaceDetector::~FaceDetector() = default;
+
+std::vector<FaceBox> FaceDetector::DetectScaled(const cv::Mat& image, double scale, double offset_x, double offset_y) {
+  cv::Mat scaled;
+  if (scale != 1.0) {
+    cv::resize(image, scaled, cv::Size(), scale, scale, scale < 1.0 ? cv::INTER_AREA : cv::INTER_LINEAR);
+  } else {
+    scaled = image;
+  }
+  std::vector<dlib::rect_detection> found;
+  if (scaled.channels() == 1) {
+    impl_->detector(dlib::cv_image<unsigned char>(scaled), found, options_.threshold);
+  } else {
+    impl_->detector(dlib::cv_image<dlib::bgr_pixel>(scaled), found, options_.threshold);
+  }
+  std::vector<FaceBox> boxes;
+  for (const dlib::rect_detection& d : found) {
+    const dlib::rectangle& r = d.rect;
+    const double cx = 0.5 * (r.left() + r.right()), cy = 0.5 * (r.top() + r.bottom());
+    const double side = 0.5 * (r.width() + r.height());
+    boxes.push_back({cx / scale + offset_x, cy / scale + offset_y, side / scale, d.detection_confidence});
+  }
+  return boxes;
+}
+
+std::vector<FaceBox> FaceDetector::DetectAll(const cv::Mat& image) {
+  return DetectScaled(image, std::pow(2.0, options_.upsample), 0, 0);
+}
+
+bool FaceDetector::Detect(const cv::Mat& image, FaceBox* chosen) {
+  const std::vector<FaceBox> boxes = DetectAll(image);
+  if (boxes.empty()) return false;
+  auto key = [&](const FaceBox& b) {
+    if (options_.face == "center") return -std::hypot(b.cx - image.cols / 2.0, b.cy - image.rows / 2.0);
+    if (options_.face == "leftmost") return -b.cx;
+    if (options_.face == "rightmost") return b.cx;
+    return b.side;  // largest
+  };
+  *chosen = *std::max_element(boxes.begin(), boxes.end(), [&](const FaceBox& a, const FaceBox& b) { return key(a) < key(b); });
+  return true;
+}
+
+bool FaceDetector::Confirm(const cv::Mat& image, const FaceBox& expected, double min_iou, double* score) {
+  // The face moves far less than half a box between confirmations; a window two boxes wide
+  // keeps confirmation cheap.
+  const double half = expected.side;
+  const cv::Rect window = cv::Rect(static_cast<int>(expected.cx - half), static_cast<int>(expected.cy - half),
+                                   static_cast<int>(2 * half), static_cast<int>(2 * half)) &
+                          cv::Rect(0, 0, image.cols, image.rows);
+  if (window.width < 16 || window.height < 16) return false;
+  const double scale = kConfirmFacePixels / expected.side;
+  for (const FaceBox& b : DetectScaled(image(window), scale, window.x, window.y)) {
+    if (IoU(b, expected) >= min_iou) {
+      if (score) *score = b.score;
+      return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace hemiface
