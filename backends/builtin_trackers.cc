@@ -3,6 +3,10 @@
 namespace hemiface {
 
 void RegisterBuiltinTrackers(TrackerRegistry* registry) {
+  registry->Add("aam",
+                "Active Appearance Model trained by the user (hemiface train --tracker aam; --model), fitted from "
+                "the previous frame, detected (dlib HOG) at the start and after loss",
+                [](const TrackerConfig& c) { return CreateAamTracker(c.aam); });
   registry->Add("dlib",
                 "dlib HOG face detector + pretrained 68-point shape predictor (libdlib-data), tracked from the "
                 "previous frame with periodic re-detection",

@@ -1,6 +1,7 @@
 #pragma once
 // The built-in trackers and the registry that selects them at run time.
 
+#include "backends/aam/aam_tracker.h"
 #include "backends/dlib/dlib_tracker.h"
 #include "backends/replay/replay_tracker.h"
 #include "framework/registry.h"
@@ -10,6 +11,7 @@ namespace hemiface {
 
 // Everything any built-in tracker may be configured with.
 struct TrackerConfig {
+  AamTrackerOptions aam;
   DlibTrackerOptions dlib;
   ReplayTrackerOptions replay;
 };

@@ -26,3 +26,9 @@ hemiface_add_executable(
   SRCS dlib_box_relation_bench.cc
   LINK hemiface_backends dlib::dlib
 )
+
+hemiface_add_executable(
+  NAME hemiface_aam_bench
+  SRCS aam_bench.cc
+  LINK hemiface_backends
+)

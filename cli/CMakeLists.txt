@@ -8,6 +8,7 @@ hemiface_add_executable(
     option_parsing.cc
     phantom_command.cc
     select_frames_command.cc
+    train_command.cc
   LINK
     hemiface_backends
     hemiface_measures

@@ -11,5 +11,6 @@ int RunMeasure(const std::vector<std::string>& args);
 int RunList(const std::vector<std::string>& args);
 int RunPhantom(const std::vector<std::string>& args);
 int RunSelectFrames(const std::vector<std::string>& args);
+int RunTrain(const std::vector<std::string>& args);
 
 }  // namespace hemiface::cli

@@ -20,6 +20,8 @@ constexpr const char* kUsage =
     "  phantom --out DIR         a validation video from a face photo, with known, injected asymmetry\n"
     "  select-frames VIDEO --count N --out DIR [--annotate dlib]\n"
     "                            keyframes for a person-specific model, optionally annotated\n"
+    "  train --tracker aam --images DIR --out MODEL\n"
+    "                            a model from images with .pts landmarks\n"
     "  list                      available trackers and measures\n"
     "\n"
     "'hemiface COMMAND --help' shows a command's options.\n"
@@ -43,8 +45,9 @@ int main(int argc, char** argv) {
     if (command == "measure") return hemiface::cli::RunMeasure(args);
     if (command == "phantom") return hemiface::cli::RunPhantom(args);
     if (command == "select-frames") return hemiface::cli::RunSelectFrames(args);
+    if (command == "train") return hemiface::cli::RunTrain(args);
     if (command == "list") return hemiface::cli::RunList(args);
-    throw hemiface::Error(hemiface::ErrorKind::kUsage, "unknown command '" + command + "'; known: list, measure, phantom, select-frames");
+    throw hemiface::Error(hemiface::ErrorKind::kUsage, "unknown command '" + command + "'; known: list, measure, phantom, select-frames, train");
   } catch (const hemiface::Error& e) {
     std::cerr << "hemiface: " << e.what() << "\n";
     return hemiface::ExitCode(e.kind());

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <sstream>
 #include <iostream>
 #include <opencv2/core/version.hpp>
@@ -37,7 +38,7 @@ std::atomic<bool> g_stop_requested{false};
 void OnInterrupt(int) { g_stop_requested.store(true); }
 
 struct Settings {
-  std::string input, out, tracker;
+  std::string input, out, tracker, model;
   std::vector<std::string> measures;
   bool stills = false, overwrite = false, quiet = false;
   double folder_fps = 25;
@@ -66,14 +67,22 @@ po::options_description MeasureOptions(Settings* s) {
       ("overwrite", po::bool_switch(&s->overwrite), "replace results already in the output folder")
       ("quiet,q", po::bool_switch(&s->quiet), "no progress line");
   DlibTrackerOptions& d = s->tracker_config.dlib;
-  po::options_description dlib("Tracker dlib");
-  dlib.add_options()
-      ("model", po::value(&d.model_path)->default_value(d.model_path), "shape predictor model file")
+  po::options_description detection("Trackers dlib and aam: model and face detection");
+  detection.add_options()
+      ("model", po::value(&s->model), ("model file (dlib default: " + d.model_path + "; aam: required)").c_str())
       ("face", po::value(&d.face)->default_value(d.face), "face to track when several: largest, center, leftmost, rightmost")
       ("verify-interval", po::value(&d.verify_interval)->default_value(d.verify_interval), "frames between re-detections around the tracked face")
       ("detect-upsample", po::value(&d.detect_upsample)->default_value(d.detect_upsample), "image doublings before full-frame detection (0-2; for faces < 80 px)")
-      ("detect-threshold", po::value(&d.detect_threshold)->default_value(d.detect_threshold), "added to the HOG detector threshold")
+      ("detect-threshold", po::value(&d.detect_threshold)->default_value(d.detect_threshold), "added to the HOG detector threshold");
+  po::options_description dlib("Tracker dlib");
+  dlib.add_options()
       ("detect-every-frame", po::bool_switch(&d.detect_every_frame), "detect on every frame instead of tracking");
+  AamTrackerOptions& a = s->tracker_config.aam;
+  po::options_description aam("Tracker aam");
+  aam.add_options()
+      ("aam-fitter", po::value(&a.fitter)->default_value(a.fitter), "project-out (fast) or regression")
+      ("aam-max-residual", po::value(&a.max_residual)->default_value(a.max_residual), "lose the face above this many times the model's training residual (p95)")
+      ("aam-iterations", po::value(&a.max_iterations)->default_value(a.max_iterations), "fit iterations per pyramid level at most");
   ReplayTrackerOptions& r = s->tracker_config.replay;
   po::options_description replay("Tracker replay");
   replay.add_options()
@@ -98,7 +107,7 @@ po::options_description MeasureOptions(Settings* s) {
       ("movement-scale", po::bool_switch(&s->movement_scale), "also allow scale when aligning a half to the neutral half")
       ("movement-no-midline", po::bool_switch(&s->movement_no_midline), "leave the midline points out of both halves");
   po::options_description all;
-  all.add(general).add(dlib).add(replay).add(procrustes).add(texture).add(movement);
+  all.add(general).add(detection).add(dlib).add(aam).add(replay).add(procrustes).add(texture).add(movement);
   return all;
 }
 
@@ -138,24 +147,32 @@ bool Given(const po::variables_map& vm, const std::string& name) {
   return it != vm.end() && !it->second.defaulted() && !(it->second.value().type() == typeid(bool) && !it->second.as<bool>());
 }
 
-// Options that belong to one tracker (or measure) may not be given when it is not selected.
+// Options that belong to trackers (or measures) may not be given when none of their owners
+// is selected.
 void CheckOwnedOptions(const po::variables_map& vm, const std::string& kind,
                        const std::vector<std::pair<std::string, std::vector<std::string>>>& owned,
                        const std::vector<std::string>& selected) {
-  for (const auto& [owner, names] : owned) {
-    if (std::find(selected.begin(), selected.end(), owner) != selected.end()) continue;
-    for (const std::string& name : names) {
-      if (!Given(vm, name)) continue;
-      if (kind == "tracker")
-        throw Error(ErrorKind::kUsage, "--" + name + " applies to tracker '" + owner + "', not '" + selected.front() + "'");
-      throw Error(ErrorKind::kUsage, "--" + name + " applies to measure '" + owner + "', which is not selected");
-    }
+  std::map<std::string, std::vector<std::string>> owners;
+  for (const auto& [owner, names] : owned)
+    for (const std::string& name : names) owners[name].push_back(owner);
+  for (const auto& [name, list] : owners) {
+    if (!Given(vm, name)) continue;
+    bool selected_owner = false;
+    for (const std::string& owner : list)
+      selected_owner |= std::find(selected.begin(), selected.end(), owner) != selected.end();
+    if (selected_owner) continue;
+    std::string who = "'" + list.front() + "'";
+    for (size_t i = 1; i < list.size(); ++i) who += (i + 1 == list.size() ? " or '" : ", '") + list[i] + "'";
+    if (kind == "tracker") throw Error(ErrorKind::kUsage, "--" + name + " applies to tracker " + who + ", not '" + selected.front() + "'");
+    throw Error(ErrorKind::kUsage, "--" + name + " applies to measure " + who + ", which is not selected");
   }
 }
 
 void CheckOptionConflicts(const po::variables_map& vm, const std::string& tracker, const std::vector<std::string>& measures) {
   CheckOwnedOptions(vm, "tracker",
                     {{"dlib", {"model", "face", "verify-interval", "detect-upsample", "detect-threshold", "detect-every-frame"}},
+                     {"aam", {"model", "face", "verify-interval", "detect-upsample", "detect-threshold", "aam-fitter",
+                              "aam-max-residual", "aam-iterations"}},
                      {"replay", {"landmarks", "scheme"}}},
                     {tracker});
   CheckOwnedOptions(vm, "measure",
@@ -344,6 +361,16 @@ int RunMeasure(const std::vector<std::string>& args) {
     if (std::find(unique_names.begin(), unique_names.end(), name) == unique_names.end()) unique_names.push_back(name);
   measure_names = unique_names;
   CheckOptionConflicts(vm, s.tracker, measure_names);
+  {
+    // The detection options are parsed once into the dlib options; the AAM shares them.
+    const DlibTrackerOptions& d = s.tracker_config.dlib;
+    AamTrackerOptions& a = s.tracker_config.aam;
+    a.detector.face = d.face;
+    a.detector.upsample = d.detect_upsample;
+    a.detector.threshold = d.detect_threshold;
+    a.verify_interval = d.verify_interval;
+    if (!s.model.empty()) s.tracker_config.dlib.model_path = a.model_path = s.model;
+  }
 
   VideoSourceOptions source_options;
   source_options.stills = s.stills;

@@ -2,3 +2,4 @@ hemiface_add_test(FOLDER backends UNIT replay_tracker LINK hemiface_backends hem
 hemiface_add_test(FOLDER backends UNIT dlib_tracker LINK hemiface_backends)
 # Includes dlib headers to compare against dlib's own predictor.
 hemiface_add_test(FOLDER backends UNIT flat_shape_predictor LINK hemiface_backends dlib::dlib)
+hemiface_add_test(FOLDER backends UNIT aam LINK hemiface_backends)

@@ -35,7 +35,7 @@ TEST_CASE("missing input, a directory without images, a zero-byte file, a text f
 
 TEST_CASE("unknown tracker, measure, option and command list the valid choices") {
   const std::string out = hemiface::testing::FreshDir("bad_usage");
-  ExpectError("measure " + Demo() + " --tracker aan --out '" + out + "'", kUsage, "unknown tracker 'aan'; known: dlib, replay");
+  ExpectError("measure " + Demo() + " --tracker aan --out '" + out + "'", kUsage, "unknown tracker 'aan'; known: aam, dlib, replay");
   ExpectError("measure " + Demo() + " --measure procrustse --out '" + out + "'", kUsage,
               "unknown measure 'procrustse'; known: movement, procrustes, texture");
   ExpectError("measure " + Demo() + " --trakcer dlib --out '" + out + "'", kUsage, "did you mean '--tracker'?");
@@ -52,8 +52,31 @@ TEST_CASE("unknown tracker, measure, option and command list the valid choices")
 TEST_CASE("options of another tracker conflict") {
   const std::string out = hemiface::testing::FreshDir("bad_conflict");
   ExpectError("measure " + Demo() + " --tracker replay --landmarks x.csv --model m.dat --out '" + out + "'", kUsage,
-              "--model applies to tracker 'dlib', not 'replay'");
+              "--model applies to tracker 'dlib' or 'aam', not 'replay'");
   ExpectError("measure " + Demo() + " --landmarks x.csv --out '" + out + "'", kUsage, "--landmarks applies to tracker 'replay'");
+  ExpectError("measure " + Demo() + " --aam-fitter regression --out '" + out + "'", kUsage,
+              "--aam-fitter applies to tracker 'aam', not 'dlib'");
+  ExpectError("measure " + Demo() + " --tracker aam --out '" + out + "'", kUsage, "aam: --model is required");
+  ExpectError("measure " + Demo() + " --tracker aam --model m.aam --aam-fitter newton --out '" + out + "'", kUsage,
+              "fitter must be project-out or regression");
+}
+
+TEST_CASE("a missing, corrupt or foreign AAM model is a model error") {
+  const std::string dir = hemiface::testing::FreshDir("bad_aam_model");
+  const std::string out = dir + "/out";
+  ExpectError("measure " + Demo() + " --tracker aam --model '" + dir + "/none.aam' --out '" + out + "'", kModel,
+              "does not exist");
+  {
+    std::ofstream garbage(dir + "/garbage.aam");
+    garbage << "this is not a model";
+  }
+  ExpectError("measure " + Demo() + " --tracker aam --model '" + dir + "/garbage.aam' --out '" + out + "'", kModel,
+              "not a hemiface AAM model (bad magic)");
+  // The dlib predictor is a model file too, but not an AAM.
+  ExpectError("measure " + Demo() + " --tracker aam --model /usr/share/dlib/shape_predictor_68_face_landmarks.dat --out '" +
+                  out + "'",
+              kModel, "bad magic");
+  CHECK_FALSE(std::filesystem::exists(out + "/frames.csv"));
 }
 
 TEST_CASE("measure options without their measure, conflicting neutral choices, a neutral past the end") {

@@ -22,6 +22,26 @@ nlohmann::json Summary(const std::string& dir) {
   return nlohmann::json::parse(in);
 }
 
+// The landmarks of every frame of a frames.csv (empty Points where success = 0).
+std::vector<hemiface::Points> FrameLandmarks(const std::string& path) {
+  hemiface::CsvReader reader(path);
+  const int success = reader.Column("success"), x0 = reader.Column("x_0"), y0 = reader.Column("y_0");
+  std::vector<hemiface::Points> frames;
+  std::vector<std::string> f;
+  while (reader.Next(&f)) {
+    hemiface::Points p;
+    if (f[static_cast<size_t>(success)] == "1") {
+      p.resize(68, 2);
+      for (int i = 0; i < 68; ++i) {
+        p(i, 0) = std::stod(f[static_cast<size_t>(x0 + i)]);
+        p(i, 1) = std::stod(f[static_cast<size_t>(y0 + i)]);
+      }
+    }
+    frames.push_back(p);
+  }
+  return frames;
+}
+
 }  // namespace
 
 TEST_CASE("talking_face.mp4: all 4,800 frames through the dlib tracker") {
@@ -46,6 +66,49 @@ TEST_CASE("talking_face.mp4: all 4,800 frames through the dlib tracker") {
   int rows = 0;
   while (reader.Next(&f)) ++rows;
   CHECK(rows == 4800);
+}
+
+TEST_CASE("talking_face.mp4: a person-specific AAM from 20 dlib-annotated keyframes (issue 4 acceptance)") {
+  const std::string video = hemiface::testing::SharedDataOrSkip("videos/talking_face.mp4");
+  const std::string dir = hemiface::testing::FreshDir("shared_talking_face_aam");
+  auto r = RunHemiface("select-frames '" + video + "' --count 20 --annotate dlib --out '" + dir + "/keys'");
+  REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+  r = RunHemiface("train --tracker aam --images '" + dir + "/keys' --out '" + dir + "/face.aam'");
+  REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+  r = RunHemiface("measure '" + video + "' --tracker aam --model '" + dir + "/face.aam' --measure all -q --out '" + dir + "/aam'");
+  REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+  r = RunHemiface("measure '" + video + "' -q --out '" + dir + "/dlib'");
+  REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+  const nlohmann::json s = Summary(dir + "/aam");
+  CHECK(s["frames"]["total"] == 4800);
+  CHECK(s["frames"]["success"] == 4800);
+
+  // 200 frames spread over the video, none of them a keyframe, where dlib has landmarks.
+  std::ifstream in(dir + "/keys/selection.json");
+  const nlohmann::json keys = nlohmann::json::parse(in);
+  std::vector<bool> keyframe(4800, false);
+  for (const auto& f : keys["frames"]) keyframe[f["frame"].get<size_t>()] = true;
+  const std::vector<hemiface::Points> aam = FrameLandmarks(dir + "/aam/frames.csv");
+  const std::vector<hemiface::Points> dlib = FrameLandmarks(dir + "/dlib/frames.csv");
+  REQUIRE(aam.size() == 4800);
+  REQUIRE(dlib.size() == 4800);
+  std::vector<size_t> candidates;
+  for (size_t f = 0; f < 4800; ++f)
+    if (!keyframe[f] && dlib[f].rows() == 68) candidates.push_back(f);
+  double sum = 0, worst = 0;
+  int compared = 0;
+  for (int k = 0; k < 200; ++k) {
+    const size_t f = candidates[candidates.size() * static_cast<size_t>(k) / 200];
+    REQUIRE(aam[f].rows() == 68);
+    const double iod = (dlib[f].row(36) - dlib[f].row(45)).norm();
+    const double nme = (aam[f] - dlib[f]).rowwise().norm().mean() / iod;
+    sum += nme;
+    worst = std::max(worst, nme);
+    ++compared;
+  }
+  MESSAGE("talking_face AAM: " << s["frames"].dump() << ", " << s["fps"] << " fps; NME vs dlib on " << compared
+                               << " frames not used for training: mean " << sum / compared << ", max " << worst);
+  CHECK(sum / compared <= 0.05);
 }
 
 TEST_CASE("faces68: ground-truth .pts replayed over the annotated photos as stills") {

@@ -1,0 +1,343 @@
+#include "backends/aam/aam_fitter.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+#include <Eigen/QR>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "framework/errors.h"
+#include "framework/procrustes.h"
+
+namespace hemiface {
+namespace {
+
+ProcrustesOptions Similarity() {
+  ProcrustesOptions o;
+  o.allow_scale = true;
+  return o;
+}
+
+// Mean |texture - its projection on the texture modes|, normalised units.
+double Residual(const AamLevel& level, const Eigen::VectorXf& texture) {
+  const Eigen::VectorXf e = texture - level.texture_mean;
+  const Eigen::VectorXf r = e - level.texture_modes * (level.texture_modes.transpose() * e);
+  return static_cast<double>(r.cwiseAbs().mean());
+}
+
+double MaxMove(const Points& a, const Points& b) { return std::sqrt((a - b).rowwise().squaredNorm().maxCoeff()); }
+
+// Coarse to fine over the crop pyramid; `fit_level` refines a shape (level crop coordinates)
+// and returns its iteration count.
+template <typename FitLevel>
+AamFitResult FitPyramid(const AamModel& model, const cv::Mat& image, const Points& estimate, FitLevel fit_level) {
+  const AamCrop crop = model.Crop(image, estimate);
+  const int levels = static_cast<int>(model.levels().size());
+  Points shape = crop.ToCrop(estimate) * std::pow(0.5, levels - 1);
+  AamFitResult result;
+  for (int l = levels - 1; l >= 0; --l) {
+    result.iterations += fit_level(crop.levels[static_cast<size_t>(l)], l, &shape);
+    if (l > 0) shape *= 2.0;
+  }
+  result.residual = Residual(model.levels()[0], model.SampleTexture(crop.levels[0], shape, 0));
+  result.shape = crop.ToImage(shape);
+  return result;
+}
+
+class ProjectOutFitter final : public AamFitter {
+ public:
+  ProjectOutFitter(const AamModel& model, const AamFitOptions& options) : model_(model), options_(options) {
+    for (size_t l = 0; l < model.levels().size(); ++l) levels_.push_back(Precompute(static_cast<int>(l)));
+    const int points = model.shape_model().num_points();
+    triangles_of_vertex_.resize(static_cast<size_t>(points));
+    for (size_t t = 0; t < model.triangles().size(); ++t)
+      for (int v : model.triangles()[t]) triangles_of_vertex_[static_cast<size_t>(v)].push_back(static_cast<int>(t));
+  }
+
+  AamFitResult Fit(const cv::Mat& image, const Points& estimate) const override {
+    return FitPyramid(model_, image, estimate, [&](const cv::Mat& crop, int l, Points* shape) { return FitLevel(crop, l, shape); });
+  }
+
+  std::string name() const override { return "project-out"; }
+
+ private:
+  struct Level {
+    Eigen::MatrixXd basis;      // 2N x P, orthonormal: 4 similarity directions, then shape modes
+    Eigen::MatrixXf update;     // P x pixels: (H + D)^-1 SD^T with the texture modes projected out
+    Eigen::MatrixXd prior;      // P x (shape modes): (H + D)^-1 D, the pull of the shape prior
+    std::vector<Eigen::Matrix2d> triangle_inverse;  // per triangle: [a1 - a0, a2 - a0]^-1 over s0 (NaN if degenerate)
+  };
+
+  Level Precompute(int l) const {
+    const AamLevel& level = model_.levels()[static_cast<size_t>(l)];
+    const Points& s0 = level.reference;
+    const int n = static_cast<int>(s0.rows());
+    const Points centred = Centred(s0);
+    const Eigen::Index shape_modes = model_.shape_model().num_modes();
+    Eigen::MatrixXd raw(2 * n, 4 + shape_modes);
+    for (int i = 0; i < n; ++i) {
+      raw.block<1, 4>(2 * i, 0) << centred(i, 0), -centred(i, 1), 1, 0;
+      raw.block<1, 4>(2 * i + 1, 0) << centred(i, 1), centred(i, 0), 0, 1;
+    }
+    raw.rightCols(shape_modes) = model_.shape_model().modes();
+    // Gram-Schmidt through QR keeps the similarity directions first and makes the shape
+    // modes orthogonal to them.
+    Level out;
+    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(raw);
+    out.basis = qr.householderQ() * Eigen::MatrixXd::Identity(2 * n, raw.cols());
+    // Householder QR may flip a column's sign; keep each column pointing like its source
+    // mode, so shape parameters mean the same in the basis and in the shape model.
+    const Eigen::MatrixXd r = qr.matrixQR().topRows(raw.cols()).triangularView<Eigen::Upper>();
+    for (Eigen::Index k = 0; k < raw.cols(); ++k)
+      if (r(k, k) < 0) out.basis.col(k) *= -1.0;
+    const int parameters = static_cast<int>(out.basis.cols());
+
+    // Gradient of the mean texture over the reference frame, one-sided at the mask's edge.
+    const cv::Size size = level.crop_size;
+    cv::Mat mean_image(size, CV_32F, cv::Scalar(0));
+    cv::Mat inside(size, CV_8U, cv::Scalar(0));
+    for (int j = 0; j < level.num_pixels(); ++j) {
+      const int index = level.pixel_index[static_cast<size_t>(j)];
+      mean_image.at<float>(index / size.width, index % size.width) = level.texture_mean(j);
+      inside.at<uchar>(index / size.width, index % size.width) = 1;
+    }
+    auto derivative = [&](int x, int y, int dx, int dy) -> float {
+      auto in = [&](int xx, int yy) { return xx >= 0 && yy >= 0 && xx < size.width && yy < size.height && inside.at<uchar>(yy, xx); };
+      const bool forward = in(x + dx, y + dy), backward = in(x - dx, y - dy);
+      if (forward && backward) return 0.5f * (mean_image.at<float>(y + dy, x + dx) - mean_image.at<float>(y - dy, x - dx));
+      if (forward) return mean_image.at<float>(y + dy, x + dx) - mean_image.at<float>(y, x);
+      if (backward) return mean_image.at<float>(y, x) - mean_image.at<float>(y - dy, x - dx);
+      return 0.0f;
+    };
+    const cv::Mat& triangle_of_pixel = level.layout.triangle_of_pixel();
+    const cv::Mat& barycentric = level.layout.barycentric();
+    Eigen::MatrixXd steepest(level.num_pixels(), parameters);
+    for (int j = 0; j < level.num_pixels(); ++j) {
+      const int index = level.pixel_index[static_cast<size_t>(j)];
+      const int x = index % size.width, y = index / size.width;
+      const float gx = derivative(x, y, 1, 0), gy = derivative(x, y, 0, 1);
+      const Triangle& t = model_.triangles()[static_cast<size_t>(triangle_of_pixel.at<int>(y, x))];
+      const cv::Vec2f bc = barycentric.at<cv::Vec2f>(y, x);
+      const double w[3] = {bc[0], bc[1], 1.0 - bc[0] - bc[1]};
+      Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(parameters);
+      for (int k = 0; k < 3; ++k)
+        row += w[k] * (gx * out.basis.row(2 * t[static_cast<size_t>(k)]) + gy * out.basis.row(2 * t[static_cast<size_t>(k)] + 1));
+      steepest.row(j) = row;
+    }
+    // Project out the texture modes and the constant (textures are normalised to zero mean).
+    const Eigen::MatrixXd modes = level.texture_modes.cast<double>();
+    steepest -= modes * (modes.transpose() * steepest);
+    steepest.rowwise() -= steepest.colwise().mean();
+    // Shape prior (Bayesian AAM): a Gaussian on the shape parameters with the model's
+    // variances, against the texture residual's variance per pixel. Without it, modes that
+    // move only blurry parts of the mean texture (the jaw line) take large noisy steps and
+    // the fit drifts away even from a training face's true shape.
+    const double noise = std::pow(level.residual_median * 1.25, 2);  // mean |r| -> variance (Gaussian)
+    Eigen::MatrixXd hessian = steepest.transpose() * steepest;
+    Eigen::MatrixXd d = Eigen::MatrixXd::Zero(parameters, shape_modes);
+    for (Eigen::Index k = 0; k < shape_modes; ++k) {
+      const double variance = model_.shape_model().variances()(k) * level.scale * level.scale;
+      d(4 + k, k) = options_.shape_prior * noise / variance;
+      hessian(4 + k, 4 + k) += d(4 + k, k);
+    }
+    const auto solver = hessian.ldlt();
+    out.update = solver.solve(steepest.transpose()).cast<float>();
+    out.prior = solver.solve(d);
+    for (const Triangle& t : model_.triangles()) {
+      Eigen::Matrix2d from;
+      from << (s0.row(t[1]) - s0.row(t[0])).transpose(), (s0.row(t[2]) - s0.row(t[0])).transpose();
+      out.triangle_inverse.push_back(std::abs(from.determinant()) > 1e-12
+                                         ? Eigen::Matrix2d(from.inverse())
+                                         : Eigen::Matrix2d::Constant(std::numeric_limits<double>::quiet_NaN()));
+    }
+    return out;
+  }
+
+  // The current warp applied to the reference shape moved by -ds: the inverse composition
+  // W(x; p) o W(x; dp)^-1, each vertex mapped through the affine maps of its triangles
+  // (Matthews & Baker's approximation), averaged.
+  Points Compose(const Level& pre, const Points& s0, const Points& shape, const Eigen::VectorXd& ds) const {
+    const Eigen::Index n = s0.rows();
+    const auto& triangles = model_.triangles();
+    Points composed(n, 2);
+    for (Eigen::Index v = 0; v < n; ++v) {
+      const Eigen::Vector2d q(s0(v, 0) - ds(2 * v), s0(v, 1) - ds(2 * v + 1));
+      Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+      int count = 0;
+      for (int t : triangles_of_vertex_[static_cast<size_t>(v)]) {
+        const Triangle& tri = triangles[static_cast<size_t>(t)];
+        const Eigen::Matrix2d& inverse = pre.triangle_inverse[static_cast<size_t>(t)];
+        if (!inverse.allFinite()) continue;
+        const Eigen::Vector2d w = inverse * (q - s0.row(tri[0]).transpose());
+        const Eigen::Vector2d b0 = shape.row(tri[0]).transpose();
+        sum += b0 + w.x() * (shape.row(tri[1]).transpose() - b0) + w.y() * (shape.row(tri[2]).transpose() - b0);
+        ++count;
+      }
+      composed.row(v) = count > 0 ? Eigen::RowVector2d(sum.transpose() / count) : shape.row(v);
+    }
+    return composed;
+  }
+
+  // The fit's objective: the texture error with the texture modes projected out, squared.
+  static double ProjectedOut(const AamLevel& level, const Eigen::VectorXf& error) {
+    return static_cast<double>((error - level.texture_modes * (level.texture_modes.transpose() * error)).squaredNorm());
+  }
+
+  int FitLevel(const cv::Mat& crop, int l, Points* shape) const {
+    const AamLevel& level = model_.levels()[static_cast<size_t>(l)];
+    const Level& pre = levels_[static_cast<size_t>(l)];
+    Eigen::VectorXf error = model_.SampleTexture(crop, *shape, l) - level.texture_mean;
+    double objective = ProjectedOut(level, error);
+    int iteration = 0;
+    while (iteration < options_.max_iterations) {
+      ++iteration;
+      Eigen::VectorXd b;
+      model_.shape_model().Constrain(*shape, &b);
+      const Eigen::VectorXd dp = (pre.update * error).cast<double>() + pre.prior * (b * level.scale);
+      // The Gauss-Newton step of the mean texture's linearisation can overshoot where the
+      // mean is blurry (generic models); a step that does not lower the objective is halved,
+      // twice at most, so the fit never walks away from a good start.
+      bool accepted = false;
+      double move = 0;
+      for (double step = 1.0; step >= 0.25 && !accepted; step *= 0.5) {
+        const Points next = model_.shape_model().Constrain(Compose(pre, level.reference, *shape, pre.basis * (step * dp)));
+        if (!next.allFinite()) break;
+        Eigen::VectorXf next_error = model_.SampleTexture(crop, next, l) - level.texture_mean;
+        const double next_objective = ProjectedOut(level, next_error);
+        if (next_objective < objective) {
+          accepted = true;
+          move = MaxMove(next, *shape);
+          *shape = next;
+          error = std::move(next_error);
+          objective = next_objective;
+        }
+      }
+      if (!accepted || move < options_.tolerance) break;
+    }
+    return iteration;
+  }
+
+  const AamModel& model_;
+  AamFitOptions options_;
+  std::vector<Level> levels_;
+  std::vector<std::vector<int>> triangles_of_vertex_;
+};
+
+class RegressionFitter final : public AamFitter {
+ public:
+  RegressionFitter(const AamModel& model, const AamFitOptions& options) : model_(model), options_(options) {}
+
+  AamFitResult Fit(const cv::Mat& image, const Points& estimate) const override {
+    return FitPyramid(model_, image, estimate, [&](const cv::Mat& crop, int l, Points* shape) { return FitLevel(crop, l, shape); });
+  }
+
+  std::string name() const override { return "regression"; }
+
+ private:
+  struct State {
+    Eigen::VectorXd c;        // combined parameters
+    Eigen::Matrix2d m;        // pose: crop = m (x - centre) + centre + t for a model shape x
+    Eigen::Vector2d t;
+  };
+
+  Points ShapeOf(const AamLevel& level, int l, const State& s) const {
+    const int shape_modes = model_.shape_model().num_modes();
+    const Points x = model_.LevelShape(level.combined_modes.topRows(shape_modes) * s.c / level.shape_weight, l);
+    const Eigen::RowVector2d centre = Centroid(level.reference).transpose();
+    return (((x.rowwise() - centre) * s.m.transpose()).rowwise() + centre).rowwise() + s.t.transpose();
+  }
+
+  // Texture difference (sampled - model) of a state and its squared norm.
+  double Difference(const cv::Mat& crop, const AamLevel& level, int l, const State& s, Eigen::VectorXf* difference) const {
+    const Eigen::Index k = level.texture_modes.cols();
+    const Eigen::VectorXf model_texture =
+        level.texture_mean + level.texture_modes * (level.combined_modes.bottomRows(k) * s.c).cast<float>();
+    *difference = model_.SampleTexture(crop, ShapeOf(level, l, s), l) - model_texture;
+    return static_cast<double>(difference->squaredNorm());
+  }
+
+  int FitLevel(const cv::Mat& crop, int l, Points* shape) const {
+    const AamLevel& level = model_.levels()[static_cast<size_t>(l)];
+    const int shape_modes = model_.shape_model().num_modes();
+    const Eigen::Index k = level.texture_modes.cols();
+    const Eigen::VectorXd limit = 3.0 * level.combined_variances.cwiseSqrt();
+    auto clamp = [&](const Eigen::VectorXd& c) { return Eigen::VectorXd(c.cwiseMax(-limit).cwiseMin(limit)); };
+    // Start: shape parameters of the estimate, texture parameters of the texture under it.
+    Eigen::VectorXd b_s;
+    model_.shape_model().Constrain(*shape, &b_s);
+    const Eigen::VectorXf texture = model_.SampleTexture(crop, *shape, l);
+    Eigen::VectorXd b(shape_modes + k);
+    b.head(shape_modes) = level.shape_weight * b_s;
+    b.tail(k) = (level.texture_modes.transpose() * (texture - level.texture_mean)).cast<double>();
+    State state;
+    state.c = clamp(level.combined_modes.transpose() * b);
+    {
+      const Points x = model_.LevelShape(level.combined_modes.topRows(shape_modes) * state.c / level.shape_weight, l);
+      const ProcrustesResult pose = AlignProcrustes(x, *shape, {}, Similarity());
+      const Eigen::Vector2d centre = Centroid(level.reference);
+      state.m = pose.scale * pose.rotation;
+      state.t = pose.translation + state.m * centre - centre;
+    }
+    Eigen::VectorXf difference;
+    double error = Difference(crop, level, l, state, &difference);
+    int iteration = 0;
+    while (iteration < options_.max_iterations) {
+      ++iteration;
+      const Eigen::VectorXd delta = (level.regression * difference).cast<double>();
+      bool improved = false;
+      for (double step : {1.0, 0.5, 0.25}) {
+        State next = state;
+        next.c = clamp(state.c - step * delta.tail(delta.size() - 4));
+        // pose o S(-step * delta): S scales/rotates about the centre, then translates.
+        const Eigen::Matrix2d s =
+            (Eigen::Matrix2d() << 1 - step * delta(0), step * delta(1), -step * delta(1), 1 - step * delta(0)).finished();
+        next.m = state.m * s;
+        next.t = state.t - state.m * Eigen::Vector2d(step * delta(2), step * delta(3));
+        Eigen::VectorXf next_difference;
+        const double next_error = Difference(crop, level, l, next, &next_difference);
+        if (next_error < error) {
+          const double move = MaxMove(ShapeOf(level, l, next), ShapeOf(level, l, state));
+          state = next;
+          error = next_error;
+          difference = std::move(next_difference);
+          improved = move >= options_.tolerance;
+          break;
+        }
+      }
+      if (!improved) break;
+    }
+    *shape = ShapeOf(level, l, state);
+    return iteration;
+  }
+
+  const AamModel& model_;
+  AamFitOptions options_;
+};
+
+}  // namespace
+
+bool AamFitOptions::Check(std::string* error) const {
+  auto fail = [&](const std::string& what) {
+    if (error) *error = "aam: " + what;
+    return false;
+  };
+  if (max_iterations < 1 || max_iterations > 1000) return fail("max_iterations must be in [1, 1000]");
+  if (!(tolerance > 0 && std::isfinite(tolerance))) return fail("tolerance must be > 0");
+  if (!(shape_prior >= 0 && std::isfinite(shape_prior))) return fail("shape_prior must be >= 0");
+  return true;
+}
+
+std::unique_ptr<AamFitter> CreateAamFitter(const std::string& name, const AamModel& model, const AamFitOptions& options) {
+  std::string error;
+  if (!options.Check(&error)) throw Error(ErrorKind::kUsage, error);
+  if (name == "project-out") return std::make_unique<ProjectOutFitter>(model, options);
+  if (name == "regression") {
+    if (!model.has_regression())
+      throw Error(ErrorKind::kModel, "this AAM model was trained without regression matrices; use --aam-fitter project-out");
+    return std::make_unique<RegressionFitter>(model, options);
+  }
+  throw Error(ErrorKind::kUsage, "unknown AAM fitter '" + name + "'; known: project-out, regression");
+}
+
+}  // namespace hemiface

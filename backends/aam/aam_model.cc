@@ -1,0 +1,464 @@
+#include "backends/aam/aam_model.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+#include "framework/binary_io.h"
+#include "framework/errors.h"
+#include "framework/procrustes.h"
+
+namespace hemiface {
+namespace {
+
+constexpr const char* kMagic = "hemiface-aam-model";
+constexpr int32_t kFormatVersion = 1;
+// The crop reaches this far (unit-frame RMS sizes) beyond the mean shape on every side, so
+// a fit that starts 10-20% off still samples real image, not border.
+constexpr double kCropMargin = 0.7;
+
+ProcrustesOptions Similarity() {
+  ProcrustesOptions o;
+  o.allow_scale = true;
+  return o;
+}
+
+cv::Matx23d Invert(const cv::Matx23d& m) {
+  cv::Matx23d inverse;
+  cv::invertAffineTransform(m, inverse);
+  return inverse;
+}
+
+Points Apply(const cv::Matx23d& m, const Points& p) {
+  Points out(p.rows(), 2);
+  for (Eigen::Index i = 0; i < p.rows(); ++i) {
+    out(i, 0) = m(0, 0) * p(i, 0) + m(0, 1) * p(i, 1) + m(0, 2);
+    out(i, 1) = m(1, 0) * p(i, 0) + m(1, 1) * p(i, 1) + m(1, 2);
+  }
+  return out;
+}
+
+// Principal components of the columns of `data` (already centred): orthonormal modes
+// (rows x kept) and their variances, keeping `share` of the variance (at most
+// columns - 1 modes). Works through the smaller of the two Gram matrices.
+void Pca(const Eigen::MatrixXd& data, double share, Eigen::MatrixXd* modes, Eigen::VectorXd* variances) {
+  const double n = std::max<double>(1.0, static_cast<double>(data.cols()) - 1.0);
+  Eigen::MatrixXd vectors;
+  Eigen::VectorXd values;
+  const bool by_samples = data.cols() < data.rows();
+  {
+    const Eigen::MatrixXd gram = by_samples ? Eigen::MatrixXd(data.transpose() * data / n) : Eigen::MatrixXd(data * data.transpose() / n);
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(gram);
+    values = eigen.eigenvalues().reverse().cwiseMax(0.0);
+    vectors = eigen.eigenvectors().rowwise().reverse();
+  }
+  const double total = values.sum();
+  Eigen::Index kept = 0;
+  double cumulative = 0;
+  while (kept < values.size() && cumulative < share * total && values(kept) > 1e-10 * total) {
+    cumulative += values(kept);
+    ++kept;
+  }
+  *variances = values.head(kept);
+  if (by_samples) {
+    // data = U S V^T: the modes are data * v / |data * v|.
+    *modes = data * vectors.leftCols(kept);
+    for (Eigen::Index j = 0; j < kept; ++j) modes->col(j).normalize();
+  } else {
+    *modes = vectors.leftCols(kept);
+  }
+}
+
+double Percentile(std::vector<double> values, double p) {
+  if (values.empty()) return 0;
+  std::sort(values.begin(), values.end());
+  const double rank = p * static_cast<double>(values.size() - 1);
+  const size_t lo = static_cast<size_t>(std::floor(rank));
+  const size_t hi = std::min(values.size() - 1, lo + 1);
+  return values[lo] + (rank - static_cast<double>(lo)) * (values[hi] - values[lo]);
+}
+
+}  // namespace
+
+bool AamTrainingOptions::Check(std::string* error) const {
+  auto fail = [&](const std::string& what) {
+    if (error) *error = "aam: " + what;
+    return false;
+  };
+  if (!shape.Check(error)) return false;
+  if (!(texture_variance_kept > 0 && texture_variance_kept <= 1)) return fail("texture_variance_kept must be in (0, 1]");
+  if (!(combined_variance_kept > 0 && combined_variance_kept <= 1)) return fail("combined_variance_kept must be in (0, 1]");
+  if (!(reference_size >= 8 && reference_size <= 200)) return fail("reference_size must be in [8, 200] px");
+  if (levels < 1 || levels > 4) return fail("levels must be in [1, 4], got " + std::to_string(levels));
+  if (reference_size / std::pow(2.0, levels - 1) < 4) return fail("reference_size is too small for that many levels");
+  if (perturbations < 0 || perturbations > 100) return fail("perturbations must be in [0, 100]");
+  if (max_regression_samples < 0) return fail("max_regression_samples must be >= 0");
+  return true;
+}
+
+Points AamCrop::ToImage(const Points& crop_points) const { return Apply(crop_to_image, crop_points); }
+Points AamCrop::ToCrop(const Points& image_points) const { return Apply(Invert(crop_to_image), image_points); }
+
+void AamModel::BuildLevelLayouts() {
+  const Points& mean = shape_.mean();
+  const double extent = std::max(mean.cwiseAbs().maxCoeff(), 1.0) + kCropMargin;
+  const int divisor = 1 << (static_cast<int>(levels_.size()) - 1);
+  const int side0 = divisor * static_cast<int>(std::ceil(2 * extent * reference_size_ / divisor));
+  for (size_t l = 0; l < levels_.size(); ++l) {
+    AamLevel& level = levels_[l];
+    const double factor = std::pow(0.5, static_cast<double>(l));
+    level.scale = reference_size_ * factor;
+    const int side = side0 >> l;
+    level.crop_size = cv::Size(side, side);
+    const Eigen::RowVector2d centre(0.5 * side0 * factor, 0.5 * side0 * factor);
+    level.reference = (mean * level.scale).rowwise() + centre;
+    level.layout = PiecewiseAffineWarp(level.reference, triangles_, level.crop_size);
+    level.pixel_index.clear();
+    const cv::Mat& mask = level.layout.mask();
+    for (int y = 0; y < mask.rows; ++y)
+      for (int x = 0; x < mask.cols; ++x)
+        if (mask.at<uchar>(y, x)) level.pixel_index.push_back(y * mask.cols + x);
+  }
+}
+
+Points AamModel::LevelShape(const Eigen::VectorXd& shape_parameters, int level) const {
+  const AamLevel& l = levels_[static_cast<size_t>(level)];
+  const Eigen::RowVector2d centre = Centroid(l.reference).transpose();
+  return (shape_.Shape(shape_parameters) * l.scale).rowwise() + centre;
+}
+
+AamCrop AamModel::Crop(const cv::Mat& image, const Points& estimate) const {
+  const ProcrustesResult pose = AlignProcrustes(shape_.mean(), estimate, {}, Similarity());
+  const AamLevel& top = levels_.front();
+  const Eigen::Vector2d centre = Centroid(top.reference);
+  // image = pose.scale R (crop - centre) / scale0 + t
+  const Eigen::Matrix2d a = pose.rotation * (pose.scale / top.scale);
+  const Eigen::Vector2d b = pose.translation - a * centre;
+  AamCrop crop;
+  crop.crop_to_image = cv::Matx23d(a(0, 0), a(0, 1), b.x(), a(1, 0), a(1, 1), b.y());
+
+  // Image pixels per crop pixel; above 2 the image is halved first so bilinear sampling
+  // does not alias.
+  const double step = pose.scale / top.scale;
+  int halvings = 0;
+  while (step / std::pow(2.0, halvings + 1) >= 1.0 && halvings < 6) ++halvings;
+  cv::Mat grey;
+  cv::Matx23d source_from_crop = crop.crop_to_image;
+  if (halvings > 0) {
+    // Only the region the crop covers is halved.
+    const Points corners = Apply(crop.crop_to_image, (Points(4, 2) << 0, 0, top.crop_size.width, 0, 0, top.crop_size.height,
+                                                      top.crop_size.width, top.crop_size.height).finished());
+    const int pad = 1 << (halvings + 1);
+    cv::Rect roi(static_cast<int>(std::floor(corners.col(0).minCoeff())) - pad,
+                 static_cast<int>(std::floor(corners.col(1).minCoeff())) - pad, 0, 0);
+    roi.width = static_cast<int>(std::ceil(corners.col(0).maxCoeff())) + pad - roi.x;
+    roi.height = static_cast<int>(std::ceil(corners.col(1).maxCoeff())) + pad - roi.y;
+    roi &= cv::Rect(0, 0, image.cols, image.rows);
+    if (roi.width >= 2 && roi.height >= 2) {
+      cv::Mat region = image(roi);
+      if (region.channels() == 3) {
+        cv::cvtColor(region, grey, cv::COLOR_BGR2GRAY);
+      } else {
+        grey = region.clone();
+      }
+      for (int h = 0; h < halvings; ++h) cv::pyrDown(grey, grey);
+      const double f = std::pow(0.5, halvings);
+      source_from_crop = cv::Matx23d(a(0, 0) * f, a(0, 1) * f, (b.x() - roi.x) * f, a(1, 0) * f, a(1, 1) * f, (b.y() - roi.y) * f);
+    } else {
+      halvings = 0;
+    }
+  }
+  if (halvings == 0) {
+    if (image.channels() == 3) {
+      cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+    } else {
+      grey = image;
+    }
+  }
+  cv::Mat warped;
+  cv::warpAffine(grey, warped, source_from_crop, top.crop_size, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
+  crop.levels.resize(levels_.size());
+  warped.convertTo(crop.levels[0], CV_32F);
+  for (size_t l = 1; l < levels_.size(); ++l) cv::pyrDown(crop.levels[l - 1], crop.levels[l], levels_[l].crop_size);
+  return crop;
+}
+
+Eigen::VectorXf AamModel::SampleTexture(const cv::Mat& crop, const Points& shape, int level) const {
+  const AamLevel& l = levels_[static_cast<size_t>(level)];
+  const cv::Mat& triangle_of_pixel = l.layout.triangle_of_pixel();
+  const cv::Mat& barycentric = l.layout.barycentric();
+  const int width = l.crop_size.width;
+  const int max_x = crop.cols - 1, max_y = crop.rows - 1;
+  Eigen::VectorXf texture(l.num_pixels());
+  for (int j = 0; j < l.num_pixels(); ++j) {
+    const int index = l.pixel_index[static_cast<size_t>(j)];
+    const int px = index % width, py = index / width;
+    const Triangle& t = triangles_[static_cast<size_t>(triangle_of_pixel.at<int>(py, px))];
+    const cv::Vec2f bc = barycentric.at<cv::Vec2f>(py, px);
+    const double a = bc[0], b = bc[1], c = 1.0 - a - b;
+    double x = a * shape(t[0], 0) + b * shape(t[1], 0) + c * shape(t[2], 0);
+    double y = a * shape(t[0], 1) + b * shape(t[1], 1) + c * shape(t[2], 1);
+    x = std::clamp(x, 0.0, static_cast<double>(max_x));
+    y = std::clamp(y, 0.0, static_cast<double>(max_y));
+    const int x0 = std::min(static_cast<int>(x), max_x - 1 < 0 ? 0 : max_x - 1);
+    const int y0 = std::min(static_cast<int>(y), max_y - 1 < 0 ? 0 : max_y - 1);
+    const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
+    const float* r0 = crop.ptr<float>(y0);
+    const float* r1 = crop.ptr<float>(std::min(y0 + 1, max_y));
+    const int x1 = std::min(x0 + 1, max_x);
+    texture(j) = (1 - fy) * ((1 - fx) * r0[x0] + fx * r0[x1]) + fy * ((1 - fx) * r1[x0] + fx * r1[x1]);
+  }
+  const float mean = texture.mean();
+  texture.array() -= mean;
+  const float sd = std::sqrt(texture.squaredNorm() / static_cast<float>(texture.size()));
+  if (sd > 1e-6f) {
+    texture /= sd;
+  } else {
+    texture.setZero();
+  }
+  return texture;
+}
+
+AamModel AamModel::Train(const std::vector<cv::Mat>& images, const std::vector<Points>& shapes, const LandmarkScheme& scheme,
+                         const FaceBoxRelation& box_relation, const AamTrainingOptions& options) {
+  std::string error;
+  if (!options.Check(&error)) throw Error(ErrorKind::kUsage, error);
+  if (images.size() != shapes.size()) throw Error(ErrorKind::kData, "aam: images and shapes differ in number");
+  for (size_t i = 0; i < images.size(); ++i)
+    if (images[i].empty() || images[i].depth() != CV_8U)
+      throw Error(ErrorKind::kData, "aam: training image " + std::to_string(i) + " is empty or not 8-bit");
+  AamModel model;
+  model.shape_ = ShapeModel::Train(shapes, scheme, options.shape);
+  model.triangles_ = DelaunayTriangles(model.shape_.mean());
+  model.box_relation_ = box_relation;
+  model.reference_size_ = options.reference_size;
+  model.num_training_images_ = static_cast<int>(images.size());
+  model.levels_.resize(static_cast<size_t>(options.levels));
+  model.BuildLevelLayouts();
+
+  const int n = static_cast<int>(images.size());
+  std::vector<AamCrop> crops;
+  std::vector<Eigen::VectorXd> shape_parameters;
+  for (int i = 0; i < n; ++i) {
+    crops.push_back(model.Crop(images[static_cast<size_t>(i)], shapes[static_cast<size_t>(i)]));
+    Eigen::VectorXd b;
+    model.shape_.Constrain(shapes[static_cast<size_t>(i)], &b);
+    shape_parameters.push_back(b);
+  }
+  const int shape_modes = model.shape_.num_modes();
+  std::mt19937_64 random(options.seed);
+
+  for (int l = 0; l < options.levels; ++l) {
+    AamLevel& level = model.levels_[static_cast<size_t>(l)];
+    const double factor = std::pow(0.5, l);
+    const int pixels = level.num_pixels();
+    std::vector<Points> true_shapes;
+    Eigen::MatrixXd textures(pixels, n);
+    for (int i = 0; i < n; ++i) {
+      true_shapes.push_back(crops[static_cast<size_t>(i)].ToCrop(shapes[static_cast<size_t>(i)]) * factor);
+      textures.col(i) = model.SampleTexture(crops[static_cast<size_t>(i)].levels[static_cast<size_t>(l)],
+                                            true_shapes.back(), l).cast<double>();
+    }
+    const Eigen::VectorXd texture_mean = textures.rowwise().mean();
+    textures.colwise() -= texture_mean;
+    Eigen::MatrixXd texture_modes;
+    Eigen::VectorXd texture_variances;
+    Pca(textures, options.texture_variance_kept, &texture_modes, &texture_variances);
+    level.texture_mean = texture_mean.cast<float>();
+    level.texture_modes = texture_modes.cast<float>();
+    level.texture_variances = texture_variances.cast<float>();
+    const Eigen::MatrixXd texture_parameters = texture_modes.transpose() * textures;  // modes x n
+
+    std::vector<double> residuals;
+    for (int i = 0; i < n; ++i) {
+      const Eigen::VectorXd r = textures.col(i) - texture_modes * texture_parameters.col(i);
+      residuals.push_back(r.cwiseAbs().mean());
+    }
+    level.residual_median = Percentile(residuals, 0.5);
+    level.residual_p95 = Percentile(residuals, 0.95);
+
+    // Combined model: shape parameters weighted so a unit of either has the same energy.
+    const double shape_total = model.shape_.variances().sum();
+    level.shape_weight = shape_total > 0 ? std::sqrt(texture_variances.sum() / shape_total) : 1.0;
+    const int texture_modes_count = static_cast<int>(texture_modes.cols());
+    Eigen::MatrixXd combined(shape_modes + texture_modes_count, n);
+    for (int i = 0; i < n; ++i) {
+      combined.col(i).head(shape_modes) = level.shape_weight * shape_parameters[static_cast<size_t>(i)];
+      combined.col(i).tail(texture_modes_count) = texture_parameters.col(i);
+    }
+    Eigen::MatrixXd combined_modes;
+    Eigen::VectorXd combined_variances;
+    Pca(combined, options.combined_variance_kept, &combined_modes, &combined_variances);
+    level.combined_modes = combined_modes;
+    level.combined_variances = combined_variances;
+
+    if (options.perturbations == 0 || options.max_regression_samples == 0) continue;
+    // Regression fitter (Cootes): perturb the true parameters and pose of training faces and
+    // learn the linear map from the texture difference to the perturbation.
+    const int q = static_cast<int>(combined_modes.cols());
+    std::vector<int> order(static_cast<size_t>(n));
+    for (int i = 0; i < n; ++i) order[static_cast<size_t>(i)] = i;
+    std::shuffle(order.begin(), order.end(), random);
+    const int images_used = std::min(n, std::max(1, options.max_regression_samples / options.perturbations));
+    const int samples = images_used * options.perturbations;
+    Eigen::MatrixXf deltas(4 + q, samples), differences(pixels, samples);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    int s = 0;
+    for (int k = 0; k < images_used; ++k) {
+      const int i = order[static_cast<size_t>(k)];
+      const Eigen::VectorXd c = combined_modes.transpose() * combined.col(i);
+      for (int p = 0; p < options.perturbations; ++p, ++s) {
+        Eigen::VectorXd delta(4 + q);
+        delta(0) = 0.05 * unit(random);                  // scale - 1
+        delta(1) = 0.087 * unit(random);                 // ~ +-5 degrees
+        delta(2) = 0.1 * level.scale * unit(random);     // +-10% of the face size, px
+        delta(3) = 0.1 * level.scale * unit(random);
+        for (int j = 0; j < q; ++j) delta(4 + j) = 0.5 * std::sqrt(combined_variances(j)) * unit(random);
+        const Eigen::VectorXd perturbed = c + delta.tail(q);
+        const Points model_shape = model.LevelShape(combined_modes.topRows(shape_modes) * perturbed / level.shape_weight, l);
+        // The true pose: the model shape of the true parameters onto the true shape.
+        const Points true_model_shape = model.LevelShape(combined_modes.topRows(shape_modes) * c / level.shape_weight, l);
+        const ProcrustesResult pose = AlignProcrustes(true_model_shape, true_shapes[static_cast<size_t>(i)], {}, Similarity());
+        const Eigen::RowVector2d centre = Centroid(level.reference).transpose();
+        // Perturbation in the reference frame, about its centre, then the true pose.
+        const Eigen::Matrix2d m = (Eigen::Matrix2d() << 1 + delta(0), -delta(1), delta(1), 1 + delta(0)).finished();
+        const Points moved = ((model_shape.rowwise() - centre) * m.transpose()).rowwise() + centre +
+                             Eigen::RowVector2d(delta(2), delta(3));
+        const Points in_crop = ((moved * pose.rotation.transpose()) * pose.scale).rowwise() + pose.translation.transpose();
+        const Eigen::VectorXf sampled = model.SampleTexture(crops[static_cast<size_t>(i)].levels[static_cast<size_t>(l)], in_crop, l);
+        const Eigen::VectorXd model_texture =
+            texture_mean + texture_modes * (combined_modes.bottomRows(texture_modes_count) * perturbed);
+        deltas.col(s) = delta.cast<float>();
+        differences.col(s) = sampled - model_texture.cast<float>();
+      }
+    }
+    // Ridge least squares through the smaller Gram matrix.
+    const Eigen::MatrixXd g = differences.cast<double>();
+    const Eigen::MatrixXd y = deltas.cast<double>();
+    Eigen::MatrixXd regression;
+    if (samples <= pixels) {
+      Eigen::MatrixXd gram = g.transpose() * g;
+      const double ridge = 1e-3 * gram.trace() / static_cast<double>(samples);
+      gram.diagonal().array() += ridge;
+      regression = gram.llt().solve(y.transpose()).transpose() * g.transpose();
+    } else {
+      Eigen::MatrixXd gram = g * g.transpose();
+      const double ridge = 1e-3 * gram.trace() / static_cast<double>(pixels);
+      gram.diagonal().array() += ridge;
+      regression = gram.llt().solve(g * y.transpose()).transpose();
+    }
+    level.regression = regression.cast<float>();
+  }
+  return model;
+}
+
+void AamModel::Save(const std::string& path) const {
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw Error(ErrorKind::kOutput, "cannot write AAM model '" + path + "'");
+  Save(out);
+}
+
+AamModel AamModel::Load(const std::string& path, const std::string& expected_scheme) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(ErrorKind::kModel, "cannot read AAM model '" + path + "'");
+  return Load(in, expected_scheme);
+}
+
+void AamModel::Save(std::ostream& out) const {
+  BinaryWriter writer(out, "AAM model");
+  writer.String(kMagic);
+  writer.Value<int32_t>(kFormatVersion);
+  writer.String(scheme_name());
+  writer.Value<double>(reference_size_);
+  writer.Value<int32_t>(static_cast<int32_t>(levels_.size()));
+  writer.Value<int32_t>(num_training_images_);
+  shape_.Save(out);
+  writer.Value<int32_t>(static_cast<int32_t>(triangles_.size()));
+  for (const Triangle& t : triangles_)
+    for (int v : t) writer.Value<int32_t>(v);
+  writer.Value<double>(box_relation_.dx);
+  writer.Value<double>(box_relation_.dy);
+  writer.Value<double>(box_relation_.side);
+  writer.Value<int32_t>(box_relation_.faces);
+  for (const AamLevel& level : levels_) {
+    writer.Matrix(level.texture_mean);
+    writer.Matrix(level.texture_modes);
+    writer.Matrix(level.texture_variances);
+    writer.Value<double>(level.shape_weight);
+    writer.Matrix(level.combined_modes);
+    writer.Matrix(level.combined_variances);
+    writer.Matrix(level.regression);
+    writer.Value<double>(level.residual_median);
+    writer.Value<double>(level.residual_p95);
+  }
+  writer.Finish();
+}
+
+AamModel AamModel::Load(std::istream& in, const std::string& expected_scheme) {
+  BinaryReader reader(in, "AAM model");
+  std::string magic;
+  try {
+    magic = reader.String("magic", 64);
+  } catch (const Error&) {
+    // Too short, or a length no magic has: not one of our files at all.
+  }
+  if (magic != kMagic) throw Error(ErrorKind::kModel, "not a hemiface AAM model (bad magic)");
+  const int32_t version = reader.Value<int32_t>("version");
+  if (version != kFormatVersion)
+    throw Error(ErrorKind::kModel, "AAM model format version " + std::to_string(version) + "; this build reads version " +
+                                       std::to_string(kFormatVersion));
+  const std::string scheme = reader.String("scheme", 256);
+  if (scheme != expected_scheme)
+    throw Error(ErrorKind::kModel, "AAM model is for scheme '" + scheme + "', not '" + expected_scheme + "'");
+  AamModel model;
+  model.reference_size_ = reader.Value<double>("reference size");
+  const int32_t levels = reader.Value<int32_t>("level count");
+  model.num_training_images_ = reader.Value<int32_t>("training image count");
+  if (!(model.reference_size_ >= 8 && model.reference_size_ <= 200) || levels < 1 || levels > 4)
+    reader.Fail("bad reference size or level count");
+  model.shape_ = ShapeModel::Load(in, expected_scheme);
+  const int32_t triangles = reader.Value<int32_t>("triangle count");
+  if (triangles < 1 || triangles > 4 * model.shape_.num_points()) reader.Fail("bad triangle count");
+  for (int32_t t = 0; t < triangles; ++t) {
+    Triangle tri;
+    for (int& v : tri) {
+      v = reader.Value<int32_t>("triangles");
+      if (v < 0 || v >= model.shape_.num_points()) reader.Fail("triangle vertex out of range");
+    }
+    model.triangles_.push_back(tri);
+  }
+  model.box_relation_.dx = reader.Value<double>("box relation");
+  model.box_relation_.dy = reader.Value<double>("box relation");
+  model.box_relation_.side = reader.Value<double>("box relation");
+  model.box_relation_.faces = reader.Value<int32_t>("box relation");
+  if (!(model.box_relation_.side > 0) || !std::isfinite(model.box_relation_.dx) || !std::isfinite(model.box_relation_.dy))
+    reader.Fail("bad box relation");
+  model.levels_.resize(static_cast<size_t>(levels));
+  model.BuildLevelLayouts();
+  const int shape_modes = model.shape_.num_modes();
+  for (AamLevel& level : model.levels_) {
+    const int pixels = level.num_pixels();
+    level.texture_mean = reader.Matrix<float>("texture mean", pixels, 1);
+    level.texture_modes = reader.Matrix<float>("texture modes", pixels);
+    const int64_t k = level.texture_modes.cols();
+    level.texture_variances = reader.Matrix<float>("texture variances", k, 1);
+    level.shape_weight = reader.Value<double>("shape weight");
+    level.combined_modes = reader.Matrix<double>("combined modes", shape_modes + k);
+    const int64_t q = level.combined_modes.cols();
+    level.combined_variances = reader.Matrix<double>("combined variances", q, 1);
+    const Eigen::MatrixXf regression = reader.Matrix<float>("regression");
+    if (regression.size() > 0 && (regression.rows() != 4 + q || regression.cols() != pixels))
+      reader.Fail("bad size of regression");
+    level.regression = regression;
+    level.residual_median = reader.Value<double>("residual statistics");
+    level.residual_p95 = reader.Value<double>("residual statistics");
+    if (!(level.shape_weight > 0)) reader.Fail("bad shape weight");
+  }
+  return model;
+}
+
+}  // namespace hemiface

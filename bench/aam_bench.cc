@@ -1,0 +1,164 @@
+// hemiface_aam_bench [--faces DIR] [--train N] [--test N] [--levels L] [--reference-size PX]
+//
+// Generic AAM accuracy and speed on ../shared/data/faces68/train: the sorted image list is
+// split by index, every 5th image (index % 5 == 4) held out for testing, the others used for
+// training (at most --train of them, at most --test held-out faces). Every held-out face is
+// fitted from the dlib HOG detector's box (faces the detector misses are counted, not
+// fitted) by each fitter, and scored by NME: mean point-to-point error / distance between
+// the outer eye corners (iBUG 36 and 45), failure when NME > 0.08. Prints the machine, the
+// training time and per fitter: mean and median NME, failure rate, and fit time per face.
+// The detector box alone (the mean shape placed in it) is the baseline any fitter must beat.
+// Asserts nothing.
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <opencv2/imgcodecs.hpp>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "backends/aam/aam_fitter.h"
+#include "backends/aam/aam_model.h"
+#include "backends/common/face_detector.h"
+#include "framework/landmark_scheme.h"
+#include "framework/pts_io.h"
+
+namespace {
+
+using hemiface::Points;
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+
+double Nme(const Points& p, const Points& truth) {
+  return (p - truth).rowwise().norm().mean() / (truth.row(36) - truth.row(45)).norm();
+}
+
+std::string Cpu() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
+  return "unknown";
+}
+
+struct Scores {
+  std::vector<double> nme;
+  double seconds = 0;
+  void Print(const std::string& name) const {
+    std::vector<double> sorted = nme;
+    std::sort(sorted.begin(), sorted.end());
+    double mean = 0;
+    int failures = 0;
+    for (double e : nme) {
+      mean += e;
+      failures += e > 0.08;
+    }
+    mean /= std::max<size_t>(1, nme.size());
+    std::printf("%-22s faces %4zu  mean NME %.4f  median %.4f  failures %5.1f%%  fit %7.3f ms/face\n", name.c_str(), nme.size(),
+                mean, sorted.empty() ? 0.0 : sorted[sorted.size() / 2], 100.0 * failures / std::max<size_t>(1, nme.size()),
+                1000.0 * seconds / std::max<size_t>(1, nme.size()));
+  }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string dir = "../shared/data/faces68/train";
+  int max_train = 1000000, max_test = 1000000;
+  hemiface::AamTrainingOptions options;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string flag = argv[i], value = argv[i + 1];
+    if (flag == "--faces") dir = value;
+    else if (flag == "--train") max_train = std::stoi(value);
+    else if (flag == "--test") max_test = std::stoi(value);
+    else if (flag == "--levels") options.levels = std::stoi(value);
+    else if (flag == "--reference-size") options.reference_size = std::stod(value);
+    else if (flag == "--texture-variance") options.texture_variance_kept = std::stod(value);
+    else {
+      std::cerr << "unknown option " << flag << "\n";
+      return 2;
+    }
+  }
+  if (!std::filesystem::is_directory(dir)) {
+    std::cerr << "SKIPPED: " << dir << " is absent (the shared faces68 data)\n";
+    return 77;
+  }
+  std::vector<std::string> names;
+  for (const auto& entry : std::filesystem::directory_iterator(dir))
+    if (entry.path().extension() == ".pts") names.push_back(entry.path().stem().string());
+  std::sort(names.begin(), names.end());
+
+  std::vector<cv::Mat> train_images, test_images;
+  std::vector<Points> train_shapes, test_shapes;
+  for (size_t i = 0; i < names.size(); ++i) {
+    const bool test = i % 5 == 4;
+    if (test ? static_cast<int>(test_images.size()) >= max_test : static_cast<int>(train_images.size()) >= max_train) continue;
+    cv::Mat image = cv::imread(dir + "/" + names[i] + ".jpg", cv::IMREAD_COLOR);
+    Points shape = hemiface::ReadPts(dir + "/" + names[i] + ".pts", 68);
+    (test ? test_images : train_images).push_back(image);
+    (test ? test_shapes : train_shapes).push_back(shape);
+  }
+  std::printf("machine: %s, %u threads\n", Cpu().c_str(), std::thread::hardware_concurrency());
+  std::printf("faces68: %zu training, %zu held-out faces (index %% 5 == 4)\n", train_images.size(), test_images.size());
+
+  hemiface::FaceDetector detector{hemiface::FaceDetectorOptions()};
+  auto start = Clock::now();
+  const hemiface::FaceBoxRelation relation = hemiface::MeasureFaceBoxRelation(&detector, train_images, train_shapes);
+  const double relation_seconds = Seconds(Clock::now() - start);
+  start = Clock::now();
+  const hemiface::AamModel model =
+      hemiface::AamModel::Train(train_images, train_shapes, hemiface::LandmarkScheme::IBug68(), relation, options);
+  const double train_seconds = Seconds(Clock::now() - start);
+  std::printf("box relation on %d faces (%.1f s): dx %.3f dy %.3f side %.3f\n", relation.faces, relation_seconds, relation.dx,
+              relation.dy, relation.side);
+  std::printf("AAM trained in %.1f s: %d shape modes", train_seconds, model.shape_model().num_modes());
+  for (const hemiface::AamLevel& level : model.levels())
+    std::printf("; level %.0f px: %d pixels, %d texture modes, %d combined", level.scale, level.num_pixels(),
+                static_cast<int>(level.texture_modes.cols()), static_cast<int>(level.combined_modes.cols()));
+  std::printf("\n");
+
+  // Detector boxes for the held-out faces: the one overlapping the truth's expected box.
+  std::vector<int> detected;
+  std::vector<Points> starts;
+  int missed = 0;
+  for (size_t i = 0; i < test_images.size(); ++i) {
+    const hemiface::FaceBox expected = relation.Apply(test_shapes[i]);
+    const hemiface::FaceBox* best = nullptr;
+    double best_iou = 0.3;
+    const std::vector<hemiface::FaceBox> boxes = detector.DetectAll(test_images[i]);
+    for (const hemiface::FaceBox& b : boxes) {
+      if (hemiface::IoU(b, expected) >= best_iou) {
+        best_iou = hemiface::IoU(b, expected);
+        best = &b;
+      }
+    }
+    if (!best) {
+      ++missed;
+      continue;
+    }
+    detected.push_back(static_cast<int>(i));
+    starts.push_back(relation.Place(*best, model.shape_model().mean()));
+  }
+  std::printf("detector missed %d of %zu held-out faces; they are not scored\n", missed, test_images.size());
+
+  Scores baseline;
+  for (size_t k = 0; k < detected.size(); ++k) baseline.nme.push_back(Nme(starts[k], test_shapes[static_cast<size_t>(detected[k])]));
+  baseline.Print("detector box only");
+  for (const char* name : hemiface::kAamFitterNames) {
+    if (std::string(name) == "regression" && !model.has_regression()) continue;
+    const auto fitter = hemiface::CreateAamFitter(name, model);
+    Scores scores;
+    std::vector<Points> fitted(detected.size());
+    start = Clock::now();
+    for (size_t k = 0; k < detected.size(); ++k) fitted[k] = fitter->Fit(test_images[static_cast<size_t>(detected[k])], starts[k]).shape;
+    scores.seconds = Seconds(Clock::now() - start);
+    for (size_t k = 0; k < detected.size(); ++k) scores.nme.push_back(Nme(fitted[k], test_shapes[static_cast<size_t>(detected[k])]));
+    scores.Print(std::string("aam ") + name);
+  }
+  return 0;
+}

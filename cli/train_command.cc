@@ -1,0 +1,133 @@
+// `hemiface train --tracker aam --images DIR --out MODEL`: a model from annotated images
+// (NAME.jpg/.png/... with NAME.pts beside it), generic or person-specific (the frames of
+// `hemiface select-frames --annotate dlib`).
+
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+#include <opencv2/imgcodecs.hpp>
+
+#include "backends/aam/aam_model.h"
+#include "backends/common/face_detector.h"
+#include "cli/commands.h"
+#include "cli/json_file.h"
+#include "cli/option_parsing.h"
+#include "framework/errors.h"
+#include "framework/file_hash.h"
+#include "framework/landmark_scheme.h"
+#include "framework/pts_io.h"
+#include "framework/time_format.h"
+#include "framework/version.h"
+#include "framework/video_source.h"
+
+namespace hemiface::cli {
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Settings {
+  std::string tracker, images, out;
+  bool overwrite = false;
+  AamTrainingOptions aam;
+};
+
+}  // namespace
+
+int RunTrain(const std::vector<std::string>& args) {
+  Settings s;
+  po::options_description options("Options");
+  options.add_options()
+      ("help,h", "show this help")
+      ("tracker,t", po::value(&s.tracker), "the kind of model: aam")
+      ("images,i", po::value(&s.images), "folder of images, each with a .pts file of the same name (300-W, 1-based; headerless accepted)")
+      ("out,o", po::value(&s.out), "the model file to write (required)")
+      ("overwrite", po::bool_switch(&s.overwrite), "replace an existing model file")
+      ("shape-variance", po::value(&s.aam.shape.variance_kept)->default_value(s.aam.shape.variance_kept), "share of shape variance the shape modes keep")
+      ("aam-texture-variance", po::value(&s.aam.texture_variance_kept)->default_value(s.aam.texture_variance_kept), "share of texture variance the texture modes keep")
+      ("aam-combined-variance", po::value(&s.aam.combined_variance_kept)->default_value(s.aam.combined_variance_kept), "share of the combined parameters' variance kept")
+      ("aam-reference-size", po::value(&s.aam.reference_size)->default_value(s.aam.reference_size), "RMS size (px) of the model face at the finest level")
+      ("aam-levels", po::value(&s.aam.levels)->default_value(s.aam.levels), "pyramid levels")
+      ("aam-perturbations", po::value(&s.aam.perturbations)->default_value(s.aam.perturbations), "regression fitter: perturbations per image and level (0: no regression fitter)")
+      ("aam-regression-samples", po::value(&s.aam.max_regression_samples)->default_value(s.aam.max_regression_samples), "regression fitter: at most this many perturbations in all");
+  po::variables_map vm;
+  ParseStrict("train", args, options, po::positional_options_description(), &vm);
+  if (vm.count("help")) {
+    std::cout << "usage: hemiface train --tracker aam --images DIR --out MODEL\n\n"
+                 "Trains a model on every image in DIR that has a .pts file beside it (iBUG 68 points).\n"
+                 "Images without one are skipped and counted. The face detector's box relation to the\n"
+                 "landmarks is measured on the same images, so tracking starts where the detector puts faces.\n"
+              << options << "\n";
+    return 0;
+  }
+  if (s.tracker.empty()) throw Error(ErrorKind::kUsage, "missing --tracker (aam)");
+  if (s.tracker != "aam") throw Error(ErrorKind::kUsage, "cannot train tracker '" + s.tracker + "'; trainable: aam");
+  if (s.images.empty()) throw Error(ErrorKind::kUsage, "missing --images DIR (see 'hemiface train --help')");
+  if (s.out.empty()) throw Error(ErrorKind::kUsage, "missing --out MODEL (see 'hemiface train --help')");
+  std::string error;
+  if (!s.aam.Check(&error)) throw Error(ErrorKind::kUsage, error);
+  if (!fs::is_directory(s.images)) throw Error(ErrorKind::kInput, "--images '" + s.images + "' is not a folder");
+  if (fs::exists(s.out) && !s.overwrite)
+    throw Error(ErrorKind::kOutput, "model '" + s.out + "' already exists; pass --overwrite to replace it");
+
+  const LandmarkScheme scheme = LandmarkScheme::IBug68();
+  std::vector<cv::Mat> images;
+  std::vector<Points> shapes;
+  int without_pts = 0;
+  for (const std::string& path : ListImageFiles(s.images)) {
+    const std::string pts = (fs::path(path).parent_path() / fs::path(path).stem()).string() + ".pts";
+    if (!fs::exists(pts)) {
+      ++without_pts;
+      continue;
+    }
+    cv::Mat image = cv::imread(path, cv::IMREAD_COLOR);
+    if (image.empty()) throw Error(ErrorKind::kInput, "cannot read image '" + path + "'");
+    shapes.push_back(ReadPts(pts, scheme.num_points));
+    images.push_back(std::move(image));
+  }
+  if (images.size() < 2)
+    throw Error(ErrorKind::kData, "--images '" + s.images + "' has " + std::to_string(images.size()) +
+                                      " annotated images; a model needs at least 2 (NAME.jpg with NAME.pts)");
+
+  const auto start = std::chrono::steady_clock::now();
+  FaceDetector detector{FaceDetectorOptions()};
+  const FaceBoxRelation relation = MeasureFaceBoxRelation(&detector, images, shapes);
+  const AamModel model = AamModel::Train(images, shapes, scheme, relation, s.aam);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  {
+    const std::string partial = s.out + ".partial";
+    model.Save(partial);
+    std::error_code ec;
+    fs::rename(partial, s.out, ec);
+    if (ec) throw Error(ErrorKind::kOutput, "cannot write model '" + s.out + "': " + ec.message());
+  }
+  nlohmann::json levels = nlohmann::json::array();
+  for (const AamLevel& level : model.levels())
+    levels.push_back({{"reference_size", level.scale},
+                      {"texture_pixels", level.num_pixels()},
+                      {"texture_modes", level.texture_modes.cols()},
+                      {"combined_modes", level.combined_modes.cols()},
+                      {"training_residual_median", level.residual_median},
+                      {"training_residual_p95", level.residual_p95},
+                      {"regression", level.regression.size() > 0}});
+  const nlohmann::json summary = {
+      {"hemiface_version", kVersion},
+      {"command", "train"},
+      {"created", NowIso8601()},
+      {"tracker", s.tracker},
+      {"images", {{"folder", s.images}, {"annotated", images.size()}, {"without_pts", without_pts}}},
+      {"options", OptionsToJson(options, vm)},
+      {"model", {{"path", s.out}, {"sha256", Sha256OfFile(s.out)}, {"scheme", scheme.name},
+                 {"shape_modes", model.shape_model().num_modes()}, {"shape_variance_kept", model.shape_model().variance_kept()},
+                 {"levels", levels}}},
+      {"box_relation", {{"faces", relation.faces}, {"dx", relation.dx}, {"dy", relation.dy}, {"side", relation.side},
+                        {"note", relation.faces == 0 ? "no training image had a detected face: dlib's 300-W relation used"
+                                                     : "measured on the training images"}}},
+      {"seconds", seconds}};
+  WriteJsonFile(summary, s.out + ".json");
+  std::cout << "trained aam on " << images.size() << " images (" << without_pts << " without .pts skipped) in " << seconds
+            << " s: " << model.shape_model().num_modes() << " shape modes, " << model.levels()[0].texture_modes.cols()
+            << " texture modes\nmodel: " << s.out << "\nsummary: " << s.out << ".json\n";
+  return 0;
+}
+
+}  // namespace hemiface::cli

@@ -1,0 +1,189 @@
+// The AAM: model file round trip and its errors, and both fitters on faces with exactly
+// known landmarks (phantom frames of the packaged photo).
+
+#include <doctest/doctest.h>
+
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+
+#include "backends/aam/aam_fitter.h"
+#include "backends/aam/aam_model.h"
+#include "framework/errors.h"
+#include "framework/phantom.h"
+#include "framework/procrustes.h"
+#include "tests/support/test_support.h"
+
+namespace hemiface {
+namespace {
+
+struct Faces {
+  std::vector<cv::Mat> images;
+  std::vector<Points> shapes;
+};
+
+PhantomState State(PhantomExpression expression, PhantomSide side, double left, double right, double pan_x, double pan_y) {
+  PhantomState state;
+  state.expression = expression;
+  state.side = side;
+  state.amount_left = left;
+  state.amount_right = right;
+  state.pan = Eigen::Vector2d(pan_x, pan_y);
+  return state;
+}
+
+const PhantomRenderer& Renderer() {
+  static const PhantomRenderer renderer(cv::imread(testing::GraceHopperPhoto(), cv::IMREAD_COLOR), testing::RealFace68());
+  return renderer;
+}
+
+Faces Render(const std::vector<PhantomState>& states) {
+  Faces faces;
+  for (const PhantomState& s : states) {
+    faces.images.push_back(Renderer().Render(s));
+    faces.shapes.push_back(Renderer().Landmarks(s));
+  }
+  return faces;
+}
+
+// Expressions on both sides and either side, and small head movements.
+Faces TrainingFaces() {
+  using E = PhantomExpression;
+  using S = PhantomSide;
+  return Render({State(E::kNeutral, S::kBoth, 0, 0, 0, 0), State(E::kSmile, S::kBoth, 1, 1, 6, 0),
+                 State(E::kSmile, S::kLeft, 1, 0, -6, 4), State(E::kSmile, S::kRight, 0, 1, 0, -5),
+                 State(E::kBrow, S::kBoth, 1, 1, 3, 3), State(E::kBrow, S::kLeft, 1, 0, -3, 0),
+                 State(E::kEyeClose, S::kBoth, 0.8, 0.8, 0, 6), State(E::kEyeClose, S::kRight, 0, 0.8, 5, -2),
+                 State(E::kMouthPull, S::kLeft, 1, 0, -4, -4), State(E::kMouthPull, S::kRight, 0, 1, 4, 2),
+                 State(E::kSmile, S::kBoth, 0.5, 0.5, -2, 2), State(E::kBrow, S::kRight, 0, 1, 2, -3)});
+}
+
+const AamModel& Model() {
+  static const AamModel model = [] {
+    const Faces faces = TrainingFaces();
+    AamTrainingOptions options;
+    options.perturbations = 10;
+    return AamModel::Train(faces.images, faces.shapes, LandmarkScheme::IBug68(), FaceBoxRelation(), options);
+  }();
+  return model;
+}
+
+double MeanError(const Points& a, const Points& b) { return (a - b).rowwise().norm().mean(); }
+
+std::string Saved(const AamModel& model) {
+  std::ostringstream out;
+  model.Save(out);
+  return out.str();
+}
+
+std::string LoadError(const std::string& bytes, const std::string& scheme) {
+  std::istringstream in(bytes);
+  try {
+    AamModel::Load(in, scheme);
+  } catch (const Error& e) {
+    CHECK(e.kind() == ErrorKind::kModel);
+    return e.what();
+  }
+  return "";
+}
+
+TEST_CASE("an AAM trained on 12 faces has shape, texture and combined modes at every level") {
+  const AamModel& model = Model();
+  CHECK(model.num_training_images() == 12);
+  CHECK(model.shape_model().num_modes() >= 3);
+  REQUIRE(model.levels().size() == 2);
+  for (const AamLevel& level : model.levels()) {
+    CHECK(level.num_pixels() > 500);
+    CHECK(level.texture_modes.cols() >= 2);
+    CHECK(level.texture_modes.cols() <= 11);  // at most n - 1 modes
+    // Orthonormal texture modes.
+    const Eigen::MatrixXf gram = level.texture_modes.transpose() * level.texture_modes;
+    CHECK((gram - Eigen::MatrixXf::Identity(gram.rows(), gram.cols())).cwiseAbs().maxCoeff() < 1e-4);
+    CHECK(level.combined_modes.rows() == model.shape_model().num_modes() + level.texture_modes.cols());
+    CHECK(level.regression.rows() == 4 + level.combined_modes.cols());
+    CHECK(level.regression.cols() == level.num_pixels());
+    CHECK(level.residual_median > 0);
+    CHECK(level.residual_p95 >= level.residual_median);
+  }
+  // The finest level has 4x the pixels of the next.
+  CHECK(model.levels()[0].num_pixels() == doctest::Approx(4 * model.levels()[1].num_pixels()).epsilon(0.1));
+}
+
+TEST_CASE("the AAM model file round-trips exactly") {
+  const AamModel& model = Model();
+  const std::string bytes = Saved(model);
+  std::istringstream in(bytes);
+  const AamModel loaded = AamModel::Load(in, "ibug68");
+  CHECK(Saved(loaded) == bytes);
+  CHECK(loaded.triangles() == model.triangles());
+  CHECK(loaded.box_relation().side == model.box_relation().side);
+  for (size_t l = 0; l < model.levels().size(); ++l) {
+    const AamLevel& a = model.levels()[l];
+    const AamLevel& b = loaded.levels()[l];
+    CHECK(a.pixel_index == b.pixel_index);
+    CHECK(a.texture_mean == b.texture_mean);
+    CHECK(a.texture_modes == b.texture_modes);
+    CHECK(a.combined_modes == b.combined_modes);
+    CHECK(a.regression == b.regression);
+    CHECK(a.residual_p95 == b.residual_p95);
+  }
+  // The loaded model fits exactly as the trained one.
+  const Faces test = Render({State(PhantomExpression::kSmile, PhantomSide::kLeft, 0.6, 0, 2, -1)});
+  const Points start = test.shapes[0].rowwise() + Eigen::RowVector2d(3, -2);
+  const Points a = CreateAamFitter("project-out", model)->Fit(test.images[0], start).shape;
+  const Points b = CreateAamFitter("project-out", loaded)->Fit(test.images[0], start).shape;
+  CHECK((a - b).cwiseAbs().maxCoeff() == 0.0);
+}
+
+TEST_CASE("a damaged or foreign AAM model file is refused with the reason") {
+  const std::string bytes = Saved(Model());
+  CHECK(LoadError("not a model at all", "ibug68").find("bad magic") != std::string::npos);
+  std::string wrong_version = bytes;
+  wrong_version[4 + 18] = 9;  // the version follows the length-prefixed magic "hemiface-aam-model"
+  CHECK(LoadError(wrong_version, "ibug68").find("format version 9") != std::string::npos);
+  CHECK(LoadError(bytes, "other_scheme").find("scheme 'ibug68'") != std::string::npos);
+  for (size_t cut : {bytes.size() / 50, bytes.size() / 3, bytes.size() - 3})
+    CHECK(LoadError(bytes.substr(0, cut), "ibug68").find("truncated") != std::string::npos);
+  CHECK_THROWS_AS(AamModel::Load(testing::FreshDir("aam_missing") + "/none.aam", "ibug68"), Error);
+}
+
+TEST_CASE("the project-out fitter brings a displaced start back onto an unseen expression") {
+  // An expression mix not among the training faces, the start moved 4 px, turned 3 degrees
+  // and scaled by 1.05 about the face centre (the photo's inter-ocular distance is ~100 px).
+  const Faces test = Render({State(PhantomExpression::kSmile, PhantomSide::kRight, 0, 0.7, -3, 3)});
+  const Points& truth = test.shapes[0];
+  const Eigen::Vector2d c = Centroid(truth);
+  const Points centred = truth.rowwise() - c.transpose();
+  const Points start = testing::SimilarityTransformed(centred, 3.0 * M_PI / 180.0, 1.05, c.x() + 4, c.y() - 3);
+  const double start_error = MeanError(start, truth);
+  CHECK(start_error > 4.0);
+  const AamFitResult fit = CreateAamFitter("project-out", Model())->Fit(test.images[0], start);
+  const double error = MeanError(fit.shape, truth);
+  MESSAGE("project-out: mean point error " << start_error << " px -> " << error << " px, residual " << fit.residual
+                                            << ", iterations " << fit.iterations);
+  CHECK(error < 1.0);
+  CHECK(fit.residual < 3 * Model().levels()[0].residual_p95);
+  // The regression fitter (Cootes) does not converge yet (issue 4): it runs, and is reported.
+  const AamFitResult regression = CreateAamFitter("regression", Model())->Fit(test.images[0], start);
+  MESSAGE("regression: mean point error " << start_error << " px -> " << MeanError(regression.shape, truth) << " px");
+  CHECK(regression.shape.rows() == 68);
+}
+
+TEST_CASE("fitter names and options are checked") {
+  CHECK_THROWS_AS(CreateAamFitter("gradient-descent", Model()), Error);
+  AamFitOptions bad;
+  bad.max_iterations = 0;
+  std::string error;
+  CHECK_FALSE(bad.Check(&error));
+  CHECK(error.find("max_iterations") != std::string::npos);
+  CHECK(AamFitOptions().Check(&error));
+  CHECK(AamTrainingOptions().Check(&error));
+  AamTrainingOptions no_regression;
+  no_regression.perturbations = 0;
+  const Faces faces = TrainingFaces();
+  const AamModel model = AamModel::Train(faces.images, faces.shapes, LandmarkScheme::IBug68(), FaceBoxRelation(), no_regression);
+  CHECK_FALSE(model.has_regression());
+  CHECK_THROWS_AS(CreateAamFitter("regression", model), Error);
+}
+
+}  // namespace
+}  // namespace hemiface
