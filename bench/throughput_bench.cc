@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "backends/aam/aam_tracker.h"
 #include "backends/dlib/dlib_tracker.h"
 #include "bench/naive_dlib_loop.h"
 #include "framework/errors.h"
@@ -39,7 +40,7 @@ namespace hemiface::bench {
 namespace fs = std::filesystem;
 namespace {
 
-constexpr const char* kUsage = "usage: hemiface_throughput_bench VIDEO [--frames N]";
+constexpr const char* kUsage = "usage: hemiface_throughput_bench VIDEO [--frames N] [--aam-model MODEL]";
 // hemiface's speed goal relative to decoding alone: the acceptance bar and the issue's aim.
 constexpr double kTargetRatio = 0.3;
 constexpr double kIssueGoalRatio = 0.5;
@@ -47,6 +48,7 @@ constexpr double kIssueGoalRatio = 0.5;
 struct Arguments {
   std::string video;
   int64_t max_frames = std::numeric_limits<int64_t>::max();
+  std::string aam_model;  // also time the AAM tracker (project-out) with this model
   bool help = false;
 };
 
@@ -57,6 +59,11 @@ Arguments ParseArguments(int argc, char** argv) {
     if (arg == "--help" || arg == "-h") {
       args.help = true;
       return args;
+    }
+    if (arg == "--aam-model") {
+      if (i + 1 == argc) throw Error(ErrorKind::kUsage, "--aam-model needs a value; " + std::string(kUsage));
+      args.aam_model = argv[++i];
+      continue;
     }
     if (arg == "--frames") {
       if (i + 1 == argc) throw Error(ErrorKind::kUsage, "--frames needs a value; " + std::string(kUsage));
@@ -260,6 +267,16 @@ int Run(const Arguments& args) {
             << "hemiface / naive: " << Fixed(hemiface_fps / naive_fps, 2) << "x\n"
             << "target: hemiface >= " << Fixed(kTargetRatio, 1) << "x decode-only (issue goal " << Fixed(kIssueGoalRatio, 1)
             << "x): " << TargetVerdict(hemiface_ratio) << "\n";
+  if (!args.aam_model.empty()) {
+    AamTrackerOptions aam_options;
+    aam_options.model_path = args.aam_model;
+    const std::unique_ptr<Tracker> aam = CreateAamTracker(aam_options);
+    const PipelineStats aam_run = RunHemiface(open_source(OpenVideoSource(args.video, VideoSourceOptions{})), *aam);
+    std::cout << "hemiface aam run (project-out, " << args.aam_model << "): " << aam_run.frames << " frames, "
+              << aam_run.frames_success << " tracked, " << Fixed(aam_run.fps, 1) << " fps\n"
+              << "aam / decode-only: " << Fixed(aam_run.fps / decode_fps, 3) << "x\n"
+              << "aam / hemiface dlib: " << Fixed(aam_run.fps / hemiface_fps, 2) << "x\n";
+  }
   return 0;
 }
 

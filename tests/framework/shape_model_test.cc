@@ -41,9 +41,10 @@ TEST_CASE("generalised Procrustes: poses of one shape align onto one normalised 
   CHECK(RmsSize(gpa.mean) == doctest::Approx(1.0));
   CHECK(Centroid(gpa.mean).norm() < 1e-12);
   for (const Points& a : gpa.aligned) CHECK((a - gpa.mean).cwiseAbs().maxCoeff() < 1e-9);
-  // Oriented like the first shape: the mean is the first shape's normalised copy.
-  const Points first = Centred(shapes.front()) / RmsSize(shapes.front());
-  CHECK((gpa.mean - first).cwiseAbs().maxCoeff() < 1e-9);
+  // Upright: turned to the shapes' average orientation. They are the face turned by -0.5 to
+  // +0.5 rad in equal steps, so the mean is the face's own normalised copy, unturned.
+  const Points upright = Centred(face) / RmsSize(face);
+  CHECK((gpa.mean - upright).cwiseAbs().maxCoeff() < 1e-9);
 }
 
 TEST_CASE("PCA finds the two deformations that made the faces, and rebuilds them") {
