@@ -189,11 +189,11 @@ class ProjectOutFitter final : public AamFitter {
     const Level& pre = levels_[static_cast<size_t>(l)];
     Eigen::VectorXf error = model_.SampleTexture(crop, *shape, l) - level.texture_mean;
     double objective = ProjectedOut(level, error);
+    Eigen::VectorXd b;  // shape parameters of *shape
+    model_.shape_model().Constrain(*shape, &b);
     int iteration = 0;
     while (iteration < options_.max_iterations) {
       ++iteration;
-      Eigen::VectorXd b;
-      model_.shape_model().Constrain(*shape, &b);
       const Eigen::VectorXd dp = (pre.update * error).cast<double>() + pre.prior * (b * level.scale);
       // The Gauss-Newton step of the mean texture's linearisation can overshoot where the
       // mean is blurry (generic models); a step that does not lower the objective is halved,
@@ -201,7 +201,9 @@ class ProjectOutFitter final : public AamFitter {
       bool accepted = false;
       double move = 0;
       for (double step = 1.0; step >= 0.25 && !accepted; step *= 0.5) {
-        const Points next = model_.shape_model().Constrain(Compose(pre, level.reference, *shape, pre.basis * (step * dp)));
+        Eigen::VectorXd next_b;
+        const Points next =
+            model_.shape_model().Constrain(Compose(pre, level.reference, *shape, pre.basis * (step * dp)), &next_b);
         if (!next.allFinite()) break;
         Eigen::VectorXf next_error = model_.SampleTexture(crop, next, l) - level.texture_mean;
         const double next_objective = ProjectedOut(level, next_error);
@@ -209,6 +211,7 @@ class ProjectOutFitter final : public AamFitter {
           accepted = true;
           move = MaxMove(next, *shape);
           *shape = next;
+          b = std::move(next_b);
           error = std::move(next_error);
           objective = next_objective;
         }
