@@ -13,12 +13,13 @@
 namespace hemiface {
 namespace {
 
-constexpr double kConfirmIoU = 0.3;
-
 class AamTrackerImpl final : public Tracker {
  public:
   explicit AamTrackerImpl(const AamTrackerOptions& options)
-      : options_(options), scheme_(LandmarkScheme::IBug68()), detector_(options.detector) {
+      : options_(options),
+        scheme_(LandmarkScheme::IBug68()),
+        detector_(options.detector),
+        confirmation_(options.verify_interval, scheme_.normalisation_a, scheme_.normalisation_b) {
     if (!std::filesystem::is_regular_file(options.model_path))
       throw Error(ErrorKind::kModel, "AAM model '" + options.model_path + "' does not exist (train one with 'hemiface train --tracker aam')");
     model_ = std::make_unique<AamModel>(AamModel::Load(options.model_path, scheme_.name));
@@ -40,23 +41,9 @@ class AamTrackerImpl final : public Tracker {
     if (tracking_ && !frame.starts_sequence) {
       const AamFitResult fit = fitter_->Fit(frame.image, previous_);
       lost = Check(fit, frame.image);
-      if (lost.empty()) {
-        cv::Mat patch = FacePatch(frame.image, fit.shape, scheme_.normalisation_a, scheme_.normalisation_b);
-        const bool changed = patch.dot(reference_patch_) < kMinPatchSimilarity;
-        if (changed) ++counts_.appearance_changes;
-        if (++frames_since_verify_ >= options_.verify_interval || changed) {
-          frames_since_verify_ = 0;
-          ++counts_.verifications;
-          if (detector_.Confirm(frame.image, model_->box_relation().Apply(fit.shape), kConfirmIoU, nullptr)) {
-            reference_patch_ = std::move(patch);
-          } else {
-            ++counts_.verifications_failed;
-            lost = changed ? "lost track: the face changed and was not re-detected"
-                           : "lost track: no face found at the tracked position";
-          }
-        }
-        if (lost.empty()) return Succeed(fit);
-      }
+      if (lost.empty())
+        lost = confirmation_.Check(frame.image, fit.shape, model_->box_relation().Apply(fit.shape), &detector_);
+      if (lost.empty()) return Succeed(fit);
       ++counts_.losses;
     }
     tracking_ = false;
@@ -74,8 +61,7 @@ class AamTrackerImpl final : public Tracker {
       result.message = "face detected but the model did not fit (residual above the loss limit)";
       return result;
     }
-    frames_since_verify_ = 0;
-    reference_patch_ = FacePatch(frame.image, fit.shape, scheme_.normalisation_a, scheme_.normalisation_b);
+    confirmation_.Start(frame.image, fit.shape);
     return Succeed(fit);
   }
 
@@ -107,9 +93,9 @@ class AamTrackerImpl final : public Tracker {
             {"confidence", "min(1, training residual p95 / residual); residual = mean |texture - model texture|"},
             {"run_counts",
              {{"full_frame_detections", counts_.full_detections},
-              {"verifications", counts_.verifications},
-              {"verifications_failed", counts_.verifications_failed},
-              {"appearance_changes", counts_.appearance_changes},
+              {"verifications", confirmation_.counts().verifications},
+              {"verifications_failed", confirmation_.counts().verifications_failed},
+              {"appearance_changes", confirmation_.counts().appearance_changes},
               {"losses", counts_.losses},
               {"fits_rejected", counts_.fits_rejected}}}};
   }
@@ -140,11 +126,9 @@ class AamTrackerImpl final : public Tracker {
 
   bool tracking_ = false;
   Points previous_;
-  int frames_since_verify_ = 0;
-  cv::Mat reference_patch_;
+  FaceConfirmation confirmation_;
   struct {
-    int64_t full_detections = 0, verifications = 0, verifications_failed = 0, appearance_changes = 0, losses = 0,
-            fits_rejected = 0;
+    int64_t full_detections = 0, losses = 0, fits_rejected = 0;
   } counts_;
 };
 

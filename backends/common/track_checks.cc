@@ -50,4 +50,26 @@ cv::Mat FacePatch(const cv::Mat& image, const Points& points, int a, int b) {
   return patch;
 }
 
+void FaceConfirmation::Start(const cv::Mat& image, const Points& points) {
+  frames_since_ = 0;
+  reference_patch_ = FacePatch(image, points, a_, b_);
+}
+
+std::string FaceConfirmation::Check(const cv::Mat& image, const Points& points, const FaceBox& box, FaceDetector* detector,
+                                    double* score) {
+  constexpr double kConfirmIoU = 0.3;
+  cv::Mat patch = FacePatch(image, points, a_, b_);
+  const bool changed = patch.dot(reference_patch_) < kMinPatchSimilarity;
+  if (changed) ++counts_.appearance_changes;
+  if (++frames_since_ < interval_ && !changed) return "";
+  frames_since_ = 0;
+  ++counts_.verifications;
+  if (detector->Confirm(image, box, kConfirmIoU, score)) {
+    reference_patch_ = std::move(patch);
+    return "";
+  }
+  ++counts_.verifications_failed;
+  return changed ? "lost track: the face changed and was not re-detected" : "lost track: no face found at the tracked position";
+}
+
 }  // namespace hemiface

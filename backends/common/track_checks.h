@@ -5,6 +5,7 @@
 #include <opencv2/core.hpp>
 #include <string>
 
+#include "backends/common/face_detector.h"
 #include "framework/landmarks.h"
 
 namespace hemiface {
@@ -22,5 +23,34 @@ cv::Mat FacePatch(const cv::Mat& image, const Points& points, int a, int b);
 // Below this patch similarity to the last confirmed look of the face, trackers confirm the
 // face with the detector at once (a cut, an occlusion, the face leaving).
 constexpr double kMinPatchSimilarity = 0.6;
+
+// The detector's confirmation that a tracked face is still the face: every `interval` frames,
+// and at once when the face patch's similarity to its look at the last confirmation falls
+// below kMinPatchSimilarity, the detector must find a face overlapping the tracked box (IoU >=
+// 0.3). Shared by every tracker, with the same counts in their descriptions.
+class FaceConfirmation {
+ public:
+  FaceConfirmation(int interval, int normalisation_a, int normalisation_b)
+      : interval_(interval), a_(normalisation_a), b_(normalisation_b) {}
+
+  // A fresh detection of `points`: the reference look, and the interval starts again.
+  void Start(const cv::Mat& image, const Points& points);
+  // A tracked frame: "" if the face is confirmed or not due for confirmation, else why it
+  // is lost. `box` is where the detector would put its box for `points`; on confirmation
+  // *score (if given) is the detection's score.
+  std::string Check(const cv::Mat& image, const Points& points, const FaceBox& box, FaceDetector* detector,
+                    double* score = nullptr);
+
+  struct Counts {
+    int64_t verifications = 0, verifications_failed = 0, appearance_changes = 0;
+  };
+  const Counts& counts() const { return counts_; }
+
+ private:
+  int interval_, a_, b_;
+  int frames_since_ = 0;
+  cv::Mat reference_patch_;
+  Counts counts_;
+};
 
 }  // namespace hemiface

@@ -20,7 +20,6 @@ namespace hemiface {
 namespace {
 
 constexpr int kNumPoints = 68;
-constexpr double kVerifyIoU = 0.3;
 // Passes through the landmark-derived box after a detection (it settles in 2-4 on 300-W faces).
 constexpr int kMaxRefinements = 5;
 
@@ -45,7 +44,8 @@ FaceDetectorOptions DetectorOptions(const DlibTrackerOptions& options) {
 class DlibTrackerImpl final : public Tracker {
  public:
   explicit DlibTrackerImpl(const DlibTrackerOptions& options)
-      : options_(options), scheme_(LandmarkScheme::IBug68()), detector_(DetectorOptions(options)) {
+      : options_(options), scheme_(LandmarkScheme::IBug68()), detector_(DetectorOptions(options)),
+        confirmation_(options.verify_interval, scheme_.normalisation_a, scheme_.normalisation_b) {
     const std::string& path = options.model_path;
     if (!std::filesystem::exists(path))
       throw Error(ErrorKind::kModel, "dlib model '" + path + "' does not exist (install libdlib-data or pass --model)");
@@ -74,25 +74,12 @@ class DlibTrackerImpl final : public Tracker {
     if (tracking_ && !frame.starts_sequence && !options_.detect_every_frame) {
       Points points = Predict(image, kDetectorBox.Apply(previous_));
       lost = ImplausibleTrack(points, previous_, frame.image.size());
-      if (lost.empty()) {
-        cv::Mat patch = FacePatch(frame.image, points, scheme_.normalisation_a, scheme_.normalisation_b);
-        const bool changed = patch.dot(reference_patch_) < kMinPatchSimilarity;
-        if (changed) ++counts_.appearance_changes;
-        if (++frames_since_verify_ >= options_.verify_interval || changed) {
-          frames_since_verify_ = 0;
-          if (Verify(frame.image, kDetectorBox.Apply(points))) {
-            reference_patch_ = std::move(patch);
-          } else {
-            lost = changed ? "lost track: the face changed and was not re-detected"
-                           : "lost track: no face found at the tracked position";
-          }
-        }
-        if (lost.empty()) return Succeed(std::move(points));
-      }
+      if (lost.empty()) lost = confirmation_.Check(frame.image, points, kDetectorBox.Apply(points), &detector_, &score_);
+      if (lost.empty()) return Succeed(std::move(points));
     }
     tracking_ = false;
     FaceBox detection;
-    ++counts_.full_detections;
+    ++full_detections_;
     if (!detector_.Detect(frame.image, &detection)) {
       result.message = lost.empty() ? "no face detected" : "no face detected (" + lost + ")";
       return result;
@@ -109,8 +96,7 @@ class DlibTrackerImpl final : public Tracker {
       if (settled) break;
     }
     score_ = detection.score;
-    frames_since_verify_ = 0;
-    reference_patch_ = FacePatch(frame.image, points, scheme_.normalisation_a, scheme_.normalisation_b);
+    confirmation_.Start(frame.image, points);
     return Succeed(std::move(points));
   }
 
@@ -127,10 +113,10 @@ class DlibTrackerImpl final : public Tracker {
             {"dlib_version", std::to_string(DLIB_MAJOR_VERSION) + "." + std::to_string(DLIB_MINOR_VERSION)},
             {"confidence", "1/(1+exp(-s)), s = HOG score of the latest detection confirming the face"},
             {"run_counts",
-             {{"full_frame_detections", counts_.full_detections},
-              {"verifications", counts_.verifications},
-              {"verifications_failed", counts_.verifications_failed},
-              {"appearance_changes", counts_.appearance_changes}}}};
+             {{"full_frame_detections", full_detections_},
+              {"verifications", confirmation_.counts().verifications},
+              {"verifications_failed", confirmation_.counts().verifications_failed},
+              {"appearance_changes", confirmation_.counts().appearance_changes}}}};
   }
 
  private:
@@ -150,13 +136,6 @@ class DlibTrackerImpl final : public Tracker {
     return predictor_.Predict(image, ToDlib(box));
   }
 
-  bool Verify(const cv::Mat& image, const FaceBox& expected) {
-    ++counts_.verifications;
-    if (detector_.Confirm(image, expected, kVerifyIoU, &score_)) return true;
-    ++counts_.verifications_failed;
-    return false;
-  }
-
   DlibTrackerOptions options_;
   LandmarkScheme scheme_;
   FaceDetector detector_;
@@ -166,11 +145,8 @@ class DlibTrackerImpl final : public Tracker {
   bool tracking_ = false;
   Points previous_;
   double score_ = 0;
-  int frames_since_verify_ = 0;
-  cv::Mat reference_patch_;
-  struct {
-    int64_t full_detections = 0, verifications = 0, verifications_failed = 0, appearance_changes = 0;
-  } counts_;
+  FaceConfirmation confirmation_;
+  int64_t full_detections_ = 0;
 };
 
 }  // namespace
