@@ -47,8 +47,7 @@ int RunTrain(const std::vector<std::string>& args) {
       ("aam-combined-variance", po::value(&s.aam.combined_variance_kept)->default_value(s.aam.combined_variance_kept), "share of the combined parameters' variance kept")
       ("aam-reference-size", po::value(&s.aam.reference_size)->default_value(s.aam.reference_size), "RMS size (px) of the model face at the finest level")
       ("aam-levels", po::value(&s.aam.levels)->default_value(s.aam.levels), "pyramid levels")
-      ("aam-perturbations", po::value(&s.aam.perturbations)->default_value(s.aam.perturbations), "regression fitter: perturbations per image and level (0: no regression fitter)")
-      ("aam-regression-samples", po::value(&s.aam.max_regression_samples)->default_value(s.aam.max_regression_samples), "regression fitter: at most this many perturbations in all");
+      ("aam-regression-images", po::value(&s.aam.regression_images)->default_value(s.aam.regression_images), "regression fitter: training faces displaced to learn it (0: no regression fitter)");
   po::variables_map vm;
   ParseStrict("train", args, options, po::positional_options_description(), &vm);
   if (vm.count("help")) {

@@ -251,30 +251,33 @@ class RegressionFitter final : public AamFitter {
     return (((x.rowwise() - centre) * s.m.transpose()).rowwise() + centre).rowwise() + s.t.transpose();
   }
 
-  // Texture difference (sampled - model) of a state and its squared norm.
+  // Texture difference (sampled - model) of a state, and how well the texture model can
+  // explain the sampled texture at all (its error with the texture modes projected out). A
+  // step is judged by the latter: judged by |difference|, the texture parameters could
+  // "explain" a misaligned face and the shape walked off.
   double Difference(const cv::Mat& crop, const AamLevel& level, int l, const State& s, Eigen::VectorXf* difference) const {
     const Eigen::Index k = level.texture_modes.cols();
+    const Eigen::VectorXf sampled = model_.SampleTexture(crop, ShapeOf(level, l, s), l);
     const Eigen::VectorXf model_texture =
         level.texture_mean + level.texture_modes * (level.combined_modes.bottomRows(k) * s.c).cast<float>();
-    *difference = model_.SampleTexture(crop, ShapeOf(level, l, s), l) - model_texture;
-    return static_cast<double>(difference->squaredNorm());
+    *difference = sampled - model_texture;
+    const Eigen::VectorXf e = sampled - level.texture_mean;
+    return static_cast<double>((e - level.texture_modes * (level.texture_modes.transpose() * e)).squaredNorm());
   }
 
   int FitLevel(const cv::Mat& crop, int l, Points* shape) const {
     const AamLevel& level = model_.levels()[static_cast<size_t>(l)];
     const int shape_modes = model_.shape_model().num_modes();
-    const Eigen::Index k = level.texture_modes.cols();
     const Eigen::VectorXd limit = 3.0 * level.combined_variances.cwiseSqrt();
     auto clamp = [&](const Eigen::VectorXd& c) { return Eigen::VectorXd(c.cwiseMax(-limit).cwiseMin(limit)); };
-    // Start: shape parameters of the estimate, texture parameters of the texture under it.
+    // Start: the combined parameters nearest zero whose shape is the estimate's. (Projecting
+    // the texture under a misplaced start onto the model as well, the first version, let the
+    // texture part pull the start shape away before the search began.)
     Eigen::VectorXd b_s;
     model_.shape_model().Constrain(*shape, &b_s);
-    const Eigen::VectorXf texture = model_.SampleTexture(crop, *shape, l);
-    Eigen::VectorXd b(shape_modes + k);
-    b.head(shape_modes) = level.shape_weight * b_s;
-    b.tail(k) = (level.texture_modes.transpose() * (texture - level.texture_mean)).cast<double>();
+    const Eigen::MatrixXd q_s = level.combined_modes.topRows(shape_modes);
     State state;
-    state.c = clamp(level.combined_modes.transpose() * b);
+    state.c = clamp(q_s.transpose() * (q_s * q_s.transpose()).ldlt().solve(level.shape_weight * b_s));
     {
       const Points x = model_.LevelShape(level.combined_modes.topRows(shape_modes) * state.c / level.shape_weight, l);
       const ProcrustesResult pose = AlignProcrustes(x, *shape, {}, Similarity());

@@ -95,8 +95,7 @@ bool AamTrainingOptions::Check(std::string* error) const {
   if (!(reference_size >= 8 && reference_size <= 200)) return fail("reference_size must be in [8, 200] px");
   if (levels < 1 || levels > 4) return fail("levels must be in [1, 4], got " + std::to_string(levels));
   if (reference_size / std::pow(2.0, levels - 1) < 4) return fail("reference_size is too small for that many levels");
-  if (perturbations < 0 || perturbations > 100) return fail("perturbations must be in [0, 100]");
-  if (max_regression_samples < 0) return fail("max_regression_samples must be >= 0");
+  if (regression_images < 0) return fail("regression_images must be >= 0");
   return true;
 }
 
@@ -296,61 +295,56 @@ AamModel AamModel::Train(const std::vector<cv::Mat>& images, const std::vector<P
     level.combined_modes = combined_modes;
     level.combined_variances = combined_variances;
 
-    if (options.perturbations == 0 || options.max_regression_samples == 0) continue;
-    // Regression fitter (Cootes): perturb the true parameters and pose of training faces and
-    // learn the linear map from the texture difference to the perturbation.
+    if (options.regression_images == 0) continue;
+    // Regression fitter (Cootes & Taylor, "Statistical models of appearance", 7.4): the
+    // derivative of the texture difference with respect to each pose and combined parameter,
+    // estimated by displacing that one parameter of training faces by known amounts, averaged;
+    // the update is its pseudo-inverse. (Regressing on random joint perturbations instead,
+    // the first version, mixed up even x and y with a few thousand samples.)
     const int q = static_cast<int>(combined_modes.cols());
     std::vector<int> order(static_cast<size_t>(n));
     for (int i = 0; i < n; ++i) order[static_cast<size_t>(i)] = i;
     std::shuffle(order.begin(), order.end(), random);
-    const int images_used = std::min(n, std::max(1, options.max_regression_samples / options.perturbations));
-    const int samples = images_used * options.perturbations;
-    Eigen::MatrixXf deltas(4 + q, samples), differences(pixels, samples);
-    std::uniform_real_distribution<double> unit(-1.0, 1.0);
-    int s = 0;
+    const int images_used = std::min(n, options.regression_images);
+    Eigen::VectorXd range(4 + q);
+    range << 0.05, 0.05, 0.05 * level.scale, 0.05 * level.scale;  // scale, rotation (rad), x and y (px)
+    for (int j = 0; j < q; ++j) range(4 + j) = 0.5 * std::sqrt(combined_variances(j));
+    const Eigen::RowVector2d centre = Centroid(level.reference).transpose();
+    Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(pixels, 4 + q);
     for (int k = 0; k < images_used; ++k) {
       const int i = order[static_cast<size_t>(k)];
+      const cv::Mat& crop = crops[static_cast<size_t>(i)].levels[static_cast<size_t>(l)];
       const Eigen::VectorXd c = combined_modes.transpose() * combined.col(i);
-      for (int p = 0; p < options.perturbations; ++p, ++s) {
-        Eigen::VectorXd delta(4 + q);
-        delta(0) = 0.05 * unit(random);                  // scale - 1
-        delta(1) = 0.087 * unit(random);                 // ~ +-5 degrees
-        delta(2) = 0.1 * level.scale * unit(random);     // +-10% of the face size, px
-        delta(3) = 0.1 * level.scale * unit(random);
-        for (int j = 0; j < q; ++j) delta(4 + j) = 0.5 * std::sqrt(combined_variances(j)) * unit(random);
-        const Eigen::VectorXd perturbed = c + delta.tail(q);
-        const Points model_shape = model.LevelShape(combined_modes.topRows(shape_modes) * perturbed / level.shape_weight, l);
-        // The true pose: the model shape of the true parameters onto the true shape.
-        const Points true_model_shape = model.LevelShape(combined_modes.topRows(shape_modes) * c / level.shape_weight, l);
-        const ProcrustesResult pose = AlignProcrustes(true_model_shape, true_shapes[static_cast<size_t>(i)], {}, Similarity());
-        const Eigen::RowVector2d centre = Centroid(level.reference).transpose();
-        // Perturbation in the reference frame, about its centre, then the true pose.
-        const Eigen::Matrix2d m = (Eigen::Matrix2d() << 1 + delta(0), -delta(1), delta(1), 1 + delta(0)).finished();
-        const Points moved = ((model_shape.rowwise() - centre) * m.transpose()).rowwise() + centre +
-                             Eigen::RowVector2d(delta(2), delta(3));
-        const Points in_crop = ((moved * pose.rotation.transpose()) * pose.scale).rowwise() + pose.translation.transpose();
-        const Eigen::VectorXf sampled = model.SampleTexture(crops[static_cast<size_t>(i)].levels[static_cast<size_t>(l)], in_crop, l);
-        const Eigen::VectorXd model_texture =
-            texture_mean + texture_modes * (combined_modes.bottomRows(texture_modes_count) * perturbed);
-        deltas.col(s) = delta.cast<float>();
-        differences.col(s) = sampled - model_texture.cast<float>();
+      const Points true_model_shape = model.LevelShape(combined_modes.topRows(shape_modes) * c / level.shape_weight, l);
+      // The true pose: the model shape of the true parameters onto the true shape.
+      const ProcrustesResult pose = AlignProcrustes(true_model_shape, true_shapes[static_cast<size_t>(i)], {}, Similarity());
+      for (int j = 0; j < 4 + q; ++j) {
+        for (double fraction : {-1.0, -0.5, 0.5, 1.0}) {
+          Eigen::VectorXd delta = Eigen::VectorXd::Zero(4 + q);
+          delta(j) = fraction * range(j);
+          const Eigen::VectorXd perturbed = c + delta.tail(q);
+          const Points model_shape =
+              j < 4 ? true_model_shape : model.LevelShape(combined_modes.topRows(shape_modes) * perturbed / level.shape_weight, l);
+          // Pose perturbation in the reference frame about its centre, then the true pose.
+          const Eigen::Matrix2d m = (Eigen::Matrix2d() << 1 + delta(0), -delta(1), delta(1), 1 + delta(0)).finished();
+          const Points moved = ((model_shape.rowwise() - centre) * m.transpose()).rowwise() + centre +
+                               Eigen::RowVector2d(delta(2), delta(3));
+          const Points in_crop = ((moved * pose.rotation.transpose()) * pose.scale).rowwise() + pose.translation.transpose();
+          const Eigen::VectorXd model_texture =
+              texture_mean + texture_modes * (combined_modes.bottomRows(texture_modes_count) * perturbed);
+          const Eigen::VectorXd difference = model.SampleTexture(crop, in_crop, l).cast<double>() - model_texture;
+          jacobian.col(j) += difference / (delta(j) * 4.0 * images_used);
+        }
       }
     }
-    // Ridge least squares through the smaller Gram matrix.
-    const Eigen::MatrixXd g = differences.cast<double>();
-    const Eigen::MatrixXd y = deltas.cast<double>();
-    Eigen::MatrixXd regression;
-    if (samples <= pixels) {
-      Eigen::MatrixXd gram = g.transpose() * g;
-      const double ridge = 1e-3 * gram.trace() / static_cast<double>(samples);
-      gram.diagonal().array() += ridge;
-      regression = gram.llt().solve(y.transpose()).transpose() * g.transpose();
-    } else {
-      Eigen::MatrixXd gram = g * g.transpose();
-      const double ridge = 1e-3 * gram.trace() / static_cast<double>(pixels);
-      gram.diagonal().array() += ridge;
-      regression = gram.llt().solve(g * y.transpose()).transpose();
-    }
+    // A Gaussian prior on the combined parameters (their training variances against the
+    // texture residual's variance per pixel) keeps modes the texture barely sees from taking
+    // huge steps, as the shape prior does for the project-out fitter.
+    Eigen::MatrixXd normal = jacobian.transpose() * jacobian;
+    const double noise = std::pow(1.25 * level.residual_median, 2);
+    for (int j = 0; j < q; ++j) normal(4 + j, 4 + j) += noise / combined_variances(j);
+    normal.diagonal().array() += 1e-6 * normal.trace() / static_cast<double>(normal.rows());
+    const Eigen::MatrixXd regression = normal.ldlt().solve(jacobian.transpose());
     level.regression = regression.cast<float>();
   }
   return model;

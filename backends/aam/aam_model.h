@@ -31,14 +31,14 @@ namespace hemiface {
 
 struct AamTrainingOptions {
   ShapeModelOptions shape;                // 98% of the shape variance, +-3 SD
-  double texture_variance_kept = 0.95;    // share of the texture variance the modes keep
+  double texture_variance_kept = 0.8;     // share of the texture variance the modes keep
   double combined_variance_kept = 0.98;   // share of the combined parameters' variance kept
   double reference_size = 30.0;           // RMS size of the mean shape at the finest level, px
-  int levels = 2;                         // pyramid levels (each half the previous)
-  // Regression fitter training (Cootes): perturbations per training image and level, at
-  // most `max_regression_samples` in all (a random subset of images when more).
-  int perturbations = 8;
-  int max_regression_samples = 3000;
+  int levels = 3;                         // pyramid levels (each half the previous)
+  // Regression fitter training (Cootes): each parameter of this many training faces (a
+  // random subset when there are more) is displaced by +-0.5 and +-1 of its range; 0: no
+  // regression fitter.
+  int regression_images = 100;
   uint64_t seed = 1;
 
   bool Check(std::string* error) const;
@@ -58,8 +58,9 @@ struct AamLevel {
   double shape_weight = 1;
   Eigen::MatrixXd combined_modes;
   Eigen::VectorXd combined_variances;
-  // Regression fitter: [delta pose (4: a, b, tx, ty of the reference frame); delta c] =
-  // regression * delta g. Empty if not trained.
+  // Regression fitter: [delta pose (4: scale - 1, rotation, tx, ty in the reference frame);
+  // delta c] = regression * delta g, the pseudo-inverse of the texture difference's
+  // estimated derivative. Empty if not trained.
   Eigen::MatrixXf regression;
   // Median and 95th percentile of the fit residual (mean |texture - model|, normalised units)
   // of the training faces at their true shapes: the yardstick of the loss rule.

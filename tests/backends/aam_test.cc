@@ -61,7 +61,6 @@ const AamModel& Model() {
   static const AamModel model = [] {
     const Faces faces = TrainingFaces();
     AamTrainingOptions options;
-    options.perturbations = 10;
     return AamModel::Train(faces.images, faces.shapes, LandmarkScheme::IBug68(), FaceBoxRelation(), options);
   }();
   return model;
@@ -90,9 +89,9 @@ TEST_CASE("an AAM trained on 12 faces has shape, texture and combined modes at e
   const AamModel& model = Model();
   CHECK(model.num_training_images() == 12);
   CHECK(model.shape_model().num_modes() >= 3);
-  REQUIRE(model.levels().size() == 2);
+  REQUIRE(model.levels().size() == 3);
   for (const AamLevel& level : model.levels()) {
-    CHECK(level.num_pixels() > 500);
+    CHECK(level.num_pixels() > 100);
     CHECK(level.texture_modes.cols() >= 2);
     CHECK(level.texture_modes.cols() <= 11);  // at most n - 1 modes
     // Orthonormal texture modes.
@@ -104,8 +103,9 @@ TEST_CASE("an AAM trained on 12 faces has shape, texture and combined modes at e
     CHECK(level.residual_median > 0);
     CHECK(level.residual_p95 >= level.residual_median);
   }
-  // The finest level has 4x the pixels of the next.
-  CHECK(model.levels()[0].num_pixels() == doctest::Approx(4 * model.levels()[1].num_pixels()).epsilon(0.1));
+  // Each level has about 4x the pixels of the next.
+  for (size_t l = 0; l + 1 < model.levels().size(); ++l)
+    CHECK(model.levels()[l].num_pixels() == doctest::Approx(4 * model.levels()[l + 1].num_pixels()).epsilon(0.15));
 }
 
 TEST_CASE("the AAM model file round-trips exactly") {
@@ -178,7 +178,7 @@ TEST_CASE("fitter names and options are checked") {
   CHECK(AamFitOptions().Check(&error));
   CHECK(AamTrainingOptions().Check(&error));
   AamTrainingOptions no_regression;
-  no_regression.perturbations = 0;
+  no_regression.regression_images = 0;
   const Faces faces = TrainingFaces();
   const AamModel model = AamModel::Train(faces.images, faces.shapes, LandmarkScheme::IBug68(), FaceBoxRelation(), no_regression);
   CHECK_FALSE(model.has_regression());

@@ -34,7 +34,7 @@ TEST_CASE("a person-specific AAM from 10 dlib-annotated keyframes tracks every f
   const nlohmann::json trained = ReadJson(dir + "/face.aam.json");
   CHECK(trained["images"]["annotated"].get<int>() >= 8);
   CHECK(trained["box_relation"]["faces"].get<int>() >= 8);  // the detector found the face in the keyframes
-  CHECK(trained["model"]["levels"].size() == 2);
+  CHECK(trained["model"]["levels"].size() == 3);
 
   {
     const std::string fitter = "project-out";
