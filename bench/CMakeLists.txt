@@ -29,6 +29,8 @@ hemiface_add_executable(
 
 hemiface_add_executable(
   NAME hemiface_aam_bench
-  SRCS aam_bench.cc
-  LINK hemiface_backends
+  SRCS
+    aam_bench.cc
+    facemark_aam_peer.cc
+  LINK hemiface_backends opencv_face opencv_objdetect
 )

@@ -1,4 +1,5 @@
 // hemiface_aam_bench [--faces DIR] [--train N] [--test N] [--levels L] [--reference-size PX]
+//                   [--texture-variance V] [--peer-faces N]
 //
 // Generic AAM accuracy and speed on ../shared/data/faces68/train: the sorted image list is
 // split by index, every 5th image (index % 5 == 4) held out for testing, the others used for
@@ -8,7 +9,10 @@
 // the outer eye corners (iBUG 36 and 45), failure when NME > 0.08. Prints the machine, the
 // training time and per fitter: mean and median NME, failure rate, and fit time per face.
 // The detector box alone (the mean shape placed in it) is the baseline any fitter must beat.
-// Asserts nothing.
+// The peer, OpenCV's cv::face::FacemarkAAM (bench/facemark_aam_peer.h), is trained on the same
+// images and started from the same boxes through the same measured box relation; it takes
+// ~4 s per face, so it fits only the first --peer-faces detected faces (default 60; 0 skips
+// it), and ours are scored on the same faces for that comparison. Asserts nothing.
 
 #include <algorithm>
 #include <chrono>
@@ -24,6 +28,7 @@
 #include "backends/aam/aam_fitter.h"
 #include "backends/aam/aam_model.h"
 #include "backends/common/face_detector.h"
+#include "bench/facemark_aam_peer.h"
 #include "framework/landmark_scheme.h"
 #include "framework/pts_io.h"
 
@@ -69,7 +74,7 @@ struct Scores {
 
 int main(int argc, char** argv) {
   std::string dir = "../shared/data/faces68/train";
-  int max_train = 1000000, max_test = 1000000;
+  int max_train = 1000000, max_test = 1000000, peer_faces = 60;
   hemiface::AamTrainingOptions options;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i], value = argv[i + 1];
@@ -79,6 +84,7 @@ int main(int argc, char** argv) {
     else if (flag == "--levels") options.levels = std::stoi(value);
     else if (flag == "--reference-size") options.reference_size = std::stod(value);
     else if (flag == "--texture-variance") options.texture_variance_kept = std::stod(value);
+    else if (flag == "--peer-faces") peer_faces = std::stoi(value);
     else {
       std::cerr << "unknown option " << flag << "\n";
       return 2;
@@ -124,6 +130,7 @@ int main(int argc, char** argv) {
 
   // Detector boxes for the held-out faces: the one overlapping the truth's expected box.
   std::vector<int> detected;
+  std::vector<hemiface::FaceBox> boxes_used;
   std::vector<Points> starts;
   int missed = 0;
   for (size_t i = 0; i < test_images.size(); ++i) {
@@ -142,23 +149,63 @@ int main(int argc, char** argv) {
       continue;
     }
     detected.push_back(static_cast<int>(i));
+    boxes_used.push_back(*best);
     starts.push_back(relation.Place(*best, model.shape_model().mean()));
   }
   std::printf("detector missed %d of %zu held-out faces; they are not scored\n", missed, test_images.size());
 
-  Scores baseline;
-  for (size_t k = 0; k < detected.size(); ++k) baseline.nme.push_back(Nme(starts[k], test_shapes[static_cast<size_t>(detected[k])]));
-  baseline.Print("detector box only");
+  // Our fits of every detected face, by fitter (the baseline: the start itself).
+  std::vector<std::pair<std::string, std::vector<Points>>> results = {{"detector box only", starts}};
+  std::vector<double> seconds = {0};
   for (const char* name : hemiface::kAamFitterNames) {
     if (std::string(name) == "regression" && !model.has_regression()) continue;
     const auto fitter = hemiface::CreateAamFitter(name, model);
-    Scores scores;
     std::vector<Points> fitted(detected.size());
     start = Clock::now();
     for (size_t k = 0; k < detected.size(); ++k) fitted[k] = fitter->Fit(test_images[static_cast<size_t>(detected[k])], starts[k]).shape;
-    scores.seconds = Seconds(Clock::now() - start);
-    for (size_t k = 0; k < detected.size(); ++k) scores.nme.push_back(Nme(fitted[k], test_shapes[static_cast<size_t>(detected[k])]));
-    scores.Print(std::string("aam ") + name);
+    seconds.push_back(Seconds(Clock::now() - start));
+    results.emplace_back(std::string("aam ") + name, std::move(fitted));
   }
+  auto score = [&](size_t faces) {
+    for (size_t r = 0; r < results.size(); ++r) {
+      Scores scores;
+      scores.seconds = seconds[r] * static_cast<double>(faces) / static_cast<double>(std::max<size_t>(1, detected.size()));
+      for (size_t k = 0; k < faces; ++k)
+        scores.nme.push_back(Nme(results[r].second[k], test_shapes[static_cast<size_t>(detected[k])]));
+      scores.Print(results[r].first);
+    }
+  };
+  std::printf("-- all %zu detected held-out faces\n", detected.size());
+  score(detected.size());
+
+  const size_t peer_count = std::min<size_t>(detected.size(), static_cast<size_t>(std::max(0, peer_faces)));
+  if (peer_count == 0) return 0;
+  std::vector<cv::Mat> peer_images;
+  std::vector<cv::Rect> peer_boxes;
+  for (size_t k = 0; k < peer_count; ++k) {
+    peer_images.push_back(test_images[static_cast<size_t>(detected[k])]);
+    const hemiface::FaceBox& b = boxes_used[k];
+    peer_boxes.emplace_back(static_cast<int>(std::lround(b.cx - b.side / 2)), static_cast<int>(std::lround(b.cy - b.side / 2)),
+                            static_cast<int>(std::lround(b.side)), static_cast<int>(std::lround(b.side)));
+  }
+  hemiface::bench::FacemarkAamPeerOptions peer_options;
+  peer_options.box_relation = {relation.dx, relation.dy, relation.side};
+  const hemiface::bench::FacemarkAamPeerResult peer =
+      hemiface::bench::RunFacemarkAamPeer(train_images, train_shapes, peer_images, peer_boxes, peer_options);
+  std::printf("-- the first %zu detected faces, with OpenCV FacemarkAAM (trained in %.1f s on the same %zu images)\n",
+              peer_count, peer.train_seconds, train_images.size());
+  score(peer_count);
+  Scores peer_scores;
+  int peer_failed = 0;
+  for (size_t k = 0; k < peer_count; ++k) {
+    if (!peer.ok[k]) {
+      ++peer_failed;
+      continue;
+    }
+    peer_scores.nme.push_back(Nme(peer.fitted[k], test_shapes[static_cast<size_t>(detected[k])]));
+  }
+  peer_scores.seconds = peer.fit_seconds_per_face * static_cast<double>(peer_scores.nme.size());
+  peer_scores.Print("opencv FacemarkAAM");
+  std::printf("FacemarkAAM fits that failed (not scored): %d; notes: %s\n", peer_failed, peer.notes.c_str());
   return 0;
 }
