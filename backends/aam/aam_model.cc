@@ -327,8 +327,8 @@ AamModel AamModel::Train(const std::vector<cv::Mat>& images, const std::vector<P
               j < 4 ? true_model_shape : model.LevelShape(combined_modes.topRows(shape_modes) * perturbed / level.shape_weight, l);
           // Pose perturbation in the reference frame about its centre, then the true pose.
           const Eigen::Matrix2d m = (Eigen::Matrix2d() << 1 + delta(0), -delta(1), delta(1), 1 + delta(0)).finished();
-          const Points moved = ((model_shape.rowwise() - centre) * m.transpose()).rowwise() + centre +
-                               Eigen::RowVector2d(delta(2), delta(3));
+          const Points moved =
+              ((model_shape.rowwise() - centre) * m.transpose()).rowwise() + (centre + Eigen::RowVector2d(delta(2), delta(3)));
           const Points in_crop = ((moved * pose.rotation.transpose()) * pose.scale).rowwise() + pose.translation.transpose();
           const Eigen::VectorXd model_texture =
               texture_mean + texture_modes * (combined_modes.bottomRows(texture_modes_count) * perturbed);

@@ -146,7 +146,7 @@ TEST_CASE("a damaged or foreign AAM model file is refused with the reason") {
   CHECK_THROWS_AS(AamModel::Load(testing::FreshDir("aam_missing") + "/none.aam", "ibug68"), Error);
 }
 
-TEST_CASE("the project-out fitter brings a displaced start back onto an unseen expression") {
+TEST_CASE("both fitters bring a displaced start back onto an unseen expression") {
   // An expression mix not among the training faces, the start moved 4 px, turned 3 degrees
   // and scaled by 1.05 about the face centre (the photo's inter-ocular distance is ~100 px).
   const Faces test = Render({State(PhantomExpression::kSmile, PhantomSide::kRight, 0, 0.7, -3, 3)});
@@ -156,16 +156,15 @@ TEST_CASE("the project-out fitter brings a displaced start back onto an unseen e
   const Points start = testing::SimilarityTransformed(centred, 3.0 * M_PI / 180.0, 1.05, c.x() + 4, c.y() - 3);
   const double start_error = MeanError(start, truth);
   CHECK(start_error > 4.0);
-  const AamFitResult fit = CreateAamFitter("project-out", Model())->Fit(test.images[0], start);
-  const double error = MeanError(fit.shape, truth);
-  MESSAGE("project-out: mean point error " << start_error << " px -> " << error << " px, residual " << fit.residual
-                                            << ", iterations " << fit.iterations);
-  CHECK(error < 1.0);
-  CHECK(fit.residual < 3 * Model().levels()[0].residual_p95);
-  // The regression fitter (Cootes) does not converge yet (issue 4): it runs, and is reported.
-  const AamFitResult regression = CreateAamFitter("regression", Model())->Fit(test.images[0], start);
-  MESSAGE("regression: mean point error " << start_error << " px -> " << MeanError(regression.shape, truth) << " px");
-  CHECK(regression.shape.rows() == 68);
+  for (const char* name : kAamFitterNames) {
+    CAPTURE(name);
+    const AamFitResult fit = CreateAamFitter(name, Model())->Fit(test.images[0], start);
+    const double error = MeanError(fit.shape, truth);
+    MESSAGE(std::string(name) << ": mean point error " << start_error << " px -> " << error << " px, residual " << fit.residual
+                  << ", iterations " << fit.iterations);
+    CHECK(error < 1.0);
+    CHECK(fit.residual < 3 * Model().levels()[0].residual_p95);
+  }
 }
 
 TEST_CASE("fitter names and options are checked") {

@@ -36,8 +36,8 @@ TEST_CASE("a person-specific AAM from 10 dlib-annotated keyframes tracks every f
   CHECK(trained["box_relation"]["faces"].get<int>() >= 8);  // the detector found the face in the keyframes
   CHECK(trained["model"]["levels"].size() == 3);
 
-  {
-    const std::string fitter = "project-out";
+  for (const std::string fitter : {"project-out", "regression"}) {
+    CAPTURE(fitter);
     const std::string out = dir + "/aam_" + fitter;
     r = RunHemiface("measure " + Demo() + " --tracker aam --model '" + dir + "/face.aam' --aam-fitter " + fitter +
                     " --measure all -q --out '" + out + "'");
@@ -61,29 +61,35 @@ TEST_CASE("a person-specific AAM from 10 dlib-annotated keyframes tracks every f
   const nlohmann::json keys = ReadJson(dir + "/keys/selection.json");
   std::vector<bool> keyframe(250, false);
   for (const auto& f : keys["frames"]) keyframe[f["frame"].get<size_t>()] = true;
-  std::vector<std::vector<double>> aam(136), dlib(136);
-  for (int i = 0; i < 68; ++i) {
-    for (const char* axis : {"x", "y"}) {
-      const std::string column = std::string(axis) + "_" + std::to_string(i);
-      aam[2 * i + (axis[0] == 'y')] = ReadCsvColumn(dir + "/aam_project-out/frames.csv", column);
-      dlib[2 * i + (axis[0] == 'y')] = ReadCsvColumn(dir + "/dlib/frames.csv", column);
+  auto read_points = [](const std::string& path) {
+    std::vector<std::vector<double>> columns(136);
+    for (int i = 0; i < 68; ++i) {
+      columns[2 * i] = ReadCsvColumn(path, "x_" + std::to_string(i));
+      columns[2 * i + 1] = ReadCsvColumn(path, "y_" + std::to_string(i));
     }
+    return columns;
+  };
+  const std::vector<std::vector<double>> dlib = read_points(dir + "/dlib/frames.csv");
+  for (const std::string fitter : {"project-out", "regression"}) {
+    CAPTURE(fitter);
+    const std::vector<std::vector<double>> aam = read_points(dir + "/aam_" + fitter + "/frames.csv");
+    double sum = 0, worst = 0;
+    int unseen = 0;
+    for (size_t f = 0; f < 250; ++f) {
+      if (keyframe[f]) continue;
+      const double iod = std::hypot(dlib[72][f] - dlib[90][f], dlib[73][f] - dlib[91][f]);
+      double error = 0;
+      for (int i = 0; i < 68; ++i) error += std::hypot(aam[2 * i][f] - dlib[2 * i][f], aam[2 * i + 1][f] - dlib[2 * i + 1][f]);
+      error /= 68 * iod;
+      sum += error;
+      worst = std::max(worst, error);
+      ++unseen;
+    }
+    MESSAGE("AAM (" << fitter << ") vs dlib on " << unseen << " frames not in training: mean NME " << sum / unseen << ", max "
+                    << worst);
+    CHECK(sum / unseen < 0.03);
+    CHECK(worst < 0.08);
   }
-  double sum = 0, worst = 0;
-  int unseen = 0;
-  for (size_t f = 0; f < 250; ++f) {
-    if (keyframe[f]) continue;
-    const double iod = std::hypot(dlib[72][f] - dlib[90][f], dlib[73][f] - dlib[91][f]);
-    double error = 0;
-    for (int i = 0; i < 68; ++i) error += std::hypot(aam[2 * i][f] - dlib[2 * i][f], aam[2 * i + 1][f] - dlib[2 * i + 1][f]);
-    error /= 68 * iod;
-    sum += error;
-    worst = std::max(worst, error);
-    ++unseen;
-  }
-  MESSAGE("AAM (project-out) vs dlib on " << unseen << " frames not in training: mean NME " << sum / unseen << ", max " << worst);
-  CHECK(sum / unseen < 0.03);
-  CHECK(worst < 0.08);
 }
 
 TEST_CASE("train refuses bad input with one line and its exit code") {
