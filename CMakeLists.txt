@@ -17,7 +17,9 @@ option(HEMIFACE_BUILD_EXAMPLES "Build the examples" ON)
 option(HEMIFACE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 if(HEMIFACE_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  # Asserts stay on in the checking build: Eigen's size checks catch a mismatched
+  # expression that Release silently computes (one did in the AAM's training).
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -UNDEBUG)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -177,6 +177,7 @@ int main(int argc, char** argv) {
   };
   std::printf("-- all %zu detected held-out faces\n", detected.size());
   score(detected.size());
+  std::fflush(stdout);
 
   const size_t peer_count = std::min<size_t>(detected.size(), static_cast<size_t>(std::max(0, peer_faces)));
   if (peer_count == 0) return 0;
@@ -188,13 +189,14 @@ int main(int argc, char** argv) {
     peer_boxes.emplace_back(static_cast<int>(std::lround(b.cx - b.side / 2)), static_cast<int>(std::lround(b.cy - b.side / 2)),
                             static_cast<int>(std::lround(b.side)), static_cast<int>(std::lround(b.side)));
   }
+  std::printf("-- the first %zu detected faces (the peer's)\n", peer_count);
+  score(peer_count);
+  std::fflush(stdout);
   hemiface::bench::FacemarkAamPeerOptions peer_options;
   peer_options.box_relation = {relation.dx, relation.dy, relation.side};
   const hemiface::bench::FacemarkAamPeerResult peer =
       hemiface::bench::RunFacemarkAamPeer(train_images, train_shapes, peer_images, peer_boxes, peer_options);
-  std::printf("-- the first %zu detected faces, with OpenCV FacemarkAAM (trained in %.1f s on the same %zu images)\n",
-              peer_count, peer.train_seconds, train_images.size());
-  score(peer_count);
+  std::printf("OpenCV FacemarkAAM trained in %.1f s on the same %zu images\n", peer.train_seconds, train_images.size());
   Scores peer_scores;
   int peer_failed = 0;
   for (size_t k = 0; k < peer_count; ++k) {

@@ -253,8 +253,8 @@ class RegressionFitter final : public AamFitter {
 
   // Texture difference (sampled - model) of a state, and how well the texture model can
   // explain the sampled texture at all (its error with the texture modes projected out). A
-  // step is judged by the latter: judged by |difference|, the texture parameters could
-  // "explain" a misaligned face and the shape walked off.
+  // step is judged by the latter, which depends on the shape alone, so a step that only
+  // moves the texture parameters cannot pass for progress.
   double Difference(const cv::Mat& crop, const AamLevel& level, int l, const State& s, Eigen::VectorXf* difference) const {
     const Eigen::Index k = level.texture_modes.cols();
     const Eigen::VectorXf sampled = model_.SampleTexture(crop, ShapeOf(level, l, s), l);

@@ -299,8 +299,8 @@ AamModel AamModel::Train(const std::vector<cv::Mat>& images, const std::vector<P
     // Regression fitter (Cootes & Taylor, "Statistical models of appearance", 7.4): the
     // derivative of the texture difference with respect to each pose and combined parameter,
     // estimated by displacing that one parameter of training faces by known amounts, averaged;
-    // the update is its pseudo-inverse. (Regressing on random joint perturbations instead,
-    // the first version, mixed up even x and y with a few thousand samples.)
+    // the update is its pseudo-inverse: a (4 + q) x (4 + q) solve however many pixels and
+    // faces, where regressing on random joint perturbations needs thousands of samples.
     const int q = static_cast<int>(combined_modes.cols());
     std::vector<int> order(static_cast<size_t>(n));
     for (int i = 0; i < n; ++i) order[static_cast<size_t>(i)] = i;
