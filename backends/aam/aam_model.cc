@@ -307,7 +307,7 @@ AamModel AamModel::Train(const std::vector<cv::Mat>& images, const std::vector<P
     std::shuffle(order.begin(), order.end(), random);
     const int images_used = std::min(n, options.regression_images);
     Eigen::VectorXd range(4 + q);
-    range << 0.05, 0.05, 0.05 * level.scale, 0.05 * level.scale;  // scale, rotation (rad), x and y (px)
+    range.head<4>() << 0.05, 0.05, 0.05 * level.scale, 0.05 * level.scale;  // scale, rotation (rad), x and y (px)
     for (int j = 0; j < q; ++j) range(4 + j) = 0.5 * std::sqrt(combined_variances(j));
     const Eigen::RowVector2d centre = Centroid(level.reference).transpose();
     Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(pixels, 4 + q);
