@@ -134,16 +134,8 @@ int main(int argc, char** argv) {
   std::vector<Points> starts;
   int missed = 0;
   for (size_t i = 0; i < test_images.size(); ++i) {
-    const hemiface::FaceBox expected = relation.Apply(test_shapes[i]);
-    const hemiface::FaceBox* best = nullptr;
-    double best_iou = 0.3;
     const std::vector<hemiface::FaceBox> boxes = detector.DetectAll(test_images[i]);
-    for (const hemiface::FaceBox& b : boxes) {
-      if (hemiface::IoU(b, expected) >= best_iou) {
-        best_iou = hemiface::IoU(b, expected);
-        best = &b;
-      }
-    }
+    const hemiface::FaceBox* best = hemiface::BestOverlap(boxes, relation.Apply(test_shapes[i]), 0.3);
     if (!best) {
       ++missed;
       continue;

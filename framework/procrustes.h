@@ -17,6 +17,13 @@ struct ProcrustesOptions {
   bool allow_reflection = false;  // if false, the rotation has det = +1
 };
 
+// Options for a similarity alignment (translation, scale, proper rotation).
+inline ProcrustesOptions SimilarityOptions() {
+  ProcrustesOptions o;
+  o.allow_scale = true;
+  return o;
+}
+
 // target ~= scale * rotation * source + translation, row by row.
 struct ProcrustesResult {
   Eigen::Matrix2d rotation = Eigen::Matrix2d::Identity();

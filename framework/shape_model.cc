@@ -18,12 +18,6 @@ constexpr int32_t kFormatVersion = 1;
 // Centred, unit RMS size.
 Points Normalised(const Points& p) { return Centred(p) / RmsSize(p); }
 
-ProcrustesOptions Similarity() {
-  ProcrustesOptions o;
-  o.allow_scale = true;
-  return o;
-}
-
 }  // namespace
 
 Eigen::VectorXd ToVector(const Points& p) {
@@ -44,7 +38,7 @@ GeneralisedProcrustesResult GeneralisedProcrustes(const std::vector<Points>& sha
   const Points orientation = result.mean;
   for (int iteration = 1; iteration <= max_iterations; ++iteration) {
     Points sum = Points::Zero(result.mean.rows(), 2);
-    for (const Points& s : shapes) sum += AlignProcrustes(s, result.mean, {}, Similarity()).aligned;
+    for (const Points& s : shapes) sum += AlignProcrustes(s, result.mean, {}, SimilarityOptions()).aligned;
     // Re-normalise the new mean and keep it oriented like the first shape, so the
     // alignment cannot drift in scale or rotation.
     Points mean = AlignProcrustes(Normalised(sum), orientation, {}, ProcrustesOptions()).aligned;
@@ -62,14 +56,14 @@ GeneralisedProcrustesResult GeneralisedProcrustes(const std::vector<Points>& sha
   // frame means upright in an image, not "like the first shape".
   double sin_sum = 0, cos_sum = 0;
   for (const Points& s : shapes) {
-    const Eigen::Matrix2d r = AlignProcrustes(result.mean, s, {}, Similarity()).rotation;
+    const Eigen::Matrix2d r = AlignProcrustes(result.mean, s, {}, SimilarityOptions()).rotation;
     sin_sum += r(1, 0);
     cos_sum += r(0, 0);
   }
   const double angle = std::atan2(sin_sum, cos_sum);
   const Eigen::Matrix2d turn = (Eigen::Matrix2d() << std::cos(angle), -std::sin(angle), std::sin(angle), std::cos(angle)).finished();
   result.mean = result.mean * turn.transpose();
-  for (const Points& s : shapes) result.aligned.push_back(AlignProcrustes(s, result.mean, {}, Similarity()).aligned);
+  for (const Points& s : shapes) result.aligned.push_back(AlignProcrustes(s, result.mean, {}, SimilarityOptions()).aligned);
   return result;
 }
 
@@ -146,7 +140,7 @@ Points ShapeModel::Constrain(const Points& image_shape, Eigen::VectorXd* paramet
   Eigen::VectorXd b = Eigen::VectorXd::Zero(modes_.cols());
   ProcrustesResult pose;
   for (int round = 0; round < kMaxRounds; ++round) {
-    pose = AlignProcrustes(Shape(b), image_shape, {}, Similarity());
+    pose = AlignProcrustes(Shape(b), image_shape, {}, SimilarityOptions());
     // Invert image = s R model + t, row by row: model = (image - t) R / s.
     const Points in_model = ((image_shape.rowwise() - pose.translation.transpose()) * pose.rotation) / pose.scale;
     const Eigen::VectorXd x = ToVector(in_model);
@@ -155,7 +149,7 @@ Points ShapeModel::Constrain(const Points& image_shape, Eigen::VectorXd* paramet
     b = next;
     if (change < 1e-12) break;
   }
-  pose = AlignProcrustes(Shape(b), image_shape, {}, Similarity());
+  pose = AlignProcrustes(Shape(b), image_shape, {}, SimilarityOptions());
   if (parameters) *parameters = b;
   if (model_to_image) *model_to_image = pose;
   return pose.aligned;

@@ -13,17 +13,19 @@
 namespace hemiface {
 namespace {
 
-ProcrustesOptions Similarity() {
-  ProcrustesOptions o;
-  o.allow_scale = true;
-  return o;
+// What of a texture error (texture - mean texture) the texture modes cannot explain.
+Eigen::VectorXf OffModel(const AamLevel& level, const Eigen::VectorXf& error) {
+  return error - level.texture_modes * (level.texture_modes.transpose() * error);
 }
 
 // Mean |texture - its projection on the texture modes|, normalised units.
 double Residual(const AamLevel& level, const Eigen::VectorXf& texture) {
-  const Eigen::VectorXf e = texture - level.texture_mean;
-  const Eigen::VectorXf r = e - level.texture_modes * (level.texture_modes.transpose() * e);
-  return static_cast<double>(r.cwiseAbs().mean());
+  return static_cast<double>(OffModel(level, texture - level.texture_mean).cwiseAbs().mean());
+}
+
+// Both fitters' objective: the texture error with the texture modes projected out, squared.
+double ProjectedOut(const AamLevel& level, const Eigen::VectorXf& error) {
+  return static_cast<double>(OffModel(level, error).squaredNorm());
 }
 
 double MaxMove(const Points& a, const Points& b) { return std::sqrt((a - b).rowwise().squaredNorm().maxCoeff()); }
@@ -179,11 +181,6 @@ class ProjectOutFitter final : public AamFitter {
     return composed;
   }
 
-  // The fit's objective: the texture error with the texture modes projected out, squared.
-  static double ProjectedOut(const AamLevel& level, const Eigen::VectorXf& error) {
-    return static_cast<double>((error - level.texture_modes * (level.texture_modes.transpose() * error)).squaredNorm());
-  }
-
   int FitLevel(const cv::Mat& crop, int l, Points* shape) const {
     const AamLevel& level = model_.levels()[static_cast<size_t>(l)];
     const Level& pre = levels_[static_cast<size_t>(l)];
@@ -261,8 +258,7 @@ class RegressionFitter final : public AamFitter {
     const Eigen::VectorXf model_texture =
         level.texture_mean + level.texture_modes * (level.combined_modes.bottomRows(k) * s.c).cast<float>();
     *difference = sampled - model_texture;
-    const Eigen::VectorXf e = sampled - level.texture_mean;
-    return static_cast<double>((e - level.texture_modes * (level.texture_modes.transpose() * e)).squaredNorm());
+    return ProjectedOut(level, sampled - level.texture_mean);
   }
 
   int FitLevel(const cv::Mat& crop, int l, Points* shape) const {
@@ -280,7 +276,7 @@ class RegressionFitter final : public AamFitter {
     state.c = clamp(q_s.transpose() * (q_s * q_s.transpose()).ldlt().solve(level.shape_weight * b_s));
     {
       const Points x = model_.LevelShape(level.combined_modes.topRows(shape_modes) * state.c / level.shape_weight, l);
-      const ProcrustesResult pose = AlignProcrustes(x, *shape, {}, Similarity());
+      const ProcrustesResult pose = AlignProcrustes(x, *shape, {}, SimilarityOptions());
       const Eigen::Vector2d centre = Centroid(level.reference);
       state.m = pose.scale * pose.rotation;
       state.t = pose.translation + state.m * centre - centre;

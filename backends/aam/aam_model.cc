@@ -11,6 +11,7 @@
 #include "framework/binary_io.h"
 #include "framework/errors.h"
 #include "framework/procrustes.h"
+#include "framework/statistics.h"
 
 namespace hemiface {
 namespace {
@@ -20,12 +21,6 @@ constexpr int32_t kFormatVersion = 1;
 // The crop reaches this far (unit-frame RMS sizes) beyond the mean shape on every side, so
 // a fit that starts 10-20% off still samples real image, not border.
 constexpr double kCropMargin = 0.7;
-
-ProcrustesOptions Similarity() {
-  ProcrustesOptions o;
-  o.allow_scale = true;
-  return o;
-}
 
 cv::Matx23d Invert(const cv::Matx23d& m) {
   cv::Matx23d inverse;
@@ -73,14 +68,6 @@ void Pca(const Eigen::MatrixXd& data, double share, Eigen::MatrixXd* modes, Eige
   }
 }
 
-double Percentile(std::vector<double> values, double p) {
-  if (values.empty()) return 0;
-  std::sort(values.begin(), values.end());
-  const double rank = p * static_cast<double>(values.size() - 1);
-  const size_t lo = static_cast<size_t>(std::floor(rank));
-  const size_t hi = std::min(values.size() - 1, lo + 1);
-  return values[lo] + (rank - static_cast<double>(lo)) * (values[hi] - values[lo]);
-}
 
 }  // namespace
 
@@ -131,7 +118,7 @@ Points AamModel::LevelShape(const Eigen::VectorXd& shape_parameters, int level) 
 }
 
 AamCrop AamModel::Crop(const cv::Mat& image, const Points& estimate) const {
-  const ProcrustesResult pose = AlignProcrustes(shape_.mean(), estimate, {}, Similarity());
+  const ProcrustesResult pose = AlignProcrustes(shape_.mean(), estimate, {}, SimilarityOptions());
   const AamLevel& top = levels_.front();
   const Eigen::Vector2d centre = Centroid(top.reference);
   // image = pose.scale R (crop - centre) / scale0 + t
@@ -277,6 +264,7 @@ AamModel AamModel::Train(const std::vector<cv::Mat>& images, const std::vector<P
       const Eigen::VectorXd r = textures.col(i) - texture_modes * texture_parameters.col(i);
       residuals.push_back(r.cwiseAbs().mean());
     }
+    std::sort(residuals.begin(), residuals.end());
     level.residual_median = Percentile(residuals, 0.5);
     level.residual_p95 = Percentile(residuals, 0.95);
 
@@ -317,7 +305,7 @@ AamModel AamModel::Train(const std::vector<cv::Mat>& images, const std::vector<P
       const Eigen::VectorXd c = combined_modes.transpose() * combined.col(i);
       const Points true_model_shape = model.LevelShape(combined_modes.topRows(shape_modes) * c / level.shape_weight, l);
       // The true pose: the model shape of the true parameters onto the true shape.
-      const ProcrustesResult pose = AlignProcrustes(true_model_shape, true_shapes[static_cast<size_t>(i)], {}, Similarity());
+      const ProcrustesResult pose = AlignProcrustes(true_model_shape, true_shapes[static_cast<size_t>(i)], {}, SimilarityOptions());
       for (int j = 0; j < 4 + q; ++j) {
         for (double fraction : {-1.0, -0.5, 0.5, 1.0}) {
           Eigen::VectorXd delta = Eigen::VectorXd::Zero(4 + q);

@@ -28,6 +28,19 @@ double IoU(const FaceBox& a, const FaceBox& b) {
   return inter / (a.side * a.side + b.side * b.side - inter);
 }
 
+const FaceBox* BestOverlap(const std::vector<FaceBox>& boxes, const FaceBox& expected, double min_iou) {
+  const FaceBox* best = nullptr;
+  double best_iou = min_iou;
+  for (const FaceBox& b : boxes) {
+    const double iou = IoU(b, expected);
+    if (iou >= best_iou) {
+      best_iou = iou;
+      best = &b;
+    }
+  }
+  return best;
+}
+
 FaceBox FaceBoxRelation::Apply(const Points& points) const {
   const Eigen::Vector2d c = Centroid(points);
   const double size = RmsSize(points);
@@ -47,17 +60,8 @@ FaceBoxRelation MeasureFaceBoxRelation(FaceDetector* detector, const std::vector
   double sum_dx = 0, sum_dy = 0, sum_side = 0;
   int faces = 0;
   for (size_t i = 0; i < images.size() && i < shapes.size(); ++i) {
-    const FaceBox expected = prior.Apply(shapes[i]);
-    const FaceBox* best = nullptr;
-    double best_iou = kMinIoU;
     const std::vector<FaceBox> boxes = detector->DetectAll(images[i]);
-    for (const FaceBox& b : boxes) {
-      const double iou = IoU(b, expected);
-      if (iou >= best_iou) {
-        best_iou = iou;
-        best = &b;
-      }
-    }
+    const FaceBox* best = BestOverlap(boxes, prior.Apply(shapes[i]), kMinIoU);
     if (!best) continue;
     const Eigen::Vector2d c = Centroid(shapes[i]);
     const double size = RmsSize(shapes[i]);

@@ -21,6 +21,9 @@ struct FaceBox {
 // Intersection over union of two boxes.
 double IoU(const FaceBox& a, const FaceBox& b);
 
+// The box of `boxes` overlapping `expected` most, if that IoU is >= min_iou; else nullptr.
+const FaceBox* BestOverlap(const std::vector<FaceBox>& boxes, const FaceBox& expected, double min_iou);
+
 // Where the detector puts its box relative to a face's landmarks, in units of the
 // landmarks' RMS size: box centre = centroid + (dx, dy) * size, box side = side * size.
 // Trackers use it both ways: to start a model from a detection, and to hand a predictor the

@@ -22,25 +22,6 @@ nlohmann::json Summary(const std::string& dir) {
   return nlohmann::json::parse(in);
 }
 
-// The landmarks of every frame of a frames.csv (empty Points where success = 0).
-std::vector<hemiface::Points> FrameLandmarks(const std::string& path) {
-  hemiface::CsvReader reader(path);
-  const int success = reader.Column("success"), x0 = reader.Column("x_0"), y0 = reader.Column("y_0");
-  std::vector<hemiface::Points> frames;
-  std::vector<std::string> f;
-  while (reader.Next(&f)) {
-    hemiface::Points p;
-    if (f[static_cast<size_t>(success)] == "1") {
-      p.resize(68, 2);
-      for (int i = 0; i < 68; ++i) {
-        p(i, 0) = std::stod(f[static_cast<size_t>(x0 + i)]);
-        p(i, 1) = std::stod(f[static_cast<size_t>(y0 + i)]);
-      }
-    }
-    frames.push_back(p);
-  }
-  return frames;
-}
 
 }  // namespace
 
@@ -88,8 +69,8 @@ TEST_CASE("talking_face.mp4: a person-specific AAM from 20 dlib-annotated keyfra
   const nlohmann::json keys = nlohmann::json::parse(in);
   std::vector<bool> keyframe(4800, false);
   for (const auto& f : keys["frames"]) keyframe[f["frame"].get<size_t>()] = true;
-  const std::vector<hemiface::Points> aam = FrameLandmarks(dir + "/aam/frames.csv");
-  const std::vector<hemiface::Points> dlib = FrameLandmarks(dir + "/dlib/frames.csv");
+  const std::vector<hemiface::Points> aam = hemiface::testing::ReadFrameLandmarks(dir + "/aam/frames.csv");
+  const std::vector<hemiface::Points> dlib = hemiface::testing::ReadFrameLandmarks(dir + "/dlib/frames.csv");
   REQUIRE(aam.size() == 4800);
   REQUIRE(dlib.size() == 4800);
   std::vector<size_t> candidates;

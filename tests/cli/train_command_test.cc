@@ -61,26 +61,19 @@ TEST_CASE("a person-specific AAM from 10 dlib-annotated keyframes tracks every f
   const nlohmann::json keys = ReadJson(dir + "/keys/selection.json");
   std::vector<bool> keyframe(250, false);
   for (const auto& f : keys["frames"]) keyframe[f["frame"].get<size_t>()] = true;
-  auto read_points = [](const std::string& path) {
-    std::vector<std::vector<double>> columns(136);
-    for (int i = 0; i < 68; ++i) {
-      columns[2 * i] = ReadCsvColumn(path, "x_" + std::to_string(i));
-      columns[2 * i + 1] = ReadCsvColumn(path, "y_" + std::to_string(i));
-    }
-    return columns;
-  };
-  const std::vector<std::vector<double>> dlib = read_points(dir + "/dlib/frames.csv");
+  const std::vector<hemiface::Points> dlib = hemiface::testing::ReadFrameLandmarks(dir + "/dlib/frames.csv");
+  REQUIRE(dlib.size() == 250);
   for (const std::string fitter : {"project-out", "regression"}) {
     CAPTURE(fitter);
-    const std::vector<std::vector<double>> aam = read_points(dir + "/aam_" + fitter + "/frames.csv");
+    const std::vector<hemiface::Points> aam = hemiface::testing::ReadFrameLandmarks(dir + "/aam_" + fitter + "/frames.csv");
+    REQUIRE(aam.size() == 250);
     double sum = 0, worst = 0;
     int unseen = 0;
     for (size_t f = 0; f < 250; ++f) {
       if (keyframe[f]) continue;
-      const double iod = std::hypot(dlib[72][f] - dlib[90][f], dlib[73][f] - dlib[91][f]);
-      double error = 0;
-      for (int i = 0; i < 68; ++i) error += std::hypot(aam[2 * i][f] - dlib[2 * i][f], aam[2 * i + 1][f] - dlib[2 * i + 1][f]);
-      error /= 68 * iod;
+      REQUIRE(aam[f].rows() == 68);
+      REQUIRE(dlib[f].rows() == 68);
+      const double error = (aam[f] - dlib[f]).rowwise().norm().mean() / (dlib[f].row(36) - dlib[f].row(45)).norm();
       sum += error;
       worst = std::max(worst, error);
       ++unseen;

@@ -85,6 +85,26 @@ namespace {
 
 }  // namespace
 
+std::vector<Points> ReadFrameLandmarks(const std::string& path) {
+  CsvReader reader(path);
+  const int success = reader.Column("success"), x0 = reader.Column("x_0"), y0 = reader.Column("y_0");
+  if (success < 0 || x0 < 0 || y0 < 0) throw std::runtime_error("'" + path + "' has no success, x_0 or y_0 column");
+  std::vector<Points> frames;
+  std::vector<std::string> f;
+  while (reader.Next(&f)) {
+    Points p;
+    if (f[static_cast<size_t>(success)] == "1") {
+      p.resize(68, 2);
+      for (int i = 0; i < 68; ++i) {
+        p(i, 0) = std::stod(f[static_cast<size_t>(x0 + i)]);
+        p(i, 1) = std::stod(f[static_cast<size_t>(y0 + i)]);
+      }
+    }
+    frames.push_back(p);
+  }
+  return frames;
+}
+
 std::vector<double> ReadCsvColumn(const std::string& path, const std::string& column) {
   CsvReader reader(path);
   const int index = reader.Column(column);

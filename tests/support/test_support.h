@@ -39,6 +39,10 @@ Points SymmetricFace68();
 // the column is missing or a field is not a number.
 std::vector<double> ReadCsvColumn(const std::string& path, const std::string& column);
 
+// The 68 landmarks of every frame of a hemiface frames.csv, in row order (empty Points where
+// success = 0). Throws std::runtime_error for a missing column.
+std::vector<Points> ReadFrameLandmarks(const std::string& path);
+
 struct CommandResult {
   int exit_code = -1;
   std::string output;  // stdout and stderr together
