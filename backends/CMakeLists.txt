@@ -5,6 +5,7 @@ hemiface_add_library(
     aam/aam_model.cc
     aam/aam_tracker.cc
     builtin_trackers.cc
+    common/face_crop.cc
     common/face_detector.cc
     common/track_checks.cc
     dlib/dlib_tracker.cc

@@ -34,7 +34,7 @@ double MaxMove(const Points& a, const Points& b) { return std::sqrt((a - b).roww
 // and returns its iteration count.
 template <typename FitLevel>
 AamFitResult FitPyramid(const AamModel& model, const cv::Mat& image, const Points& estimate, FitLevel fit_level) {
-  const AamCrop crop = model.Crop(image, estimate);
+  const FaceCrop crop = model.Crop(image, estimate);
   const int levels = static_cast<int>(model.levels().size());
   Points shape = crop.ToCrop(estimate) * std::pow(0.5, levels - 1);
   AamFitResult result;

@@ -18,24 +18,6 @@ namespace {
 
 constexpr const char* kMagic = "hemiface-aam-model";
 constexpr int32_t kFormatVersion = 1;
-// The crop reaches this far (unit-frame RMS sizes) beyond the mean shape on every side, so
-// a fit that starts 10-20% off still samples real image, not border.
-constexpr double kCropMargin = 0.7;
-
-cv::Matx23d Invert(const cv::Matx23d& m) {
-  cv::Matx23d inverse;
-  cv::invertAffineTransform(m, inverse);
-  return inverse;
-}
-
-Points Apply(const cv::Matx23d& m, const Points& p) {
-  Points out(p.rows(), 2);
-  for (Eigen::Index i = 0; i < p.rows(); ++i) {
-    out(i, 0) = m(0, 0) * p(i, 0) + m(0, 1) * p(i, 1) + m(0, 2);
-    out(i, 1) = m(1, 0) * p(i, 0) + m(1, 1) * p(i, 1) + m(1, 2);
-  }
-  return out;
-}
 
 // Principal components of the columns of `data` (already centred): orthonormal modes
 // (rows x kept) and their variances, keeping `share` of the variance (at most
@@ -86,22 +68,14 @@ bool AamTrainingOptions::Check(std::string* error) const {
   return true;
 }
 
-Points AamCrop::ToImage(const Points& crop_points) const { return Apply(crop_to_image, crop_points); }
-Points AamCrop::ToCrop(const Points& image_points) const { return Apply(Invert(crop_to_image), image_points); }
-
 void AamModel::BuildLevelLayouts() {
-  const Points& mean = shape_.mean();
-  const double extent = std::max(mean.cwiseAbs().maxCoeff(), 1.0) + kCropMargin;
-  const int divisor = 1 << (static_cast<int>(levels_.size()) - 1);
-  const int side0 = divisor * static_cast<int>(std::ceil(2 * extent * reference_size_ / divisor));
+  crop_layout_ = FaceCropLayout(shape_.mean(), reference_size_, static_cast<int>(levels_.size()));
   for (size_t l = 0; l < levels_.size(); ++l) {
     AamLevel& level = levels_[l];
-    const double factor = std::pow(0.5, static_cast<double>(l));
-    level.scale = reference_size_ * factor;
-    const int side = side0 >> l;
-    level.crop_size = cv::Size(side, side);
-    const Eigen::RowVector2d centre(0.5 * side0 * factor, 0.5 * side0 * factor);
-    level.reference = (mean * level.scale).rowwise() + centre;
+    const int li = static_cast<int>(l);
+    level.scale = crop_layout_.scale(li);
+    level.crop_size = crop_layout_.size(li);
+    level.reference = crop_layout_.Place(shape_.mean(), li);
     level.layout = PiecewiseAffineWarp(level.reference, triangles_, level.crop_size);
     level.pixel_index.clear();
     const cv::Mat& mask = level.layout.mask();
@@ -117,60 +91,8 @@ Points AamModel::LevelShape(const Eigen::VectorXd& shape_parameters, int level) 
   return (shape_.Shape(shape_parameters) * l.scale).rowwise() + centre;
 }
 
-AamCrop AamModel::Crop(const cv::Mat& image, const Points& estimate) const {
-  const ProcrustesResult pose = AlignProcrustes(shape_.mean(), estimate, {}, SimilarityOptions());
-  const AamLevel& top = levels_.front();
-  const Eigen::Vector2d centre = Centroid(top.reference);
-  // image = pose.scale R (crop - centre) / scale0 + t
-  const Eigen::Matrix2d a = pose.rotation * (pose.scale / top.scale);
-  const Eigen::Vector2d b = pose.translation - a * centre;
-  AamCrop crop;
-  crop.crop_to_image = cv::Matx23d(a(0, 0), a(0, 1), b.x(), a(1, 0), a(1, 1), b.y());
-
-  // Image pixels per crop pixel; above 2 the image is halved first so bilinear sampling
-  // does not alias.
-  const double step = pose.scale / top.scale;
-  int halvings = 0;
-  while (step / std::pow(2.0, halvings + 1) >= 1.0 && halvings < 6) ++halvings;
-  cv::Mat grey;
-  cv::Matx23d source_from_crop = crop.crop_to_image;
-  if (halvings > 0) {
-    // Only the region the crop covers is halved.
-    const Points corners = Apply(crop.crop_to_image, (Points(4, 2) << 0, 0, top.crop_size.width, 0, 0, top.crop_size.height,
-                                                      top.crop_size.width, top.crop_size.height).finished());
-    const int pad = 1 << (halvings + 1);
-    cv::Rect roi(static_cast<int>(std::floor(corners.col(0).minCoeff())) - pad,
-                 static_cast<int>(std::floor(corners.col(1).minCoeff())) - pad, 0, 0);
-    roi.width = static_cast<int>(std::ceil(corners.col(0).maxCoeff())) + pad - roi.x;
-    roi.height = static_cast<int>(std::ceil(corners.col(1).maxCoeff())) + pad - roi.y;
-    roi &= cv::Rect(0, 0, image.cols, image.rows);
-    if (roi.width >= 2 && roi.height >= 2) {
-      cv::Mat region = image(roi);
-      if (region.channels() == 3) {
-        cv::cvtColor(region, grey, cv::COLOR_BGR2GRAY);
-      } else {
-        grey = region.clone();
-      }
-      for (int h = 0; h < halvings; ++h) cv::pyrDown(grey, grey);
-      const double f = std::pow(0.5, halvings);
-      source_from_crop = cv::Matx23d(a(0, 0) * f, a(0, 1) * f, (b.x() - roi.x) * f, a(1, 0) * f, a(1, 1) * f, (b.y() - roi.y) * f);
-    } else {
-      halvings = 0;
-    }
-  }
-  if (halvings == 0) {
-    if (image.channels() == 3) {
-      cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
-    } else {
-      grey = image;
-    }
-  }
-  cv::Mat warped;
-  cv::warpAffine(grey, warped, source_from_crop, top.crop_size, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
-  crop.levels.resize(levels_.size());
-  warped.convertTo(crop.levels[0], CV_32F);
-  for (size_t l = 1; l < levels_.size(); ++l) cv::pyrDown(crop.levels[l - 1], crop.levels[l], levels_[l].crop_size);
-  return crop;
+FaceCrop AamModel::Crop(const cv::Mat& image, const Points& estimate) const {
+  return CropFace(image, shape_.mean(), estimate, crop_layout_);
 }
 
 Eigen::VectorXf AamModel::SampleTexture(const cv::Mat& crop, const Points& shape, int level) const {
@@ -227,7 +149,7 @@ AamModel AamModel::Train(const std::vector<cv::Mat>& images, const std::vector<P
   model.BuildLevelLayouts();
 
   const int n = static_cast<int>(images.size());
-  std::vector<AamCrop> crops;
+  std::vector<FaceCrop> crops;
   std::vector<Eigen::VectorXd> shape_parameters;
   for (int i = 0; i < n; ++i) {
     crops.push_back(model.Crop(images[static_cast<size_t>(i)], shapes[static_cast<size_t>(i)]));

@@ -21,6 +21,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "backends/common/face_crop.h"
 #include "backends/common/face_detector.h"
 #include "framework/landmark_scheme.h"
 #include "framework/landmarks.h"
@@ -69,15 +70,6 @@ struct AamLevel {
   int num_pixels() const { return static_cast<int>(pixel_index.size()); }
 };
 
-// A face crop pyramid (CV_32F grey) and the similarity that made it:
-// image = crop_to_image * (x, y, 1) at level 0.
-struct AamCrop {
-  std::vector<cv::Mat> levels;
-  cv::Matx23d crop_to_image;
-  Points ToImage(const Points& crop_points) const;
-  Points ToCrop(const Points& image_points) const;
-};
-
 class AamModel {
  public:
   // `images` BGR or grey 8-bit, `shapes` their landmarks (0-based). `boxes` the detector's
@@ -96,9 +88,9 @@ class AamModel {
   int num_training_images() const { return num_training_images_; }
   bool has_regression() const { return !levels_.empty() && levels_[0].regression.size() > 0; }
 
-  // The crop pyramid of `image` (BGR or grey 8-bit) for a face whose landmarks are about
-  // `estimate` (image coordinates).
-  AamCrop Crop(const cv::Mat& image, const Points& estimate) const;
+  // The crop pyramid (backends/common/face_crop.h) of `image` (BGR or grey 8-bit) for a face
+  // whose landmarks are about `estimate` (image coordinates).
+  FaceCrop Crop(const cv::Mat& image, const Points& estimate) const;
 
   // The normalised texture (zero mean, unit variance over the texture pixels) of crop level
   // `level` under `shape` (that level's crop coordinates).
@@ -122,6 +114,7 @@ class AamModel {
   std::vector<Triangle> triangles_;
   FaceBoxRelation box_relation_;
   double reference_size_ = 30;
+  FaceCropLayout crop_layout_;
   int num_training_images_ = 0;
   std::vector<AamLevel> levels_;
 };
