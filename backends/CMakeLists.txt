@@ -4,9 +4,13 @@ hemiface_add_library(
     aam/aam_fitter.cc
     aam/aam_model.cc
     aam/aam_tracker.cc
+    asm/asm_fitter.cc
+    asm/asm_model.cc
+    asm/asm_tracker.cc
     builtin_trackers.cc
     common/face_crop.cc
     common/face_detector.cc
+    common/model_tracking.cc
     common/track_checks.cc
     dlib/dlib_tracker.cc
     dlib/flat_shape_predictor.cc

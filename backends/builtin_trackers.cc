@@ -7,6 +7,10 @@ void RegisterBuiltinTrackers(TrackerRegistry* registry) {
                 "Active Appearance Model trained by the user (hemiface train --tracker aam; --model), fitted from "
                 "the previous frame, detected (dlib HOG) at the start and after loss",
                 [](const TrackerConfig& c) { return CreateAamTracker(c.aam); });
+  registry->Add("asm",
+                "Active Shape Model trained by the user (hemiface train --tracker asm; --model): grey-level profile "
+                "search along the contour normals, from the previous frame, detected (dlib HOG) at the start and after loss",
+                [](const TrackerConfig& c) { return CreateAsmTracker(c.asm_); });
   registry->Add("dlib",
                 "dlib HOG face detector + pretrained 68-point shape predictor (libdlib-data), tracked from the "
                 "previous frame with periodic re-detection",

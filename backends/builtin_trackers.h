@@ -2,6 +2,7 @@
 // The built-in trackers and the registry that selects them at run time.
 
 #include "backends/aam/aam_tracker.h"
+#include "backends/asm/asm_tracker.h"
 #include "backends/dlib/dlib_tracker.h"
 #include "backends/replay/replay_tracker.h"
 #include "framework/registry.h"
@@ -12,6 +13,7 @@ namespace hemiface {
 // Everything any built-in tracker may be configured with.
 struct TrackerConfig {
   AamTrackerOptions aam;
+  AsmTrackerOptions asm_;  // "asm" is a C++ keyword
   DlibTrackerOptions dlib;
   ReplayTrackerOptions replay;
 };

@@ -28,9 +28,9 @@ hemiface_add_executable(
 )
 
 hemiface_add_executable(
-  NAME hemiface_aam_bench
+  NAME hemiface_generic_models_bench
   SRCS
-    aam_bench.cc
+    generic_models_bench.cc
     facemark_aam_peer.cc
   LINK hemiface_backends opencv_face opencv_objdetect
 )

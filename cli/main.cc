@@ -20,7 +20,7 @@ constexpr const char* kUsage =
     "  phantom --out DIR         a validation video from a face photo, with known, injected asymmetry\n"
     "  select-frames VIDEO --count N --out DIR [--annotate dlib]\n"
     "                            keyframes for a person-specific model, optionally annotated\n"
-    "  train --tracker aam --images DIR --out MODEL\n"
+    "  train --tracker aam|asm --images DIR --out MODEL\n"
     "                            a model from images with .pts landmarks\n"
     "  list                      available trackers and measures\n"
     "\n"

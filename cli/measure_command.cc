@@ -67,9 +67,9 @@ po::options_description MeasureOptions(Settings* s) {
       ("overwrite", po::bool_switch(&s->overwrite), "replace results already in the output folder")
       ("quiet,q", po::bool_switch(&s->quiet), "no progress line");
   DlibTrackerOptions& d = s->tracker_config.dlib;
-  po::options_description detection("Trackers dlib and aam: model and face detection");
+  po::options_description detection("Trackers dlib, aam and asm: model and face detection");
   detection.add_options()
-      ("model", po::value(&s->model), ("model file (dlib default: " + d.model_path + "; aam: required)").c_str())
+      ("model", po::value(&s->model), ("model file (dlib default: " + d.model_path + "; aam, asm: required)").c_str())
       ("face", po::value(&d.face)->default_value(d.face), "face to track when several: largest, center, leftmost, rightmost")
       ("verify-interval", po::value(&d.verify_interval)->default_value(d.verify_interval), "frames between re-detections around the tracked face")
       ("detect-upsample", po::value(&d.detect_upsample)->default_value(d.detect_upsample), "image doublings before full-frame detection (0-2; for faces < 80 px)")
@@ -83,6 +83,12 @@ po::options_description MeasureOptions(Settings* s) {
       ("aam-fitter", po::value(&a.fitter)->default_value(a.fitter), "project-out (fast) or regression")
       ("aam-max-residual", po::value(&a.max_residual)->default_value(a.max_residual), "lose the face above this many times the model's training residual (p95)")
       ("aam-iterations", po::value(&a.max_iterations)->default_value(a.max_iterations), "fit iterations per pyramid level at most");
+  AsmTrackerOptions& m = s->tracker_config.asm_;
+  po::options_description asm_options("Tracker asm");
+  asm_options.add_options()
+      ("asm-max-distance", po::value(&m.max_distance)->default_value(m.max_distance), "lose the face above this many times the model's training profile distance (p95)")
+      ("asm-iterations", po::value(&m.max_iterations)->default_value(m.max_iterations), "search iterations per pyramid level at most")
+      ("asm-search", po::value(&m.search_half_length)->default_value(m.search_half_length), "search this many px (of each level) either side along each normal");
   ReplayTrackerOptions& r = s->tracker_config.replay;
   po::options_description replay("Tracker replay");
   replay.add_options()
@@ -107,7 +113,7 @@ po::options_description MeasureOptions(Settings* s) {
       ("movement-scale", po::bool_switch(&s->movement_scale), "also allow scale when aligning a half to the neutral half")
       ("movement-no-midline", po::bool_switch(&s->movement_no_midline), "leave the midline points out of both halves");
   po::options_description all;
-  all.add(general).add(detection).add(dlib).add(aam).add(replay).add(procrustes).add(texture).add(movement);
+  all.add(general).add(detection).add(dlib).add(aam).add(asm_options).add(replay).add(procrustes).add(texture).add(movement);
   return all;
 }
 
@@ -173,6 +179,8 @@ void CheckOptionConflicts(const po::variables_map& vm, const std::string& tracke
                     {{"dlib", {"model", "face", "verify-interval", "detect-upsample", "detect-threshold", "detect-every-frame"}},
                      {"aam", {"model", "face", "verify-interval", "detect-upsample", "detect-threshold", "aam-fitter",
                               "aam-max-residual", "aam-iterations"}},
+                     {"asm", {"model", "face", "verify-interval", "detect-upsample", "detect-threshold", "asm-max-distance",
+                              "asm-iterations", "asm-search"}},
                      {"replay", {"landmarks", "scheme"}}},
                     {tracker});
   CheckOwnedOptions(vm, "measure",
@@ -362,14 +370,15 @@ int RunMeasure(const std::vector<std::string>& args) {
   measure_names = unique_names;
   CheckOptionConflicts(vm, s.tracker, measure_names);
   {
-    // The detection options are parsed once into the dlib options; the AAM shares them.
+    // The detection options are parsed once into the dlib options; the AAM and ASM share them.
     const DlibTrackerOptions& d = s.tracker_config.dlib;
     AamTrackerOptions& a = s.tracker_config.aam;
-    a.detector.face = d.face;
-    a.detector.upsample = d.detect_upsample;
-    a.detector.threshold = d.detect_threshold;
-    a.verify_interval = d.verify_interval;
-    if (!s.model.empty()) s.tracker_config.dlib.model_path = a.model_path = s.model;
+    AsmTrackerOptions& m = s.tracker_config.asm_;
+    a.detector.face = m.detector.face = d.face;
+    a.detector.upsample = m.detector.upsample = d.detect_upsample;
+    a.detector.threshold = m.detector.threshold = d.detect_threshold;
+    a.verify_interval = m.verify_interval = d.verify_interval;
+    if (!s.model.empty()) s.tracker_config.dlib.model_path = a.model_path = m.model_path = s.model;
   }
 
   VideoSourceOptions source_options;

@@ -1,4 +1,4 @@
-// `hemiface train --tracker aam --images DIR --out MODEL`: a model from annotated images
+// `hemiface train --tracker aam|asm --images DIR --out MODEL`: a model from annotated images
 // (NAME.jpg/.png/... with NAME.pts beside it), generic or person-specific (the frames of
 // `hemiface select-frames --annotate dlib`).
 
@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "backends/aam/aam_model.h"
+#include "backends/asm/asm_model.h"
 #include "backends/common/face_detector.h"
 #include "cli/commands.h"
 #include "cli/json_file.h"
@@ -29,7 +30,65 @@ struct Settings {
   std::string tracker, images, out;
   bool overwrite = false;
   AamTrainingOptions aam;
+  AsmTrainingOptions asm_;
 };
+
+// Options of one trainable tracker ("aam-..." for aam) given for another.
+void CheckTrackerOptions(const po::variables_map& vm, const std::string& tracker) {
+  for (const auto& [name, value] : vm) {
+    if (value.defaulted()) continue;
+    for (const char* prefix : {"aam-", "asm-"})
+      if (name.rfind(prefix, 0) == 0 && tracker + "-" != prefix)
+        throw Error(ErrorKind::kUsage, "--" + name + " applies to tracker '" + std::string(prefix, 3) + "', not '" + tracker + "'");
+  }
+}
+
+// Writes the model through a .partial file, so a failed run leaves no half model.
+template <typename Model>
+void SaveModel(const Model& model, const std::string& out) {
+  const std::string partial = out + ".partial";
+  model.Save(partial);
+  std::error_code ec;
+  fs::rename(partial, out, ec);
+  if (ec) throw Error(ErrorKind::kOutput, "cannot write model '" + out + "': " + ec.message());
+}
+
+nlohmann::json TrainAam(const std::vector<cv::Mat>& images, const std::vector<Points>& shapes, const LandmarkScheme& scheme,
+                        const FaceBoxRelation& relation, const Settings& s, std::string* line) {
+  const AamModel model = AamModel::Train(images, shapes, scheme, relation, s.aam);
+  SaveModel(model, s.out);
+  nlohmann::json levels = nlohmann::json::array();
+  for (const AamLevel& level : model.levels())
+    levels.push_back({{"reference_size", level.scale},
+                      {"texture_pixels", level.num_pixels()},
+                      {"texture_modes", level.texture_modes.cols()},
+                      {"combined_modes", level.combined_modes.cols()},
+                      {"training_residual_median", level.residual_median},
+                      {"training_residual_p95", level.residual_p95},
+                      {"regression", level.regression.size() > 0}});
+  *line = std::to_string(model.shape_model().num_modes()) + " shape modes, " +
+          std::to_string(model.levels()[0].texture_modes.cols()) + " texture modes";
+  return {{"shape_modes", model.shape_model().num_modes()},
+          {"shape_variance_kept", model.shape_model().variance_kept()},
+          {"levels", levels}};
+}
+
+nlohmann::json TrainAsm(const std::vector<cv::Mat>& images, const std::vector<Points>& shapes, const LandmarkScheme& scheme,
+                        const FaceBoxRelation& relation, const Settings& s, std::string* line) {
+  const AsmModel model = AsmModel::Train(images, shapes, scheme, relation, s.asm_);
+  SaveModel(model, s.out);
+  nlohmann::json levels = nlohmann::json::array();
+  for (size_t l = 0; l < model.levels().size(); ++l)
+    levels.push_back({{"reference_size", model.crop_layout().scale(static_cast<int>(l))},
+                      {"training_distance_median", model.levels()[l].distance_median},
+                      {"training_distance_p95", model.levels()[l].distance_p95}});
+  *line = std::to_string(model.shape_model().num_modes()) + " shape modes, profiles of " +
+          std::to_string(model.profile_length()) + " values";
+  return {{"shape_modes", model.shape_model().num_modes()},
+          {"shape_variance_kept", model.shape_model().variance_kept()},
+          {"profile_length", model.profile_length()},
+          {"levels", levels}};
+}
 
 }  // namespace
 
@@ -38,7 +97,7 @@ int RunTrain(const std::vector<std::string>& args) {
   po::options_description options("Options");
   options.add_options()
       ("help,h", "show this help")
-      ("tracker,t", po::value(&s.tracker), "the kind of model: aam")
+      ("tracker,t", po::value(&s.tracker), "the kind of model: aam or asm")
       ("images,i", po::value(&s.images), "folder of images, each with a .pts file of the same name (300-W, 1-based; headerless accepted)")
       ("out,o", po::value(&s.out), "the model file to write (required)")
       ("overwrite", po::bool_switch(&s.overwrite), "replace an existing model file")
@@ -47,23 +106,29 @@ int RunTrain(const std::vector<std::string>& args) {
       ("aam-combined-variance", po::value(&s.aam.combined_variance_kept)->default_value(s.aam.combined_variance_kept), "share of the combined parameters' variance kept")
       ("aam-reference-size", po::value(&s.aam.reference_size)->default_value(s.aam.reference_size), "RMS size (px) of the model face at the finest level")
       ("aam-levels", po::value(&s.aam.levels)->default_value(s.aam.levels), "pyramid levels")
-      ("aam-regression-images", po::value(&s.aam.regression_images)->default_value(s.aam.regression_images), "regression fitter: training faces displaced to learn it (0: no regression fitter)");
+      ("aam-regression-images", po::value(&s.aam.regression_images)->default_value(s.aam.regression_images), "regression fitter: training faces displaced to learn it (0: no regression fitter)")
+      ("asm-reference-size", po::value(&s.asm_.reference_size)->default_value(s.asm_.reference_size), "RMS size (px) of the model face at the finest level")
+      ("asm-levels", po::value(&s.asm_.levels)->default_value(s.asm_.levels), "pyramid levels")
+      ("asm-profile", po::value(&s.asm_.profile_half_length)->default_value(s.asm_.profile_half_length), "profile half length k: profiles of 2k + 1 values");
   po::variables_map vm;
   ParseStrict("train", args, options, po::positional_options_description(), &vm);
   if (vm.count("help")) {
-    std::cout << "usage: hemiface train --tracker aam --images DIR --out MODEL\n\n"
+    std::cout << "usage: hemiface train --tracker aam|asm --images DIR --out MODEL\n\n"
                  "Trains a model on every image in DIR that has a .pts file beside it (iBUG 68 points).\n"
                  "Images without one are skipped and counted. The face detector's box relation to the\n"
                  "landmarks is measured on the same images, so tracking starts where the detector puts faces.\n"
               << options << "\n";
     return 0;
   }
-  if (s.tracker.empty()) throw Error(ErrorKind::kUsage, "missing --tracker (aam)");
-  if (s.tracker != "aam") throw Error(ErrorKind::kUsage, "cannot train tracker '" + s.tracker + "'; trainable: aam");
+  if (s.tracker.empty()) throw Error(ErrorKind::kUsage, "missing --tracker (aam or asm)");
+  if (s.tracker != "aam" && s.tracker != "asm")
+    throw Error(ErrorKind::kUsage, "cannot train tracker '" + s.tracker + "'; trainable: aam, asm");
+  CheckTrackerOptions(vm, s.tracker);
+  s.asm_.shape = s.aam.shape;
   if (s.images.empty()) throw Error(ErrorKind::kUsage, "missing --images DIR (see 'hemiface train --help')");
   if (s.out.empty()) throw Error(ErrorKind::kUsage, "missing --out MODEL (see 'hemiface train --help')");
   std::string error;
-  if (!s.aam.Check(&error)) throw Error(ErrorKind::kUsage, error);
+  if (!(s.tracker == "aam" ? s.aam.Check(&error) : s.asm_.Check(&error))) throw Error(ErrorKind::kUsage, error);
   if (!fs::is_directory(s.images)) throw Error(ErrorKind::kInput, "--images '" + s.images + "' is not a folder");
   if (fs::exists(s.out) && !s.overwrite)
     throw Error(ErrorKind::kOutput, "model '" + s.out + "' already exists; pass --overwrite to replace it");
@@ -90,24 +155,13 @@ int RunTrain(const std::vector<std::string>& args) {
   const auto start = std::chrono::steady_clock::now();
   FaceDetector detector{FaceDetectorOptions()};
   const FaceBoxRelation relation = MeasureFaceBoxRelation(&detector, images, shapes);
-  const AamModel model = AamModel::Train(images, shapes, scheme, relation, s.aam);
+  std::string line;
+  nlohmann::json model = s.tracker == "aam" ? TrainAam(images, shapes, scheme, relation, s, &line)
+                                            : TrainAsm(images, shapes, scheme, relation, s, &line);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  {
-    const std::string partial = s.out + ".partial";
-    model.Save(partial);
-    std::error_code ec;
-    fs::rename(partial, s.out, ec);
-    if (ec) throw Error(ErrorKind::kOutput, "cannot write model '" + s.out + "': " + ec.message());
-  }
-  nlohmann::json levels = nlohmann::json::array();
-  for (const AamLevel& level : model.levels())
-    levels.push_back({{"reference_size", level.scale},
-                      {"texture_pixels", level.num_pixels()},
-                      {"texture_modes", level.texture_modes.cols()},
-                      {"combined_modes", level.combined_modes.cols()},
-                      {"training_residual_median", level.residual_median},
-                      {"training_residual_p95", level.residual_p95},
-                      {"regression", level.regression.size() > 0}});
+  model["path"] = s.out;
+  model["sha256"] = Sha256OfFile(s.out);
+  model["scheme"] = scheme.name;
   const nlohmann::json summary = {
       {"hemiface_version", kVersion},
       {"command", "train"},
@@ -115,17 +169,14 @@ int RunTrain(const std::vector<std::string>& args) {
       {"tracker", s.tracker},
       {"images", {{"folder", s.images}, {"annotated", images.size()}, {"without_pts", without_pts}}},
       {"options", OptionsToJson(options, vm)},
-      {"model", {{"path", s.out}, {"sha256", Sha256OfFile(s.out)}, {"scheme", scheme.name},
-                 {"shape_modes", model.shape_model().num_modes()}, {"shape_variance_kept", model.shape_model().variance_kept()},
-                 {"levels", levels}}},
+      {"model", model},
       {"box_relation", {{"faces", relation.faces}, {"dx", relation.dx}, {"dy", relation.dy}, {"side", relation.side},
                         {"note", relation.faces == 0 ? "no training image had a detected face: dlib's 300-W relation used"
                                                      : "measured on the training images"}}},
       {"seconds", seconds}};
   WriteJsonFile(summary, s.out + ".json");
-  std::cout << "trained aam on " << images.size() << " images (" << without_pts << " without .pts skipped) in " << seconds
-            << " s: " << model.shape_model().num_modes() << " shape modes, " << model.levels()[0].texture_modes.cols()
-            << " texture modes\nmodel: " << s.out << "\nsummary: " << s.out << ".json\n";
+  std::cout << "trained " << s.tracker << " on " << images.size() << " images (" << without_pts << " without .pts skipped) in "
+            << seconds << " s: " << line << "\nmodel: " << s.out << "\nsummary: " << s.out << ".json\n";
   return 0;
 }
 

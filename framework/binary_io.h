@@ -38,6 +38,12 @@ class BinaryWriter {
     const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> plain = m;
     out_.write(reinterpret_cast<const char*>(plain.data()), static_cast<std::streamsize>(plain.size() * sizeof(Scalar)));
   }
+  // The start of every model file: magic, format version, landmark scheme name.
+  void Header(const std::string& magic, int32_t version, const std::string& scheme) {
+    String(magic);
+    Value<int32_t>(version);
+    String(scheme);
+  }
   // Throws Error(kOutput) if any write failed.
   void Finish() const {
     if (!out_) throw Error(ErrorKind::kOutput, "cannot write " + kind_);
@@ -65,6 +71,25 @@ class BinaryReader {
     std::string s(static_cast<size_t>(length), '\0');
     Bytes(s.data(), static_cast<size_t>(length), what);
     return s;
+  }
+  // Reads what BinaryWriter::Header wrote and throws Error(kModel) unless it is `magic`,
+  // `version` and `expected_scheme`: "not a hemiface <kind> (bad magic)", "<kind> format
+  // version 3; this build reads version 1", "<kind> is for scheme 'x', not 'ibug68'".
+  void Header(const std::string& magic, int32_t version, const std::string& expected_scheme) {
+    std::string found;
+    try {
+      found = String("magic", 64);
+    } catch (const Error&) {
+      // Too short, or a length no magic has: not one of our files at all.
+    }
+    if (found != magic) throw Error(ErrorKind::kModel, "not a hemiface " + kind_ + " (bad magic)");
+    const int32_t found_version = Value<int32_t>("version");
+    if (found_version != version)
+      throw Error(ErrorKind::kModel, kind_ + " format version " + std::to_string(found_version) + "; this build reads version " +
+                                         std::to_string(version));
+    const std::string scheme = String("scheme", 256);
+    if (scheme != expected_scheme)
+      throw Error(ErrorKind::kModel, kind_ + " is for scheme '" + scheme + "', not '" + expected_scheme + "'");
   }
   // Values that must all be finite.
   template <typename Scalar>

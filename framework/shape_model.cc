@@ -157,9 +157,7 @@ Points ShapeModel::Constrain(const Points& image_shape, Eigen::VectorXd* paramet
 
 void ShapeModel::Save(std::ostream& out) const {
   BinaryWriter writer(out, "shape model");
-  writer.String(kMagic);
-  writer.Value<int32_t>(kFormatVersion);
-  writer.String(scheme_name_);
+  writer.Header(kMagic, kFormatVersion, scheme_name_);
   writer.Value<int32_t>(static_cast<int32_t>(mean_.rows()));
   writer.Value<int32_t>(static_cast<int32_t>(modes_.cols()));
   writer.Value<double>(variance_kept_);
@@ -173,15 +171,9 @@ void ShapeModel::Save(std::ostream& out) const {
 
 ShapeModel ShapeModel::Load(std::istream& in, const std::string& expected_scheme) {
   BinaryReader reader(in, "shape model");
-  if (reader.String("magic", 64) != kMagic) throw Error(ErrorKind::kModel, "not a hemiface shape model (bad magic)");
-  const int32_t version = reader.Value<int32_t>("version");
-  if (version != kFormatVersion)
-    throw Error(ErrorKind::kModel, "shape model format version " + std::to_string(version) + "; this build reads version " +
-                                       std::to_string(kFormatVersion));
+  reader.Header(kMagic, kFormatVersion, expected_scheme);
   ShapeModel model;
-  model.scheme_name_ = reader.String("scheme", 256);
-  if (model.scheme_name_ != expected_scheme)
-    throw Error(ErrorKind::kModel, "shape model is for scheme '" + model.scheme_name_ + "', not '" + expected_scheme + "'");
+  model.scheme_name_ = expected_scheme;
   const int32_t points = reader.Value<int32_t>("point count");
   const int32_t modes = reader.Value<int32_t>("mode count");
   if (points < 1 || points > 100000 || modes < 0 || modes > 2 * points) reader.Fail("bad sizes");

@@ -4,7 +4,7 @@ target_link_libraries(hemiface_doctest_main PRIVATE doctest::doctest)
 # Helpers only (paths, synthetic faces); test cases live in the test executables.
 hemiface_add_library(
   NAME hemiface_test_support
-  SRCS support/test_support.cc
+  SRCS support/phantom_faces.cc support/test_support.cc
   PUBLIC_LINK hemiface_framework
 )
 target_compile_definitions(hemiface_test_support PRIVATE

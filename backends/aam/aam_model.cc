@@ -100,7 +100,6 @@ Eigen::VectorXf AamModel::SampleTexture(const cv::Mat& crop, const Points& shape
   const cv::Mat& triangle_of_pixel = l.layout.triangle_of_pixel();
   const cv::Mat& barycentric = l.layout.barycentric();
   const int width = l.crop_size.width;
-  const int max_x = crop.cols - 1, max_y = crop.rows - 1;
   Eigen::VectorXf texture(l.num_pixels());
   for (int j = 0; j < l.num_pixels(); ++j) {
     const int index = l.pixel_index[static_cast<size_t>(j)];
@@ -108,17 +107,9 @@ Eigen::VectorXf AamModel::SampleTexture(const cv::Mat& crop, const Points& shape
     const Triangle& t = triangles_[static_cast<size_t>(triangle_of_pixel.at<int>(py, px))];
     const cv::Vec2f bc = barycentric.at<cv::Vec2f>(py, px);
     const double a = bc[0], b = bc[1], c = 1.0 - a - b;
-    double x = a * shape(t[0], 0) + b * shape(t[1], 0) + c * shape(t[2], 0);
-    double y = a * shape(t[0], 1) + b * shape(t[1], 1) + c * shape(t[2], 1);
-    x = std::clamp(x, 0.0, static_cast<double>(max_x));
-    y = std::clamp(y, 0.0, static_cast<double>(max_y));
-    const int x0 = std::min(static_cast<int>(x), max_x - 1 < 0 ? 0 : max_x - 1);
-    const int y0 = std::min(static_cast<int>(y), max_y - 1 < 0 ? 0 : max_y - 1);
-    const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
-    const float* r0 = crop.ptr<float>(y0);
-    const float* r1 = crop.ptr<float>(std::min(y0 + 1, max_y));
-    const int x1 = std::min(x0 + 1, max_x);
-    texture(j) = (1 - fy) * ((1 - fx) * r0[x0] + fx * r0[x1]) + fy * ((1 - fx) * r1[x0] + fx * r1[x1]);
+    const double x = a * shape(t[0], 0) + b * shape(t[1], 0) + c * shape(t[2], 0);
+    const double y = a * shape(t[0], 1) + b * shape(t[1], 1) + c * shape(t[2], 1);
+    texture(j) = SampleBilinear(crop, x, y);
   }
   const float mean = texture.mean();
   texture.array() -= mean;
@@ -274,9 +265,7 @@ AamModel AamModel::Load(const std::string& path, const std::string& expected_sch
 
 void AamModel::Save(std::ostream& out) const {
   BinaryWriter writer(out, "AAM model");
-  writer.String(kMagic);
-  writer.Value<int32_t>(kFormatVersion);
-  writer.String(scheme_name());
+  writer.Header(kMagic, kFormatVersion, scheme_name());
   writer.Value<double>(reference_size_);
   writer.Value<int32_t>(static_cast<int32_t>(levels_.size()));
   writer.Value<int32_t>(num_training_images_);
@@ -304,20 +293,7 @@ void AamModel::Save(std::ostream& out) const {
 
 AamModel AamModel::Load(std::istream& in, const std::string& expected_scheme) {
   BinaryReader reader(in, "AAM model");
-  std::string magic;
-  try {
-    magic = reader.String("magic", 64);
-  } catch (const Error&) {
-    // Too short, or a length no magic has: not one of our files at all.
-  }
-  if (magic != kMagic) throw Error(ErrorKind::kModel, "not a hemiface AAM model (bad magic)");
-  const int32_t version = reader.Value<int32_t>("version");
-  if (version != kFormatVersion)
-    throw Error(ErrorKind::kModel, "AAM model format version " + std::to_string(version) + "; this build reads version " +
-                                       std::to_string(kFormatVersion));
-  const std::string scheme = reader.String("scheme", 256);
-  if (scheme != expected_scheme)
-    throw Error(ErrorKind::kModel, "AAM model is for scheme '" + scheme + "', not '" + expected_scheme + "'");
+  reader.Header(kMagic, kFormatVersion, expected_scheme);
   AamModel model;
   model.reference_size_ = reader.Value<double>("reference size");
   const int32_t levels = reader.Value<int32_t>("level count");

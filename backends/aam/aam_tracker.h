@@ -2,17 +2,11 @@
 // The AAM tracker: a user-trained Active Appearance Model (backends/aam/aam_model.h) fitted
 // to every frame.
 //
-// Tracking policy (the same detector and loss checks as the dlib tracker):
-//   * Detection (dlib HOG) on the first frame, on every still photo and after loss; the
-//     model's mean shape is placed in the box by the box relation measured at training, and
-//     fitted twice (the second fit from the first's result, in a crop centred on it).
-//   * Otherwise the fit starts from the previous frame's landmarks.
-//   * Loss: the fit residual above `max_residual` times the model's 95th-percentile training
-//     residual; the sanity checks of backends/common/track_checks; and a detector
-//     confirmation around the face every `verify_interval` frames, or at once when the face
-//     patch changes (NCC < 0.6). On loss the same frame is re-detected; if no face is found,
-//     or the fit from the detection fails the residual check, the frame is success = 0.
-//   * confidence = min(1, training residual p95 / this frame's residual).
+// Tracking policy: backends/common/model_tracking.h, shared with the ASM tracker. Here the
+// fit from a detection is done twice (the second from the first's result, in a crop centred
+// on it); the error is the fit residual (the report's L1 measure per pixel), and the loss
+// limit `max_residual` times the model's 95th-percentile training residual; confidence =
+// min(1, training residual p95 / this frame's residual).
 
 #include <memory>
 #include <string>

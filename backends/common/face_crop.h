@@ -5,6 +5,7 @@
 // in these crops, so they need not handle scale or in-plane rotation themselves.
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -55,5 +56,19 @@ struct FaceCrop {
 // squares). Where the crop shrinks the image more than 2x, the covered region is halved
 // first (pyrDown) so bilinear sampling does not alias. Borders are replicated.
 FaceCrop CropFace(const cv::Mat& image, const Points& unit_mean, const Points& estimate, const FaceCropLayout& layout);
+
+// Bilinear sample of a crop level (CV_32F, one channel) at (x, y), clamped to the level.
+inline float SampleBilinear(const cv::Mat& level, double x, double y) {
+  const int max_x = level.cols - 1, max_y = level.rows - 1;
+  x = std::clamp(x, 0.0, static_cast<double>(max_x));
+  y = std::clamp(y, 0.0, static_cast<double>(max_y));
+  const int x0 = std::min(static_cast<int>(x), max_x - 1 < 0 ? 0 : max_x - 1);
+  const int y0 = std::min(static_cast<int>(y), max_y - 1 < 0 ? 0 : max_y - 1);
+  const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
+  const float* r0 = level.ptr<float>(y0);
+  const float* r1 = level.ptr<float>(std::min(y0 + 1, max_y));
+  const int x1 = std::min(x0 + 1, max_x);
+  return (1 - fy) * ((1 - fx) * r0[x0] + fx * r0[x1]) + fy * ((1 - fx) * r1[x0] + fx * r1[x1]);
+}
 
 }  // namespace hemiface

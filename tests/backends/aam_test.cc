@@ -3,7 +3,6 @@
 
 #include <doctest/doctest.h>
 
-#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
 #include "backends/aam/aam_fitter.h"
@@ -11,55 +10,20 @@
 #include "framework/errors.h"
 #include "framework/phantom.h"
 #include "framework/procrustes.h"
+#include "tests/support/phantom_faces.h"
 #include "tests/support/test_support.h"
 
 namespace hemiface {
 namespace {
 
-struct Faces {
-  std::vector<cv::Mat> images;
-  std::vector<Points> shapes;
-};
-
-PhantomState State(PhantomExpression expression, PhantomSide side, double left, double right, double pan_x, double pan_y) {
-  PhantomState state;
-  state.expression = expression;
-  state.side = side;
-  state.amount_left = left;
-  state.amount_right = right;
-  state.pan = Eigen::Vector2d(pan_x, pan_y);
-  return state;
-}
-
-const PhantomRenderer& Renderer() {
-  static const PhantomRenderer renderer(cv::imread(testing::GraceHopperPhoto(), cv::IMREAD_COLOR), testing::RealFace68());
-  return renderer;
-}
-
-Faces Render(const std::vector<PhantomState>& states) {
-  Faces faces;
-  for (const PhantomState& s : states) {
-    faces.images.push_back(Renderer().Render(s));
-    faces.shapes.push_back(Renderer().Landmarks(s));
-  }
-  return faces;
-}
-
-// Expressions on both sides and either side, and small head movements.
-Faces TrainingFaces() {
-  using E = PhantomExpression;
-  using S = PhantomSide;
-  return Render({State(E::kNeutral, S::kBoth, 0, 0, 0, 0), State(E::kSmile, S::kBoth, 1, 1, 6, 0),
-                 State(E::kSmile, S::kLeft, 1, 0, -6, 4), State(E::kSmile, S::kRight, 0, 1, 0, -5),
-                 State(E::kBrow, S::kBoth, 1, 1, 3, 3), State(E::kBrow, S::kLeft, 1, 0, -3, 0),
-                 State(E::kEyeClose, S::kBoth, 0.8, 0.8, 0, 6), State(E::kEyeClose, S::kRight, 0, 0.8, 5, -2),
-                 State(E::kMouthPull, S::kLeft, 1, 0, -4, -4), State(E::kMouthPull, S::kRight, 0, 1, 4, 2),
-                 State(E::kSmile, S::kBoth, 0.5, 0.5, -2, 2), State(E::kBrow, S::kRight, 0, 1, 2, -3)});
-}
+using Faces = testing::PhantomFaces;
+using testing::PhantomTrainingFaces;
+using testing::RenderPhantomFaces;
+constexpr auto State = testing::PhantomPose;
 
 const AamModel& Model() {
   static const AamModel model = [] {
-    const Faces faces = TrainingFaces();
+    const Faces faces = PhantomTrainingFaces();
     AamTrainingOptions options;
     return AamModel::Train(faces.images, faces.shapes, LandmarkScheme::IBug68(), FaceBoxRelation(), options);
   }();
@@ -127,7 +91,7 @@ TEST_CASE("the AAM model file round-trips exactly") {
     CHECK(a.residual_p95 == b.residual_p95);
   }
   // The loaded model fits exactly as the trained one.
-  const Faces test = Render({State(PhantomExpression::kSmile, PhantomSide::kLeft, 0.6, 0, 2, -1)});
+  const Faces test = RenderPhantomFaces({State(PhantomExpression::kSmile, PhantomSide::kLeft, 0.6, 0, 2, -1)});
   const Points start = test.shapes[0].rowwise() + Eigen::RowVector2d(3, -2);
   const Points a = CreateAamFitter("project-out", model)->Fit(test.images[0], start).shape;
   const Points b = CreateAamFitter("project-out", loaded)->Fit(test.images[0], start).shape;
@@ -149,7 +113,7 @@ TEST_CASE("a damaged or foreign AAM model file is refused with the reason") {
 TEST_CASE("both fitters bring a displaced start back onto an unseen expression") {
   // An expression mix not among the training faces, the start moved 4 px, turned 3 degrees
   // and scaled by 1.05 about the face centre (the photo's inter-ocular distance is ~100 px).
-  const Faces test = Render({State(PhantomExpression::kSmile, PhantomSide::kRight, 0, 0.7, -3, 3)});
+  const Faces test = RenderPhantomFaces({State(PhantomExpression::kSmile, PhantomSide::kRight, 0, 0.7, -3, 3)});
   const Points& truth = test.shapes[0];
   const Eigen::Vector2d c = Centroid(truth);
   const Points centred = truth.rowwise() - c.transpose();
@@ -178,7 +142,7 @@ TEST_CASE("fitter names and options are checked") {
   CHECK(AamTrainingOptions().Check(&error));
   AamTrainingOptions no_regression;
   no_regression.regression_images = 0;
-  const Faces faces = TrainingFaces();
+  const Faces faces = PhantomTrainingFaces();
   const AamModel model = AamModel::Train(faces.images, faces.shapes, LandmarkScheme::IBug68(), FaceBoxRelation(), no_regression);
   CHECK_FALSE(model.has_regression());
   CHECK_THROWS_AS(CreateAamFitter("regression", model), Error);

@@ -35,7 +35,7 @@ TEST_CASE("missing input, a directory without images, a zero-byte file, a text f
 
 TEST_CASE("unknown tracker, measure, option and command list the valid choices") {
   const std::string out = hemiface::testing::FreshDir("bad_usage");
-  ExpectError("measure " + Demo() + " --tracker aan --out '" + out + "'", kUsage, "unknown tracker 'aan'; known: aam, dlib, replay");
+  ExpectError("measure " + Demo() + " --tracker aan --out '" + out + "'", kUsage, "unknown tracker 'aan'; known: aam, asm, dlib, replay");
   ExpectError("measure " + Demo() + " --measure procrustse --out '" + out + "'", kUsage,
               "unknown measure 'procrustse'; known: movement, procrustes, texture");
   ExpectError("measure " + Demo() + " --trakcer dlib --out '" + out + "'", kUsage, "did you mean '--tracker'?");
@@ -52,7 +52,7 @@ TEST_CASE("unknown tracker, measure, option and command list the valid choices")
 TEST_CASE("options of another tracker conflict") {
   const std::string out = hemiface::testing::FreshDir("bad_conflict");
   ExpectError("measure " + Demo() + " --tracker replay --landmarks x.csv --model m.dat --out '" + out + "'", kUsage,
-              "--model applies to tracker 'dlib' or 'aam', not 'replay'");
+              "--model applies to tracker 'dlib', 'aam' or 'asm', not 'replay'");
   ExpectError("measure " + Demo() + " --landmarks x.csv --out '" + out + "'", kUsage, "--landmarks applies to tracker 'replay'");
   ExpectError("measure " + Demo() + " --aam-fitter regression --out '" + out + "'", kUsage,
               "--aam-fitter applies to tracker 'aam', not 'dlib'");

@@ -47,6 +47,6 @@ TEST_CASE("select-frames bad inputs: one line, a distinct exit code") {
   hemiface::testing::ExpectOneLineError("select-frames " + demo + " --count 0 --out '" + out + "'", 2, "--count must be >= 1");
   hemiface::testing::ExpectOneLineError("select-frames '" + out + "/absent.mp4' --out '" + out + "'", 3, "does not exist");
   hemiface::testing::ExpectOneLineError("select-frames " + demo + " --annotate dlb --out '" + out + "'", 2,
-                                        "unknown tracker 'dlb'; known: aam, dlib, replay");
+                                        "unknown tracker 'dlb'; known: aam, asm, dlib, replay");
   hemiface::testing::ExpectOneLineError("select-frames " + demo, 2, "missing --out");
 }

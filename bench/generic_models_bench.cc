@@ -1,14 +1,20 @@
-// hemiface_aam_bench [--faces DIR] [--train N] [--test N] [--levels L] [--reference-size PX]
-//                   [--texture-variance V] [--peer-faces N]
+// hemiface_generic_models_bench [--faces DIR] [--train N] [--test N] [--models aam,asm,dlib]
+//     [--levels L] [--reference-size PX] [--texture-variance V]            (the AAM)
+//     [--asm-reference-size PX] [--asm-levels L] [--asm-profile K] [--asm-search M]
+//     [--asm-iterations N] [--asm-temperature T] [--peer-faces N] [--start box|truth]
 //
-// Generic AAM accuracy and speed on ../shared/data/faces68/train: the sorted image list is
-// split by index, every 5th image (index % 5 == 4) held out for testing, the others used for
-// training (at most --train of them, at most --test held-out faces). Every held-out face is
-// fitted from the dlib HOG detector's box (faces the detector misses are counted, not
-// fitted) by each fitter, and scored by NME: mean point-to-point error / distance between
-// the outer eye corners (iBUG 36 and 45), failure when NME > 0.08. Prints the machine, the
-// training time and per fitter: mean and median NME, failure rate, and fit time per face.
-// The detector box alone (the mean shape placed in it) is the baseline any fitter must beat.
+// Generic (many-person) models' accuracy and speed on ../shared/data/faces68/train: the
+// sorted image list is split by index, every 5th image (index % 5 == 4) held out for
+// testing, the others used for training (at most --train of them, at most --test held-out
+// faces). Every held-out face is fitted from the dlib HOG detector's box (faces the detector
+// misses are counted, not fitted) by each model, and scored by NME: mean point-to-point
+// error / distance between the outer eye corners (iBUG 36 and 45), failure when NME > 0.08.
+// Prints the machine, the training times and per model: mean and median NME, failure rate,
+// and fit time per face. The detector box alone (the mean shape placed in it) is the
+// baseline any model must beat. "dlib" is the pretrained dlib tracker on each image as a
+// still (its own detection; it was trained on 300-W, which these images come from, so its
+// numbers are optimistic; its time includes the detection). `--start truth` starts every
+// model from the true shape instead (a diagnostic: how far each drifts from the truth).
 // The peer, OpenCV's cv::face::FacemarkAAM (bench/facemark_aam_peer.h), is trained on the same
 // images and started from the same boxes through the same measured box relation; it takes
 // ~4 s per face, so it fits only the first --peer-faces detected faces (default 60; 0 skips
@@ -19,6 +25,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
@@ -27,7 +34,10 @@
 
 #include "backends/aam/aam_fitter.h"
 #include "backends/aam/aam_model.h"
+#include "backends/asm/asm_fitter.h"
+#include "backends/asm/asm_model.h"
 #include "backends/common/face_detector.h"
+#include "backends/dlib/dlib_tracker.h"
 #include "bench/facemark_aam_peer.h"
 #include "framework/landmark_scheme.h"
 #include "framework/pts_io.h"
@@ -76,6 +86,10 @@ int main(int argc, char** argv) {
   std::string dir = "../shared/data/faces68/train";
   int max_train = 1000000, max_test = 1000000, peer_faces = 60;
   hemiface::AamTrainingOptions options;
+  hemiface::AsmTrainingOptions asm_options;
+  hemiface::AsmFitOptions asm_fit;
+  std::string models = "aam,asm,dlib";
+  std::string start_from = "box";  // or "truth": a diagnostic (how far each model drifts from the true shape)
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i], value = argv[i + 1];
     if (flag == "--faces") dir = value;
@@ -85,6 +99,14 @@ int main(int argc, char** argv) {
     else if (flag == "--reference-size") options.reference_size = std::stod(value);
     else if (flag == "--texture-variance") options.texture_variance_kept = std::stod(value);
     else if (flag == "--peer-faces") peer_faces = std::stoi(value);
+    else if (flag == "--models") models = value;
+    else if (flag == "--start") start_from = value;
+    else if (flag == "--asm-reference-size") asm_options.reference_size = std::stod(value);
+    else if (flag == "--asm-levels") asm_options.levels = std::stoi(value);
+    else if (flag == "--asm-profile") asm_options.profile_half_length = std::stoi(value);
+    else if (flag == "--asm-search") asm_fit.search_half_length = std::stoi(value);
+    else if (flag == "--asm-iterations") asm_fit.max_iterations = std::stoi(value);
+    else if (flag == "--asm-temperature") asm_fit.offset_temperature = std::stod(value);
     else {
       std::cerr << "unknown option " << flag << "\n";
       return 2;
@@ -116,18 +138,12 @@ int main(int argc, char** argv) {
   auto start = Clock::now();
   const hemiface::FaceBoxRelation relation = hemiface::MeasureFaceBoxRelation(&detector, train_images, train_shapes);
   const double relation_seconds = Seconds(Clock::now() - start);
-  start = Clock::now();
-  const hemiface::AamModel model =
-      hemiface::AamModel::Train(train_images, train_shapes, hemiface::LandmarkScheme::IBug68(), relation, options);
-  const double train_seconds = Seconds(Clock::now() - start);
   std::printf("box relation on %d faces (%.1f s): dx %.3f dy %.3f side %.3f\n", relation.faces, relation_seconds, relation.dx,
               relation.dy, relation.side);
-  std::printf("AAM trained in %.1f s: %d shape modes", train_seconds, model.shape_model().num_modes());
-  for (const hemiface::AamLevel& level : model.levels())
-    std::printf("; level %.0f px: %d pixels, %d texture modes, %d combined", level.scale, level.num_pixels(),
-                static_cast<int>(level.texture_modes.cols()), static_cast<int>(level.combined_modes.cols()));
-  std::printf("\n");
-
+  auto wanted = [&](const std::string& name) { return ("," + models + ",").find("," + name + ",") != std::string::npos; };
+  const hemiface::LandmarkScheme scheme = hemiface::LandmarkScheme::IBug68();
+  // Every model's shape model is this one (same shapes, same options): the starts use its mean.
+  const hemiface::ShapeModel shape_model = hemiface::ShapeModel::Train(train_shapes, scheme, options.shape);
   // Detector boxes for the held-out faces: the one overlapping the truth's expected box.
   std::vector<int> detected;
   std::vector<hemiface::FaceBox> boxes_used;
@@ -142,21 +158,55 @@ int main(int argc, char** argv) {
     }
     detected.push_back(static_cast<int>(i));
     boxes_used.push_back(*best);
-    starts.push_back(relation.Place(*best, model.shape_model().mean()));
+    starts.push_back(start_from == "truth" ? test_shapes[i] : relation.Place(*best, shape_model.mean()));
   }
   std::printf("detector missed %d of %zu held-out faces; they are not scored\n", missed, test_images.size());
 
   // Our fits of every detected face, by fitter (the baseline: the start itself).
   std::vector<std::pair<std::string, std::vector<Points>>> results = {{"detector box only", starts}};
   std::vector<double> seconds = {0};
-  for (const char* name : hemiface::kAamFitterNames) {
-    if (std::string(name) == "regression" && !model.has_regression()) continue;
-    const auto fitter = hemiface::CreateAamFitter(name, model);
+  auto fit_all = [&](const std::string& name, const std::function<Points(const cv::Mat&, const Points&)>& fit) {
     std::vector<Points> fitted(detected.size());
     start = Clock::now();
-    for (size_t k = 0; k < detected.size(); ++k) fitted[k] = fitter->Fit(test_images[static_cast<size_t>(detected[k])], starts[k]).shape;
+    for (size_t k = 0; k < detected.size(); ++k) fitted[k] = fit(test_images[static_cast<size_t>(detected[k])], starts[k]);
     seconds.push_back(Seconds(Clock::now() - start));
-    results.emplace_back(std::string("aam ") + name, std::move(fitted));
+    results.emplace_back(name, std::move(fitted));
+  };
+  if (wanted("aam")) {
+    start = Clock::now();
+    const hemiface::AamModel model = hemiface::AamModel::Train(train_images, train_shapes, scheme, relation, options);
+    std::printf("AAM trained in %.1f s: %d shape modes", Seconds(Clock::now() - start), model.shape_model().num_modes());
+    for (const hemiface::AamLevel& level : model.levels())
+      std::printf("; level %.0f px: %d pixels, %d texture modes, %d combined", level.scale, level.num_pixels(),
+                  static_cast<int>(level.texture_modes.cols()), static_cast<int>(level.combined_modes.cols()));
+    std::printf("\n");
+    for (const char* name : hemiface::kAamFitterNames) {
+      if (std::string(name) == "regression" && !model.has_regression()) continue;
+      const auto fitter = hemiface::CreateAamFitter(name, model);
+      fit_all(std::string("aam ") + name, [&](const cv::Mat& image, const Points& s) { return fitter->Fit(image, s).shape; });
+    }
+  }
+  if (wanted("asm")) {
+    start = Clock::now();
+    const hemiface::AsmModel model = hemiface::AsmModel::Train(train_images, train_shapes, scheme, relation, asm_options);
+    std::printf("ASM trained in %.1f s: %d shape modes, %d levels from %.0f px, profiles of %d, search +-%d\n",
+                Seconds(Clock::now() - start), model.shape_model().num_modes(), static_cast<int>(model.levels().size()),
+                asm_options.reference_size, model.profile_length(), asm_fit.search_half_length);
+    fit_all("asm", [&](const cv::Mat& image, const Points& s) { return hemiface::FitAsm(model, image, s, asm_fit).shape; });
+  }
+  if (wanted("dlib")) {
+    const auto tracker = hemiface::CreateDlibTracker(hemiface::DlibTrackerOptions());
+    int dlib_missed = 0;
+    fit_all("dlib (pretrained)", [&](const cv::Mat& image, const Points& s) {
+      hemiface::Frame frame;
+      frame.image = image;
+      frame.starts_sequence = true;
+      const hemiface::TrackResult r = tracker->Track(frame);
+      if (r.success) return Points(r.landmarks.points);
+      ++dlib_missed;
+      return s;
+    });
+    std::printf("dlib found no face in %d of the detected faces (scored at their start)\n", dlib_missed);
   }
   auto score = [&](size_t faces) {
     for (size_t r = 0; r < results.size(); ++r) {

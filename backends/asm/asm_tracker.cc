@@ -1,0 +1,109 @@
+#include "backends/asm/asm_tracker.h"
+
+#include <cmath>
+#include <filesystem>
+
+#include "backends/asm/asm_fitter.h"
+#include "backends/asm/asm_model.h"
+#include "backends/common/model_tracking.h"
+#include "framework/errors.h"
+#include "framework/file_hash.h"
+
+namespace hemiface {
+namespace {
+
+AsmFitOptions FitOptions(const AsmTrackerOptions& options) {
+  AsmFitOptions fit;
+  fit.max_iterations = options.max_iterations;
+  fit.search_half_length = options.search_half_length;
+  return fit;
+}
+
+ModelTrackingOptions TrackingOptions(const AsmTrackerOptions& options, const AsmModel& model) {
+  ModelTrackingOptions t;
+  t.detector = options.detector;
+  t.verify_interval = options.verify_interval;
+  t.box_relation = model.box_relation();
+  t.unit_mean = model.shape_model().mean();
+  t.error_reference = model.levels()[0].distance_p95;
+  t.error_limit = options.max_distance * t.error_reference;
+  return t;
+}
+
+class AsmTrackerImpl final : public Tracker {
+ public:
+  AsmTrackerImpl(const AsmTrackerOptions& options, AsmModel model)
+      : options_(options),
+        scheme_(LandmarkScheme::IBug68()),
+        model_(std::move(model)),
+        fit_options_(FitOptions(options)),
+        model_sha256_(Sha256OfFile(options.model_path)),
+        tracking_(scheme_, TrackingOptions(options, model_)) {}
+
+  TrackResult Track(const Frame& frame) override {
+    return tracking_.Track(frame, [&](const cv::Mat& image, const Points& start, bool) {
+      const AsmFitResult fit = FitAsm(model_, image, start, fit_options_);
+      return ModelFit{fit.shape, fit.distance};
+    });
+  }
+
+  const LandmarkScheme& scheme() const override { return scheme_; }
+
+  nlohmann::json Describe() const override {
+    const AsmLevel& top = model_.levels()[0];
+    return {{"model_path", options_.model_path},
+            {"model_sha256", model_sha256_},
+            {"model",
+             {{"training_images", model_.num_training_images()},
+              {"shape_modes", model_.shape_model().num_modes()},
+              {"levels", model_.levels().size()},
+              {"reference_size", model_.crop_layout().reference_size()},
+              {"profile_length", model_.profile_length()},
+              {"training_distance_median", top.distance_median},
+              {"training_distance_p95", top.distance_p95},
+              {"box_relation_faces", model_.box_relation().faces}}},
+            {"face", options_.detector.face},
+            {"detect_upsample", options_.detector.upsample},
+            {"detect_threshold", options_.detector.threshold},
+            {"verify_interval", options_.verify_interval},
+            {"max_distance", options_.max_distance},
+            {"distance_limit", options_.max_distance * top.distance_p95},
+            {"max_iterations", options_.max_iterations},
+            {"search_half_length", options_.search_half_length},
+            {"confidence",
+             "min(1, training distance p95 / distance); distance = mean Mahalanobis distance of the landmarks' profiles"},
+            {"run_counts", tracking_.RunCounts()}};
+  }
+
+ private:
+  AsmTrackerOptions options_;
+  LandmarkScheme scheme_;
+  AsmModel model_;
+  AsmFitOptions fit_options_;
+  std::string model_sha256_;
+  ModelTracking tracking_;
+};
+
+}  // namespace
+
+bool AsmTrackerOptions::Check(std::string* error) const {
+  auto fail = [&](const std::string& what) {
+    if (error) *error = "asm: " + what;
+    return false;
+  };
+  if (model_path.empty()) return fail("--model is required (an ASM trained with 'hemiface train --tracker asm')");
+  if (verify_interval < 1) return fail("verify_interval must be >= 1, got " + std::to_string(verify_interval));
+  if (!(max_distance > 0 && std::isfinite(max_distance))) return fail("max_distance must be > 0");
+  if (!FitOptions(*this).Check(error)) return false;
+  return detector.Check(error, "asm");
+}
+
+std::unique_ptr<Tracker> CreateAsmTracker(const AsmTrackerOptions& options) {
+  std::string error;
+  if (!options.Check(&error)) throw Error(ErrorKind::kUsage, error);
+  if (!std::filesystem::is_regular_file(options.model_path))
+    throw Error(ErrorKind::kModel, "ASM model '" + options.model_path + "' does not exist (train one with 'hemiface train --tracker asm')");
+  return std::make_unique<AsmTrackerImpl>(options, AsmModel::Load(options.model_path, "ibug68"));
+}
+
+}  // namespace hemiface

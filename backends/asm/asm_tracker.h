@@ -1,0 +1,34 @@
+#pragma once
+// The ASM tracker: a user-trained Active Shape Model (backends/asm/asm_model.h) searched in
+// every frame (asm_fitter.h).
+//
+// Tracking policy: backends/common/model_tracking.h, shared with the AAM tracker. The error
+// is the profile fit quality (mean Mahalanobis distance of the landmarks' profiles to their
+// models at the finest level); the loss limit is `max_distance` times the model's
+// 95th-percentile training distance; confidence = min(1, training distance p95 / this
+// frame's distance).
+
+#include <memory>
+#include <string>
+
+#include "backends/common/face_detector.h"
+#include "framework/tracker.h"
+
+namespace hemiface {
+
+struct AsmTrackerOptions {
+  std::string model_path;     // from `hemiface train --tracker asm` (required)
+  FaceDetectorOptions detector;
+  int verify_interval = 10;   // frames between detector confirmations (1 = every frame)
+  double max_distance = 4.0;  // loss above this many times the training distance p95
+  int max_iterations = 8;     // search iterations per pyramid level
+  int search_half_length = 2; // candidate offsets -m..m px along each normal
+
+  bool Check(std::string* error) const;
+};
+
+// Loads the model. Throws Error(kModel) if it is missing, corrupt, of another format
+// version or not for the iBUG 68 scheme; Error(kUsage) for bad options.
+std::unique_ptr<Tracker> CreateAsmTracker(const AsmTrackerOptions& options);
+
+}  // namespace hemiface

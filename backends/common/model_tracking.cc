@@ -1,0 +1,70 @@
+#include "backends/common/model_tracking.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace hemiface {
+
+ModelTracking::ModelTracking(const LandmarkScheme& scheme, const ModelTrackingOptions& options)
+    : options_(options),
+      detector_(options.detector),
+      confirmation_(options.verify_interval, scheme.normalisation_a, scheme.normalisation_b) {}
+
+TrackResult ModelTracking::Track(const Frame& frame, const FitFunction& fit_model) {
+  TrackResult result;
+  if (frame.image.empty() || frame.image.type() != CV_8UC3) {
+    tracking_ = false;
+    result.message = "no image to track";
+    return result;
+  }
+  auto too_large = [&](const ModelFit& fit) { return !std::isfinite(fit.error) || fit.error > options_.error_limit; };
+  std::string lost;
+  if (tracking_ && !frame.starts_sequence) {
+    const ModelFit fit = fit_model(frame.image, previous_, false);
+    if (too_large(fit)) {
+      lost = "lost track: the model no longer fits";
+    } else {
+      lost = ImplausibleTrack(fit.shape, previous_, frame.image.size());
+    }
+    if (lost.empty())
+      lost = confirmation_.Check(frame.image, fit.shape, options_.box_relation.Apply(fit.shape), &detector_);
+    if (lost.empty()) return Succeed(fit);
+    ++counts_.losses;
+  }
+  tracking_ = false;
+  FaceBox box;
+  ++counts_.full_detections;
+  if (!detector_.Detect(frame.image, &box)) {
+    result.message = lost.empty() ? "no face detected" : "no face detected (" + lost + ")";
+    return result;
+  }
+  const ModelFit fit = fit_model(frame.image, options_.box_relation.Place(box, options_.unit_mean), true);
+  if (too_large(fit)) {
+    ++counts_.fits_rejected;
+    result.message = "face detected but the model did not fit (error above the loss limit)";
+    return result;
+  }
+  confirmation_.Start(frame.image, fit.shape);
+  return Succeed(fit);
+}
+
+TrackResult ModelTracking::Succeed(const ModelFit& fit) {
+  TrackResult result;
+  result.success = true;
+  result.confidence = std::min(1.0, options_.error_reference / std::max(fit.error, 1e-12));
+  previous_ = fit.shape;
+  result.landmarks = Landmarks::AllVisible(fit.shape);
+  tracking_ = true;
+  return result;
+}
+
+nlohmann::json ModelTracking::RunCounts() const {
+  return {{"full_frame_detections", counts_.full_detections},
+          {"verifications", confirmation_.counts().verifications},
+          {"verifications_failed", confirmation_.counts().verifications_failed},
+          {"appearance_changes", confirmation_.counts().appearance_changes},
+          {"losses", counts_.losses},
+          {"fits_rejected", counts_.fits_rejected}};
+}
+
+}  // namespace hemiface

@@ -1,0 +1,68 @@
+#pragma once
+// The tracking policy of the trackers that fit a user-trained model (AAM, ASM), shared so
+// they find, follow and lose faces by the same rules:
+//   * Detection (dlib HOG) on the first frame, on every still photo and after loss; the
+//     model's mean shape is placed in the box by the box relation measured at training and
+//     fitted (the fit function is told it starts from a detection, and may refit).
+//   * Otherwise the fit starts from the previous frame's landmarks.
+//   * Loss: the fit's error above `error_limit`; the sanity checks of track_checks.h; and
+//     the detector's confirmation (FaceConfirmation) every `verify_interval` frames, or at
+//     once when the face patch changes. On loss the same frame is re-detected; if no face
+//     is found, or the fit from the detection fails the error check, the frame is success = 0.
+//   * confidence = min(1, error_reference / this frame's error).
+
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "backends/common/face_detector.h"
+#include "backends/common/track_checks.h"
+#include "framework/frame.h"
+#include "framework/landmark_scheme.h"
+#include "framework/tracker.h"
+
+namespace hemiface {
+
+// One model fit: the landmarks (image coordinates) and the model's error measure for them
+// (lower is better; NaN or infinity for a fit that failed).
+struct ModelFit {
+  Points shape;
+  double error = 0;
+};
+
+struct ModelTrackingOptions {
+  FaceDetectorOptions detector;
+  int verify_interval = 10;
+  FaceBoxRelation box_relation;  // the model's
+  Points unit_mean;              // the model's mean shape (centred, unit RMS size)
+  double error_reference = 1;    // a typical training error (the 95th percentile), > 0
+  double error_limit = 8;        // loss above this error
+};
+
+class ModelTracking {
+ public:
+  // Fits the model in `image` from `start` (image coordinates); `from_detection` when the
+  // start is the mean shape placed in a detector box.
+  using FitFunction = std::function<ModelFit(const cv::Mat& image, const Points& start, bool from_detection)>;
+
+  ModelTracking(const LandmarkScheme& scheme, const ModelTrackingOptions& options);
+
+  TrackResult Track(const Frame& frame, const FitFunction& fit);
+
+  // Counts of detections, confirmations and losses so far, for Describe().
+  nlohmann::json RunCounts() const;
+
+ private:
+  TrackResult Succeed(const ModelFit& fit);
+
+  ModelTrackingOptions options_;
+  FaceDetector detector_;
+  FaceConfirmation confirmation_;
+  bool tracking_ = false;
+  Points previous_;
+  struct {
+    int64_t full_detections = 0, losses = 0, fits_rejected = 0;
+  } counts_;
+};
+
+}  // namespace hemiface

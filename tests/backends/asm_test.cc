@@ -1,0 +1,222 @@
+// The ASM: profiles and contour normals, model file round trip and its errors, and the
+// search on faces with exactly known landmarks (phantom frames of the packaged photo).
+
+#include <doctest/doctest.h>
+
+#include <Eigen/Eigenvalues>
+#include <sstream>
+
+#include "backends/aam/aam_model.h"
+#include "backends/asm/asm_fitter.h"
+#include "backends/asm/asm_model.h"
+#include "framework/errors.h"
+#include "framework/procrustes.h"
+#include "tests/support/phantom_faces.h"
+#include "tests/support/test_support.h"
+
+namespace hemiface {
+namespace {
+
+using testing::PhantomFaces;
+constexpr auto Pose = testing::PhantomPose;
+
+const AsmModel& Model() {
+  static const AsmModel model = [] {
+    const PhantomFaces faces = testing::PhantomTrainingFaces();
+    return AsmModel::Train(faces.images, faces.shapes, LandmarkScheme::IBug68(), FaceBoxRelation());
+  }();
+  return model;
+}
+
+double MeanError(const Points& a, const Points& b) { return (a - b).rowwise().norm().mean(); }
+
+std::string Saved(const AsmModel& model) {
+  std::ostringstream out;
+  model.Save(out);
+  return out.str();
+}
+
+std::string LoadError(const std::string& bytes, const std::string& scheme) {
+  std::istringstream in(bytes);
+  try {
+    AsmModel::Load(in, scheme);
+  } catch (const Error& e) {
+    CHECK(e.kind() == ErrorKind::kModel);
+    return e.what();
+  }
+  return "";
+}
+
+// The true shape moved 4 px, turned 3 degrees and scaled by 1.05 about its centre (the
+// photo's inter-ocular distance is ~100 px).
+Points Displaced(const Points& truth) {
+  const Eigen::Vector2d c = Centroid(truth);
+  const Points centred = truth.rowwise() - c.transpose();
+  return testing::SimilarityTransformed(centred, 3.0 * M_PI / 180.0, 1.05, c.x() + 4, c.y() - 3);
+}
+
+TEST_CASE("profiles are central differences along the normal") {
+  // I(x, y) = 2x + 100: along the normal (1, 0) every value is I(t + 1) - I(t - 1) = 4;
+  // along (0, 1) every value is 0.
+  cv::Mat ramp(40, 60, CV_32F);
+  for (int y = 0; y < ramp.rows; ++y)
+    for (int x = 0; x < ramp.cols; ++x) ramp.at<float>(y, x) = static_cast<float>(2 * x + 100);
+  float along[9], across[9];
+  AsmModel::SampleProfile(ramp, Eigen::RowVector2d(30.3, 20), Eigen::RowVector2d(1, 0), 9, along);
+  AsmModel::SampleProfile(ramp, Eigen::RowVector2d(30.3, 20), Eigen::RowVector2d(0, 1), 9, across);
+  for (int j = 0; j < 9; ++j) {
+    CHECK(along[j] == doctest::Approx(4.0f));
+    CHECK(across[j] == doctest::Approx(0.0f));
+  }
+}
+
+TEST_CASE("every landmark has two contour neighbours and a unit normal; chin and nose tip search vertically") {
+  const std::vector<ContourNeighbours> n = IBug68ContourNeighbours();
+  REQUIRE(n.size() == 68);
+  for (const ContourNeighbours& c : n) {
+    CHECK(c.previous >= 0);
+    CHECK(c.next < 68);
+    CHECK(c.previous != c.next);
+  }
+  CHECK(n[36].previous == 41);  // the eyes and lips are closed contours
+  CHECK(n[67].next == 60);
+  CHECK(n[0].previous == 0);    // the jaw is open
+  const auto normals = Model().Normals(testing::RealFace68());
+  CHECK((normals.rowwise().norm().array() - 1.0).abs().maxCoeff() < 1e-9);
+  CHECK(std::abs(normals(8, 1)) > 0.95);   // chin: across the jaw line, i.e. vertical
+  CHECK(std::abs(normals(30, 1)) > 0.95);  // nose tip: along the nose
+  CHECK(std::abs(normals(0, 0)) > 0.8);    // the jaw's top on the subject's right: horizontal
+}
+
+TEST_CASE("an ASM trained on 12 faces has a profile model per landmark and level") {
+  const AsmModel& model = Model();
+  CHECK(model.num_training_images() == 12);
+  CHECK(model.shape_model().num_modes() >= 3);
+  REQUIRE(model.levels().size() == 3);
+  const int d = model.profile_length();
+  CHECK(d == 17);
+  for (const AsmLevel& level : model.levels()) {
+    CHECK(level.profile_mean.rows() == d);
+    CHECK(level.profile_mean.cols() == 68);
+    CHECK(level.profile_inverse_covariance.cols() == 68 * d);
+    // Each inverse covariance is symmetric positive definite (shrinkage makes it so even
+    // with 12 faces for 17 values).
+    for (int i = 0; i < 68; i += 7) {
+      const Eigen::MatrixXd block = level.profile_inverse_covariance.middleCols(i * d, d).cast<double>();
+      CHECK((block - block.transpose()).cwiseAbs().maxCoeff() < 1e-3 * block.cwiseAbs().maxCoeff());
+      CHECK(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(block).eigenvalues().minCoeff() > 0);
+    }
+    CHECK(level.distance_median > 0);
+    CHECK(level.distance_p95 >= level.distance_median);
+  }
+}
+
+TEST_CASE("profiles at the true landmarks fit their models better than profiles beside them") {
+  const AsmModel& model = Model();
+  const PhantomFaces test = testing::RenderPhantomFaces({Pose(PhantomExpression::kSmile, PhantomSide::kLeft, 0.6, 0, 2, -1)});
+  const FaceCrop crop = model.Crop(test.images[0], test.shapes[0]);
+  const Points truth = crop.ToCrop(test.shapes[0]);
+  const auto normals = model.Normals(truth);
+  std::vector<float> profile(static_cast<size_t>(model.profile_length()));
+  double at_truth = 0, beside = 0;
+  for (int i = 0; i < 68; ++i) {
+    AsmModel::SampleProfile(crop.levels[0], truth.row(i), normals.row(i), model.profile_length(), profile.data());
+    at_truth += model.Distance(0, i, profile.data());
+    AsmModel::SampleProfile(crop.levels[0], truth.row(i) + 3 * normals.row(i), normals.row(i), model.profile_length(),
+                            profile.data());
+    beside += model.Distance(0, i, profile.data());
+  }
+  MESSAGE("mean profile distance at the truth " << at_truth / 68 << ", 3 px along the normal " << beside / 68);
+  CHECK(at_truth * 2 < beside);
+}
+
+TEST_CASE("the ASM model file round-trips exactly") {
+  const AsmModel& model = Model();
+  const std::string bytes = Saved(model);
+  std::istringstream in(bytes);
+  const AsmModel loaded = AsmModel::Load(in, "ibug68");
+  CHECK(Saved(loaded) == bytes);
+  CHECK(loaded.profile_length() == model.profile_length());
+  CHECK(loaded.crop_layout().size(0) == model.crop_layout().size(0));
+  for (size_t l = 0; l < model.levels().size(); ++l) {
+    CHECK(loaded.levels()[l].profile_mean == model.levels()[l].profile_mean);
+    CHECK(loaded.levels()[l].profile_inverse_covariance == model.levels()[l].profile_inverse_covariance);
+    CHECK(loaded.levels()[l].distance_p95 == model.levels()[l].distance_p95);
+  }
+  const PhantomFaces test = testing::RenderPhantomFaces({Pose(PhantomExpression::kBrow, PhantomSide::kLeft, 0.5, 0, 1, 2)});
+  const Points start = Displaced(test.shapes[0]);
+  const AsmFitResult a = FitAsm(model, test.images[0], start);
+  const AsmFitResult b = FitAsm(loaded, test.images[0], start);
+  CHECK((a.shape - b.shape).cwiseAbs().maxCoeff() == 0.0);
+  CHECK(a.distance == b.distance);
+}
+
+TEST_CASE("a damaged or foreign ASM model file is refused with the reason") {
+  const std::string bytes = Saved(Model());
+  CHECK(LoadError("not a model at all", "ibug68").find("not a hemiface ASM model (bad magic)") != std::string::npos);
+  std::string wrong_version = bytes;
+  wrong_version[4 + 18] = 9;  // the version follows the length-prefixed magic "hemiface-asm-model"
+  CHECK(LoadError(wrong_version, "ibug68").find("ASM model format version 9") != std::string::npos);
+  CHECK(LoadError(bytes, "other_scheme").find("scheme 'ibug68'") != std::string::npos);
+  for (size_t cut : {bytes.size() / 50, bytes.size() / 3, bytes.size() - 3})
+    CHECK(LoadError(bytes.substr(0, cut), "ibug68").find("truncated") != std::string::npos);
+  // An AAM model is not an ASM model.
+  const PhantomFaces faces = testing::PhantomTrainingFaces();
+  AamTrainingOptions aam;
+  aam.regression_images = 0;
+  std::ostringstream aam_bytes;
+  AamModel::Train(faces.images, faces.shapes, LandmarkScheme::IBug68(), FaceBoxRelation(), aam).Save(aam_bytes);
+  CHECK(LoadError(aam_bytes.str(), "ibug68").find("bad magic") != std::string::npos);
+  CHECK_THROWS_AS(AsmModel::Load(testing::FreshDir("asm_missing") + "/none.asm", "ibug68"), Error);
+}
+
+TEST_CASE("the search brings a displaced start back onto unseen expressions") {
+  using E = PhantomExpression;
+  using S = PhantomSide;
+  const PhantomFaces test = testing::RenderPhantomFaces(
+      {Pose(E::kSmile, S::kRight, 0, 0.7, -3, 3), Pose(E::kEyeClose, S::kLeft, 0.6, 0, 2, 1), Pose(E::kBrow, S::kBoth, 0.5, 0.5, -1, -2)});
+  for (size_t f = 0; f < test.images.size(); ++f) {
+    CAPTURE(f);
+    const Points& truth = test.shapes[f];
+    const Points start = Displaced(truth);
+    const double start_error = MeanError(start, truth);
+    CHECK(start_error > 4.0);
+    const AsmFitResult fit = FitAsm(Model(), test.images[f], start);
+    const FaceCrop crop = Model().Crop(test.images[f], start);
+    const double start_distance = Model().MeanDistance(crop.levels[0], 0, crop.ToCrop(start));
+    const double error = MeanError(fit.shape, truth);
+    MESSAGE("mean point error " << start_error << " px -> " << error << " px, profile distance " << start_distance << " -> "
+                                << fit.distance << ", iterations " << fit.iterations);
+    CHECK(error < 1.5);
+    // Phantom faces differ only by their warps, so 12 of them make sharp profile models: a
+    // pixel off already costs a lot. The fit must still have cut the distance fivefold.
+    CHECK(fit.distance * 5 < start_distance);
+  }
+}
+
+TEST_CASE("ASM options and schemes are checked") {
+  std::string error;
+  CHECK(AsmTrainingOptions().Check(&error));
+  CHECK(AsmFitOptions().Check(&error));
+  AsmTrainingOptions bad;
+  bad.profile_half_length = 0;
+  CHECK_FALSE(bad.Check(&error));
+  CHECK(error.find("profile_half_length") != std::string::npos);
+  AsmFitOptions bad_fit;
+  bad_fit.search_half_length = 50;
+  CHECK_FALSE(bad_fit.Check(&error));
+  CHECK(error.find("search_half_length") != std::string::npos);
+  const PhantomFaces faces = testing::PhantomTrainingFaces();
+  LandmarkScheme other = LandmarkScheme::IBug68();
+  other.name = "custom";
+  try {
+    AsmModel::Train(faces.images, faces.shapes, other, FaceBoxRelation());
+    FAIL("a scheme without contours was accepted");
+  } catch (const Error& e) {
+    CHECK(e.kind() == ErrorKind::kData);
+    CHECK(std::string(e.what()).find("no contour table for scheme 'custom'") != std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace hemiface

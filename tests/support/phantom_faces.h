@@ -1,0 +1,27 @@
+#pragma once
+// Faces with exactly known landmarks for the model trackers' tests: phantom frames of the
+// packaged Grace Hopper photo (framework/phantom.h).
+
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "framework/landmarks.h"
+#include "framework/phantom.h"
+
+namespace hemiface::testing {
+
+struct PhantomFaces {
+  std::vector<cv::Mat> images;
+  std::vector<Points> shapes;
+};
+
+PhantomState PhantomPose(PhantomExpression expression, PhantomSide side, double left, double right, double pan_x,
+                         double pan_y);
+
+// Renders each state (one renderer of the photo, built once).
+PhantomFaces RenderPhantomFaces(const std::vector<PhantomState>& states);
+
+// 12 faces: expressions on both sides and either side, and small head movements.
+PhantomFaces PhantomTrainingFaces();
+
+}  // namespace hemiface::testing
