@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "backends/aam/aam_tracker.h"
+#include "backends/asm/asm_tracker.h"
 #include "backends/dlib/dlib_tracker.h"
 #include "bench/naive_dlib_loop.h"
 #include "framework/errors.h"
@@ -40,7 +41,7 @@ namespace hemiface::bench {
 namespace fs = std::filesystem;
 namespace {
 
-constexpr const char* kUsage = "usage: hemiface_throughput_bench VIDEO [--frames N] [--aam-model MODEL]";
+constexpr const char* kUsage = "usage: hemiface_throughput_bench VIDEO [--frames N] [--aam-model MODEL] [--asm-model MODEL]";
 // hemiface's speed goal relative to decoding alone: the acceptance bar and the issue's aim.
 constexpr double kTargetRatio = 0.3;
 constexpr double kIssueGoalRatio = 0.5;
@@ -49,6 +50,7 @@ struct Arguments {
   std::string video;
   int64_t max_frames = std::numeric_limits<int64_t>::max();
   std::string aam_model;  // also time the AAM tracker (project-out) with this model
+  std::string asm_model;  // also time the ASM tracker with this model
   bool help = false;
 };
 
@@ -60,9 +62,9 @@ Arguments ParseArguments(int argc, char** argv) {
       args.help = true;
       return args;
     }
-    if (arg == "--aam-model") {
-      if (i + 1 == argc) throw Error(ErrorKind::kUsage, "--aam-model needs a value; " + std::string(kUsage));
-      args.aam_model = argv[++i];
+    if (arg == "--aam-model" || arg == "--asm-model") {
+      if (i + 1 == argc) throw Error(ErrorKind::kUsage, arg + " needs a value; " + std::string(kUsage));
+      (arg == "--aam-model" ? args.aam_model : args.asm_model) = argv[++i];
       continue;
     }
     if (arg == "--frames") {
@@ -267,15 +269,23 @@ int Run(const Arguments& args) {
             << "hemiface / naive: " << Fixed(hemiface_fps / naive_fps, 2) << "x\n"
             << "target: hemiface >= " << Fixed(kTargetRatio, 1) << "x decode-only (issue goal " << Fixed(kIssueGoalRatio, 1)
             << "x): " << TargetVerdict(hemiface_ratio) << "\n";
+  // The user-trained trackers, each timed like the dlib run.
+  auto time_model_tracker = [&](const std::string& name, const std::string& model, const std::unique_ptr<Tracker>& t) {
+    const PipelineStats run = RunHemiface(open_source(OpenVideoSource(args.video, VideoSourceOptions{})), *t);
+    std::cout << "hemiface " << name << " run (" << model << "): " << run.frames << " frames, " << run.frames_success
+              << " tracked, " << Fixed(run.fps, 1) << " fps\n"
+              << name << " / decode-only: " << Fixed(run.fps / decode_fps, 3) << "x\n"
+              << name << " / hemiface dlib: " << Fixed(run.fps / hemiface_fps, 2) << "x\n";
+  };
   if (!args.aam_model.empty()) {
-    AamTrackerOptions aam_options;
-    aam_options.model_path = args.aam_model;
-    const std::unique_ptr<Tracker> aam = CreateAamTracker(aam_options);
-    const PipelineStats aam_run = RunHemiface(open_source(OpenVideoSource(args.video, VideoSourceOptions{})), *aam);
-    std::cout << "hemiface aam run (project-out, " << args.aam_model << "): " << aam_run.frames << " frames, "
-              << aam_run.frames_success << " tracked, " << Fixed(aam_run.fps, 1) << " fps\n"
-              << "aam / decode-only: " << Fixed(aam_run.fps / decode_fps, 3) << "x\n"
-              << "aam / hemiface dlib: " << Fixed(aam_run.fps / hemiface_fps, 2) << "x\n";
+    AamTrackerOptions options;
+    options.model_path = args.aam_model;
+    time_model_tracker("aam", "project-out, " + args.aam_model, CreateAamTracker(options));
+  }
+  if (!args.asm_model.empty()) {
+    AsmTrackerOptions options;
+    options.model_path = args.asm_model;
+    time_model_tracker("asm", args.asm_model, CreateAsmTracker(options));
   }
   return 0;
 }

@@ -61,21 +61,30 @@ TEST_CASE("options of another tracker conflict") {
               "fitter must be project-out or regression");
 }
 
-TEST_CASE("a missing, corrupt or foreign AAM model is a model error") {
+TEST_CASE("a missing, corrupt or foreign AAM or ASM model is a model error") {
   const std::string dir = hemiface::testing::FreshDir("bad_aam_model");
   const std::string out = dir + "/out";
-  ExpectError("measure " + Demo() + " --tracker aam --model '" + dir + "/none.aam' --out '" + out + "'", kModel,
-              "does not exist");
   {
-    std::ofstream garbage(dir + "/garbage.aam");
+    std::ofstream garbage(dir + "/garbage.model");
     garbage << "this is not a model";
   }
-  ExpectError("measure " + Demo() + " --tracker aam --model '" + dir + "/garbage.aam' --out '" + out + "'", kModel,
-              "not a hemiface AAM model (bad magic)");
-  // The dlib predictor is a model file too, but not an AAM.
-  ExpectError("measure " + Demo() + " --tracker aam --model /usr/share/dlib/shape_predictor_68_face_landmarks.dat --out '" +
-                  out + "'",
-              kModel, "bad magic");
+  for (const std::string kind : {"aam", "asm"}) {
+    CAPTURE(kind);
+    const std::string upper = kind == "aam" ? "AAM" : "ASM";
+    ExpectError("measure " + Demo() + " --tracker " + kind + " --model '" + dir + "/none." + kind + "' --out '" + out + "'",
+                kModel, upper + " model '" + dir + "/none." + kind + "' does not exist");
+    ExpectError("measure " + Demo() + " --tracker " + kind + " --model '" + dir + "/garbage.model' --out '" + out + "'", kModel,
+                "not a hemiface " + upper + " model (bad magic)");
+    // The dlib predictor is a model file too, but not one of these.
+    ExpectError("measure " + Demo() + " --tracker " + kind +
+                    " --model /usr/share/dlib/shape_predictor_68_face_landmarks.dat --out '" + out + "'",
+                kModel, "bad magic");
+    ExpectError("measure " + Demo() + " --tracker " + kind + " --out '" + out + "'", kUsage, kind + ": --model is required");
+  }
+  ExpectError("measure " + Demo() + " --tracker asm --model m.asm --asm-search 0 --out '" + out + "'", kUsage,
+              "asm: search_half_length must be in [1, 20]");
+  ExpectError("measure " + Demo() + " --tracker aam --model m.aam --asm-iterations 3 --out '" + out + "'", kUsage,
+              "--asm-iterations applies to tracker 'asm', not 'aam'");
   CHECK_FALSE(std::filesystem::exists(out + "/frames.csv"));
 }
 

@@ -49,47 +49,52 @@ TEST_CASE("talking_face.mp4: all 4,800 frames through the dlib tracker") {
   CHECK(rows == 4800);
 }
 
-TEST_CASE("talking_face.mp4: a person-specific AAM from 20 dlib-annotated keyframes (issue 4 acceptance)") {
+TEST_CASE("talking_face.mp4: person-specific AAM and ASM from 20 dlib-annotated keyframes (issues 4 and 5 acceptance)") {
   const std::string video = hemiface::testing::SharedDataOrSkip("videos/talking_face.mp4");
-  const std::string dir = hemiface::testing::FreshDir("shared_talking_face_aam");
+  const std::string dir = hemiface::testing::FreshDir("shared_talking_face_models");
   auto r = RunHemiface("select-frames '" + video + "' --count 20 --annotate dlib --out '" + dir + "/keys'");
-  REQUIRE_MESSAGE(r.exit_code == 0, r.output);
-  r = RunHemiface("train --tracker aam --images '" + dir + "/keys' --out '" + dir + "/face.aam'");
-  REQUIRE_MESSAGE(r.exit_code == 0, r.output);
-  r = RunHemiface("measure '" + video + "' --tracker aam --model '" + dir + "/face.aam' --measure all -q --out '" + dir + "/aam'");
   REQUIRE_MESSAGE(r.exit_code == 0, r.output);
   r = RunHemiface("measure '" + video + "' -q --out '" + dir + "/dlib'");
   REQUIRE_MESSAGE(r.exit_code == 0, r.output);
-  const nlohmann::json s = Summary(dir + "/aam");
-  CHECK(s["frames"]["total"] == 4800);
-  CHECK(s["frames"]["success"] == 4800);
-
   // 200 frames spread over the video, none of them a keyframe, where dlib has landmarks.
   std::ifstream in(dir + "/keys/selection.json");
   const nlohmann::json keys = nlohmann::json::parse(in);
   std::vector<bool> keyframe(4800, false);
   for (const auto& f : keys["frames"]) keyframe[f["frame"].get<size_t>()] = true;
-  const std::vector<hemiface::Points> aam = hemiface::testing::ReadFrameLandmarks(dir + "/aam/frames.csv");
   const std::vector<hemiface::Points> dlib = hemiface::testing::ReadFrameLandmarks(dir + "/dlib/frames.csv");
-  REQUIRE(aam.size() == 4800);
   REQUIRE(dlib.size() == 4800);
   std::vector<size_t> candidates;
   for (size_t f = 0; f < 4800; ++f)
     if (!keyframe[f] && dlib[f].rows() == 68) candidates.push_back(f);
-  double sum = 0, worst = 0;
-  int compared = 0;
-  for (int k = 0; k < 200; ++k) {
-    const size_t f = candidates[candidates.size() * static_cast<size_t>(k) / 200];
-    REQUIRE(aam[f].rows() == 68);
-    const double iod = (dlib[f].row(36) - dlib[f].row(45)).norm();
-    const double nme = (aam[f] - dlib[f]).rowwise().norm().mean() / iod;
-    sum += nme;
-    worst = std::max(worst, nme);
-    ++compared;
+
+  for (const std::string tracker : {"aam", "asm"}) {
+    CAPTURE(tracker);
+    const std::string model = dir + "/face." + tracker;
+    r = RunHemiface("train --tracker " + tracker + " --images '" + dir + "/keys' --out '" + model + "'");
+    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+    r = RunHemiface("measure '" + video + "' --tracker " + tracker + " --model '" + model + "' --measure all -q --out '" + dir +
+                    "/" + tracker + "'");
+    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+    const nlohmann::json s = Summary(dir + "/" + tracker);
+    CHECK(s["frames"]["total"] == 4800);
+    CHECK(s["frames"]["success"] == 4800);
+    const std::vector<hemiface::Points> ours = hemiface::testing::ReadFrameLandmarks(dir + "/" + tracker + "/frames.csv");
+    REQUIRE(ours.size() == 4800);
+    double sum = 0, worst = 0;
+    int compared = 0;
+    for (int k = 0; k < 200; ++k) {
+      const size_t f = candidates[candidates.size() * static_cast<size_t>(k) / 200];
+      REQUIRE(ours[f].rows() == 68);
+      const double iod = (dlib[f].row(36) - dlib[f].row(45)).norm();
+      const double nme = (ours[f] - dlib[f]).rowwise().norm().mean() / iod;
+      sum += nme;
+      worst = std::max(worst, nme);
+      ++compared;
+    }
+    MESSAGE("talking_face " << tracker << ": " << s["frames"].dump() << ", " << s["fps"] << " fps; NME vs dlib on " << compared
+                            << " frames not used for training: mean " << sum / compared << ", max " << worst);
+    CHECK(sum / compared <= 0.05);
   }
-  MESSAGE("talking_face AAM: " << s["frames"].dump() << ", " << s["fps"] << " fps; NME vs dlib on " << compared
-                               << " frames not used for training: mean " << sum / compared << ", max " << worst);
-  CHECK(sum / compared <= 0.05);
 }
 
 TEST_CASE("faces68: ground-truth .pts replayed over the annotated photos as stills") {
