@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 #include <random>
 
+#include "backends/common/model_file.h"
 #include "framework/binary_io.h"
 #include "framework/errors.h"
 #include "framework/procrustes.h"
@@ -252,14 +253,12 @@ AamModel AamModel::Train(const std::vector<cv::Mat>& images, const std::vector<P
 }
 
 void AamModel::Save(const std::string& path) const {
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw Error(ErrorKind::kOutput, "cannot write AAM model '" + path + "'");
+  std::ofstream out = OpenModelForWriting(path, "AAM model");
   Save(out);
 }
 
 AamModel AamModel::Load(const std::string& path, const std::string& expected_scheme) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(ErrorKind::kModel, "cannot read AAM model '" + path + "'");
+  std::ifstream in = OpenModelForReading(path, "AAM model");
   return Load(in, expected_scheme);
 }
 
@@ -273,10 +272,7 @@ void AamModel::Save(std::ostream& out) const {
   writer.Value<int32_t>(static_cast<int32_t>(triangles_.size()));
   for (const Triangle& t : triangles_)
     for (int v : t) writer.Value<int32_t>(v);
-  writer.Value<double>(box_relation_.dx);
-  writer.Value<double>(box_relation_.dy);
-  writer.Value<double>(box_relation_.side);
-  writer.Value<int32_t>(box_relation_.faces);
+  WriteBoxRelation(&writer, box_relation_);
   for (const AamLevel& level : levels_) {
     writer.Matrix(level.texture_mean);
     writer.Matrix(level.texture_modes);
@@ -311,12 +307,7 @@ AamModel AamModel::Load(std::istream& in, const std::string& expected_scheme) {
     }
     model.triangles_.push_back(tri);
   }
-  model.box_relation_.dx = reader.Value<double>("box relation");
-  model.box_relation_.dy = reader.Value<double>("box relation");
-  model.box_relation_.side = reader.Value<double>("box relation");
-  model.box_relation_.faces = reader.Value<int32_t>("box relation");
-  if (!(model.box_relation_.side > 0) || !std::isfinite(model.box_relation_.dx) || !std::isfinite(model.box_relation_.dy))
-    reader.Fail("bad box relation");
+  model.box_relation_ = ReadBoxRelation(&reader);
   model.levels_.resize(static_cast<size_t>(levels));
   model.BuildLevelLayouts();
   const int shape_modes = model.shape_.num_modes();

@@ -13,24 +13,14 @@
 namespace hemiface {
 namespace {
 
-ModelTrackingOptions TrackingOptions(const AamTrackerOptions& options, const AamModel& model) {
-  ModelTrackingOptions t;
-  t.detector = options.detector;
-  t.verify_interval = options.verify_interval;
-  t.box_relation = model.box_relation();
-  t.unit_mean = model.shape_model().mean();
-  t.error_reference = model.levels()[0].residual_p95;
-  t.error_limit = options.max_residual * t.error_reference;
-  return t;
-}
-
 class AamTrackerImpl final : public Tracker {
  public:
   AamTrackerImpl(const AamTrackerOptions& options, std::unique_ptr<AamModel> model)
       : options_(options),
         scheme_(LandmarkScheme::IBug68()),
         model_(std::move(model)),
-        tracking_(scheme_, TrackingOptions(options, *model_)) {
+        tracking_(scheme_, ModelTrackingOptions::For(*model_, options.detector, options.verify_interval,
+                                                     model_->levels()[0].residual_p95, options.max_residual)) {
     AamFitOptions fit;
     fit.max_iterations = options.max_iterations;
     fitter_ = CreateAamFitter(options.fitter, *model_, fit);

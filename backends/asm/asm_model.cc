@@ -6,6 +6,7 @@
 #include <cmath>
 #include <fstream>
 
+#include "backends/common/model_file.h"
 #include "framework/binary_io.h"
 #include "framework/errors.h"
 #include "framework/statistics.h"
@@ -191,14 +192,12 @@ AsmModel AsmModel::Train(const std::vector<cv::Mat>& images, const std::vector<P
 }
 
 void AsmModel::Save(const std::string& path) const {
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw Error(ErrorKind::kOutput, "cannot write ASM model '" + path + "'");
+  std::ofstream out = OpenModelForWriting(path, "ASM model");
   Save(out);
 }
 
 AsmModel AsmModel::Load(const std::string& path, const std::string& expected_scheme) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(ErrorKind::kModel, "cannot read ASM model '" + path + "'");
+  std::ifstream in = OpenModelForReading(path, "ASM model");
   return Load(in, expected_scheme);
 }
 
@@ -210,10 +209,7 @@ void AsmModel::Save(std::ostream& out) const {
   writer.Value<int32_t>(profile_half_length_);
   writer.Value<int32_t>(num_training_images_);
   shape_.Save(out);
-  writer.Value<double>(box_relation_.dx);
-  writer.Value<double>(box_relation_.dy);
-  writer.Value<double>(box_relation_.side);
-  writer.Value<int32_t>(box_relation_.faces);
+  WriteBoxRelation(&writer, box_relation_);
   for (const ContourNeighbours& n : neighbours_) {
     writer.Value<int32_t>(n.previous);
     writer.Value<int32_t>(n.next);
@@ -241,12 +237,7 @@ AsmModel AsmModel::Load(std::istream& in, const std::string& expected_scheme) {
   check.profile_half_length = model.profile_half_length_;
   if (!check.Check(nullptr) || model.num_training_images_ < 2) reader.Fail("bad reference size, level count or profile length");
   model.shape_ = ShapeModel::Load(in, expected_scheme);
-  model.box_relation_.dx = reader.Value<double>("box relation");
-  model.box_relation_.dy = reader.Value<double>("box relation");
-  model.box_relation_.side = reader.Value<double>("box relation");
-  model.box_relation_.faces = reader.Value<int32_t>("box relation");
-  if (!(model.box_relation_.side > 0) || !std::isfinite(model.box_relation_.dx) || !std::isfinite(model.box_relation_.dy))
-    reader.Fail("bad box relation");
+  model.box_relation_ = ReadBoxRelation(&reader);
   const int points = model.shape_.num_points();
   model.neighbours_.resize(static_cast<size_t>(points));
   for (ContourNeighbours& n : model.neighbours_) {

@@ -19,17 +19,6 @@ AsmFitOptions FitOptions(const AsmTrackerOptions& options) {
   return fit;
 }
 
-ModelTrackingOptions TrackingOptions(const AsmTrackerOptions& options, const AsmModel& model) {
-  ModelTrackingOptions t;
-  t.detector = options.detector;
-  t.verify_interval = options.verify_interval;
-  t.box_relation = model.box_relation();
-  t.unit_mean = model.shape_model().mean();
-  t.error_reference = model.levels()[0].distance_p95;
-  t.error_limit = options.max_distance * t.error_reference;
-  return t;
-}
-
 class AsmTrackerImpl final : public Tracker {
  public:
   AsmTrackerImpl(const AsmTrackerOptions& options, AsmModel model)
@@ -38,7 +27,8 @@ class AsmTrackerImpl final : public Tracker {
         model_(std::move(model)),
         fit_options_(FitOptions(options)),
         model_sha256_(Sha256OfFile(options.model_path)),
-        tracking_(scheme_, TrackingOptions(options, model_)) {}
+        tracking_(scheme_, ModelTrackingOptions::For(model_, options.detector, options.verify_interval,
+                                                     model_.levels()[0].distance_p95, options.max_distance)) {}
 
   TrackResult Track(const Frame& frame) override {
     return tracking_.Track(frame, [&](const cv::Mat& image, const Points& start, bool) {

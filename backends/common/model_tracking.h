@@ -37,6 +37,22 @@ struct ModelTrackingOptions {
   Points unit_mean;              // the model's mean shape (centred, unit RMS size)
   double error_reference = 1;    // a typical training error (the 95th percentile), > 0
   double error_limit = 8;        // loss above this error
+
+  // The options of a tracker of `model` (AamModel, AsmModel: box_relation(),
+  // shape_model()) whose typical error is `error_reference` and which loses the face above
+  // `limit_factor` times that.
+  template <typename Model>
+  static ModelTrackingOptions For(const Model& model, const FaceDetectorOptions& detector, int verify_interval,
+                                  double error_reference, double limit_factor) {
+    ModelTrackingOptions t;
+    t.detector = detector;
+    t.verify_interval = verify_interval;
+    t.box_relation = model.box_relation();
+    t.unit_mean = model.shape_model().mean();
+    t.error_reference = error_reference;
+    t.error_limit = limit_factor * error_reference;
+    return t;
+  }
 };
 
 class ModelTracking {

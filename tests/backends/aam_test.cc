@@ -10,6 +10,7 @@
 #include "framework/errors.h"
 #include "framework/phantom.h"
 #include "framework/procrustes.h"
+#include "tests/support/model_files.h"
 #include "tests/support/phantom_faces.h"
 #include "tests/support/test_support.h"
 
@@ -32,21 +33,10 @@ const AamModel& Model() {
 
 double MeanError(const Points& a, const Points& b) { return (a - b).rowwise().norm().mean(); }
 
-std::string Saved(const AamModel& model) {
-  std::ostringstream out;
-  model.Save(out);
-  return out.str();
-}
+std::string Saved(const AamModel& model) { return testing::SavedBytes(model); }
 
 std::string LoadError(const std::string& bytes, const std::string& scheme) {
-  std::istringstream in(bytes);
-  try {
-    AamModel::Load(in, scheme);
-  } catch (const Error& e) {
-    CHECK(e.kind() == ErrorKind::kModel);
-    return e.what();
-  }
-  return "";
+  return testing::LoadError<AamModel>(bytes, scheme);
 }
 
 TEST_CASE("an AAM trained on 12 faces has shape, texture and combined modes at every level") {

@@ -11,6 +11,7 @@
 #include "backends/asm/asm_model.h"
 #include "framework/errors.h"
 #include "framework/procrustes.h"
+#include "tests/support/model_files.h"
 #include "tests/support/phantom_faces.h"
 #include "tests/support/test_support.h"
 
@@ -30,21 +31,10 @@ const AsmModel& Model() {
 
 double MeanError(const Points& a, const Points& b) { return (a - b).rowwise().norm().mean(); }
 
-std::string Saved(const AsmModel& model) {
-  std::ostringstream out;
-  model.Save(out);
-  return out.str();
-}
+std::string Saved(const AsmModel& model) { return testing::SavedBytes(model); }
 
 std::string LoadError(const std::string& bytes, const std::string& scheme) {
-  std::istringstream in(bytes);
-  try {
-    AsmModel::Load(in, scheme);
-  } catch (const Error& e) {
-    CHECK(e.kind() == ErrorKind::kModel);
-    return e.what();
-  }
-  return "";
+  return testing::LoadError<AsmModel>(bytes, scheme);
 }
 
 // The true shape moved 4 px, turned 3 degrees and scaled by 1.05 about its centre (the
