@@ -1,6 +1,7 @@
 hemiface_add_library(
   NAME hemiface_framework
   SRCS
+    agreement.cc
     csv.cc
     file_hash.cc
     frames_csv.cc
