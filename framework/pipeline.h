@@ -39,7 +39,8 @@ struct PipelineStats {
   int64_t frames_success = 0;
   std::map<std::string, int64_t> failure_messages;  // message -> count of frames
   double wall_s = 0;
-  double fps = 0;
+  double fps = 0;     // frames / wall_s
+  double busy_s = 0;  // time spent tracking, measuring and in the sinks (RunPipelines: per lane)
   bool interrupted = false;
 };
 
@@ -55,5 +56,23 @@ struct PipelineCallbacks {
 // sinks as unsuccessful frames with that message (the tracker does not see them).
 PipelineStats RunPipeline(VideoSource& source, Tracker& tracker, const std::vector<Measure*>& measures,
                           const std::vector<FrameSink*>& sinks, const PipelineCallbacks& callbacks = {});
+
+// One tracker with its measures and sinks, fed by RunPipelines.
+struct PipelineLane {
+  Tracker* tracker = nullptr;
+  std::vector<Measure*> measures;
+  std::vector<FrameSink*> sinks;
+};
+
+// Decodes `source` once and runs every lane on every frame, each lane in its own thread
+// (frames are handed over through a bounded queue of 8 per lane, so memory stays flat;
+// each frame's image is shared read-only). Every lane sees the same frames in order; on a
+// stop request decoding stops and every lane finishes the frames already handed to it, so
+// all lanes end at the same frame. Returns one PipelineStats per lane (wall_s and fps of
+// the whole run, busy_s of the lane). progress reports the frames every lane has finished.
+// If a lane throws (a sink's Error(kOutput)), the other lanes still finish and the first
+// exception is rethrown after all threads have stopped.
+std::vector<PipelineStats> RunPipelines(VideoSource& source, const std::vector<PipelineLane>& lanes,
+                                        const PipelineCallbacks& callbacks = {});
 
 }  // namespace hemiface
