@@ -5,6 +5,7 @@ hemiface_add_executable(
     list_command.cc
     main.cc
     measure_command.cc
+    measure_run.cc
     option_parsing.cc
     phantom_command.cc
     select_frames_command.cc

@@ -1,33 +1,14 @@
 // `hemiface measure INPUT --out DIR`: per-frame landmarks and measures of one input.
 
-#include <unistd.h>
-
-#include <Eigen/Core>
 #include <atomic>
-#include <boost/version.hpp>
-#include <chrono>
 #include <csignal>
 #include <filesystem>
-#include <fstream>
-#include <functional>
-#include <map>
-#include <sstream>
 #include <iostream>
-#include <opencv2/core/version.hpp>
 
-#include "backends/builtin_trackers.h"
 #include "cli/commands.h"
-#include "cli/json_file.h"
+#include "cli/measure_run.h"
 #include "cli/option_parsing.h"
 #include "framework/errors.h"
-#include "framework/time_format.h"
-#include "framework/file_hash.h"
-#include "framework/frames_csv.h"
-#include "framework/pipeline.h"
-#include "framework/pts_io.h"
-#include "framework/statistics.h"
-#include "framework/version.h"
-#include "measures/builtin_measures.h"
 
 namespace hemiface::cli {
 namespace fs = std::filesystem;
@@ -37,305 +18,23 @@ std::atomic<bool> g_stop_requested{false};
 
 void OnInterrupt(int) { g_stop_requested.store(true); }
 
-struct Settings {
-  std::string input, out, tracker, model;
-  std::vector<std::string> measures;
-  bool stills = false, overwrite = false, quiet = false;
-  double folder_fps = 25;
-  TrackerConfig tracker_config;
-  std::vector<std::string> procrustes_regions, procrustes_points, procrustes_weights;
-  bool procrustes_no_midline = false;
-  int texture_pixels_per_iod = TextureReflectionOptions().pixels_per_iod;
-  bool texture_no_equalise = false;
-  int neutral_frame = -1;
-  double neutral_time = -1;
-  std::string neutral_landmarks;
-  double neutral_window = 3.0;
-  bool movement_scale = false, movement_no_midline = false;
-};
-
-po::options_description MeasureOptions(Settings* s) {
-  po::options_description general("General");
-  general.add_options()
-      ("help,h", "show this help")
-      ("input", po::value(&s->input), "video file, image folder, or (with --tracker replay and no --landmarks) a landmark file")
-      ("out,o", po::value(&s->out), "output folder (required): frames.csv, summary.json")
-      ("tracker,t", po::value(&s->tracker)->default_value("dlib"), "tracker (see 'hemiface list')")
-      ("measure,m", po::value(&s->measures)->composing(), "measure(s), repeatable or comma-separated, or 'all' (default: procrustes)")
-      ("stills", po::bool_switch(&s->stills), "image folder: independent photos, each detected afresh")
-      ("fps", po::value(&s->folder_fps)->default_value(25.0), "image folder sequence: frames per second for timestamps")
-      ("overwrite", po::bool_switch(&s->overwrite), "replace results already in the output folder")
-      ("quiet,q", po::bool_switch(&s->quiet), "no progress line");
-  DlibTrackerOptions& d = s->tracker_config.dlib;
-  po::options_description detection("Trackers dlib, aam and asm: model and face detection");
-  detection.add_options()
-      ("model", po::value(&s->model), ("model file (dlib default: " + d.model_path + "; aam, asm: required)").c_str())
-      ("face", po::value(&d.face)->default_value(d.face), "face to track when several: largest, center, leftmost, rightmost")
-      ("verify-interval", po::value(&d.verify_interval)->default_value(d.verify_interval), "frames between re-detections around the tracked face")
-      ("detect-upsample", po::value(&d.detect_upsample)->default_value(d.detect_upsample), "image doublings before full-frame detection (0-2; for faces < 80 px)")
-      ("detect-threshold", po::value(&d.detect_threshold)->default_value(d.detect_threshold), "added to the HOG detector threshold");
-  po::options_description dlib("Tracker dlib");
-  dlib.add_options()
-      ("detect-every-frame", po::bool_switch(&d.detect_every_frame), "detect on every frame instead of tracking");
-  AamTrackerOptions& a = s->tracker_config.aam;
-  po::options_description aam("Tracker aam");
-  aam.add_options()
-      ("aam-fitter", po::value(&a.fitter)->default_value(a.fitter), "project-out (fast) or regression")
-      ("aam-max-residual", po::value(&a.max_residual)->default_value(a.max_residual), "lose the face above this many times the model's training residual (p95)")
-      ("aam-iterations", po::value(&a.max_iterations)->default_value(a.max_iterations), "fit iterations per pyramid level at most");
-  AsmTrackerOptions& m = s->tracker_config.asm_;
-  po::options_description asm_options("Tracker asm");
-  asm_options.add_options()
-      ("asm-max-distance", po::value(&m.max_distance)->default_value(m.max_distance), "lose the face above this many times the model's training profile distance (p95)")
-      ("asm-iterations", po::value(&m.max_iterations)->default_value(m.max_iterations), "search iterations per pyramid level at most")
-      ("asm-search", po::value(&m.search_half_length)->default_value(m.search_half_length), "search this many px (of each level) either side along each normal");
-  ReplayTrackerOptions& r = s->tracker_config.replay;
-  po::options_description replay("Tracker replay");
-  replay.add_options()
-      ("landmarks", po::value(&r.landmarks_path), "landmarks to replay: frames.csv, OpenFace CSV or .pts folder")
-      ("scheme", po::value(&r.scheme)->default_value(r.scheme), "landmark scheme: ibug68 or a scheme JSON file");
-  po::options_description procrustes("Measure procrustes");
-  procrustes.add_options()
-      ("procrustes-regions", po::value(&s->procrustes_regions)->composing(), "regions to include (comma-separated; default all)")
-      ("procrustes-points", po::value(&s->procrustes_points)->composing(), "point indices to include instead of regions")
-      ("procrustes-weight", po::value(&s->procrustes_weights)->composing(), "REGION=W weight of a region (repeatable; default 1)")
-      ("procrustes-no-midline", po::bool_switch(&s->procrustes_no_midline), "do not pair midline points with themselves");
-  po::options_description texture("Measure texture");
-  texture.add_options()
-      ("texture-pixels-per-iod", po::value(&s->texture_pixels_per_iod)->default_value(s->texture_pixels_per_iod), "canonical frame resolution (pixels per inter-ocular distance)")
-      ("texture-no-equalise", po::bool_switch(&s->texture_no_equalise), "do not equalise the two halves' mean intensity");
-  po::options_description movement("Measure movement (neutral face: one of --neutral-frame, --neutral-time, --neutral-landmarks; default automatic)");
-  movement.add_options()
-      ("neutral-frame", po::value(&s->neutral_frame), "the neutral face is this frame (0-based)")
-      ("neutral-time", po::value(&s->neutral_time), "the neutral face is the first frame at or after this time (s)")
-      ("neutral-landmarks", po::value(&s->neutral_landmarks), "the neutral face from a .pts file (1-based, 300-W convention)")
-      ("neutral-window", po::value(&s->neutral_window)->default_value(s->neutral_window), "automatic neutral: search the first this many seconds")
-      ("movement-scale", po::bool_switch(&s->movement_scale), "also allow scale when aligning a half to the neutral half")
-      ("movement-no-midline", po::bool_switch(&s->movement_no_midline), "leave the midline points out of both halves");
-  po::options_description all;
-  all.add(general).add(detection).add(dlib).add(aam).add(asm_options).add(replay).add(procrustes).add(texture).add(movement);
-  return all;
-}
-
-int ParseInt(const std::string& text, const std::string& what) {
-  try {
-    size_t used = 0;
-    const int value = std::stoi(text, &used);
-    if (used == text.size()) return value;
-  } catch (const std::exception&) {
-  }
-  throw Error(ErrorKind::kUsage, what + ": '" + text + "' is not an integer");
-}
-
-ProcrustesAsymmetryOptions ProcrustesFromSettings(const Settings& s) {
-  ProcrustesAsymmetryOptions p;
-  p.regions = SplitList(s.procrustes_regions);
-  for (const std::string& point : SplitList(s.procrustes_points)) p.points.push_back(ParseInt(point, "--procrustes-points"));
-  for (const std::string& item : SplitList(s.procrustes_weights)) {
-    const size_t eq = item.find('=');
-    double w = 0;
-    try {
-      if (eq == std::string::npos) throw std::invalid_argument("no =");
-      size_t used = 0;
-      w = std::stod(item.substr(eq + 1), &used);
-      if (used != item.size() - eq - 1) throw std::invalid_argument("trailing");
-    } catch (const std::exception&) {
-      throw Error(ErrorKind::kUsage, "--procrustes-weight: expected REGION=NUMBER, got '" + item + "'");
-    }
-    p.region_weights[item.substr(0, eq)] = w;
-  }
-  p.include_midline = !s.procrustes_no_midline;
-  return p;
-}
-
-bool Given(const po::variables_map& vm, const std::string& name) {
-  auto it = vm.find(name);
-  return it != vm.end() && !it->second.defaulted() && !(it->second.value().type() == typeid(bool) && !it->second.as<bool>());
-}
-
-// Options that belong to trackers (or measures) may not be given when none of their owners
-// is selected.
-void CheckOwnedOptions(const po::variables_map& vm, const std::string& kind,
-                       const std::vector<std::pair<std::string, std::vector<std::string>>>& owned,
-                       const std::vector<std::string>& selected) {
-  std::map<std::string, std::vector<std::string>> owners;
-  for (const auto& [owner, names] : owned)
-    for (const std::string& name : names) owners[name].push_back(owner);
-  for (const auto& [name, list] : owners) {
-    if (!Given(vm, name)) continue;
-    bool selected_owner = false;
-    for (const std::string& owner : list)
-      selected_owner |= std::find(selected.begin(), selected.end(), owner) != selected.end();
-    if (selected_owner) continue;
-    std::string who = "'" + list.front() + "'";
-    for (size_t i = 1; i < list.size(); ++i) who += (i + 1 == list.size() ? " or '" : ", '") + list[i] + "'";
-    if (kind == "tracker") throw Error(ErrorKind::kUsage, "--" + name + " applies to tracker " + who + ", not '" + selected.front() + "'");
-    throw Error(ErrorKind::kUsage, "--" + name + " applies to measure " + who + ", which is not selected");
-  }
-}
-
-void CheckOptionConflicts(const po::variables_map& vm, const std::string& tracker, const std::vector<std::string>& measures) {
-  CheckOwnedOptions(vm, "tracker",
-                    {{"dlib", {"model", "face", "verify-interval", "detect-upsample", "detect-threshold", "detect-every-frame"}},
-                     {"aam", {"model", "face", "verify-interval", "detect-upsample", "detect-threshold", "aam-fitter",
-                              "aam-max-residual", "aam-iterations"}},
-                     {"asm", {"model", "face", "verify-interval", "detect-upsample", "detect-threshold", "asm-max-distance",
-                              "asm-iterations", "asm-search"}},
-                     {"replay", {"landmarks", "scheme"}}},
-                    {tracker});
-  CheckOwnedOptions(vm, "measure",
-                    {{"procrustes", {"procrustes-regions", "procrustes-points", "procrustes-weight", "procrustes-no-midline"}},
-                     {"texture", {"texture-pixels-per-iod", "texture-no-equalise"}},
-                     {"movement", {"neutral-frame", "neutral-time", "neutral-landmarks", "neutral-window", "movement-scale",
-                                   "movement-no-midline"}}},
-                    measures);
-  const int neutral_choices = Given(vm, "neutral-frame") + Given(vm, "neutral-time") + Given(vm, "neutral-landmarks");
-  if (neutral_choices > 1)
-    throw Error(ErrorKind::kUsage, "give at most one of --neutral-frame, --neutral-time, --neutral-landmarks");
-  if (Given(vm, "neutral-window") && neutral_choices > 0)
-    throw Error(ErrorKind::kUsage, "--neutral-window is for the automatic neutral face; it conflicts with the neutral given");
-}
-
-std::string Number(double value) {
-  std::ostringstream text;
-  text << value;
-  return text.str();
-}
-
-// Tracks the first frames of the input with a fresh source and tracker to find the neutral
-// face before the main pass (the main pass streams, so it cannot look ahead).
-MovementOptions ResolveNeutral(const Settings& s, const LandmarkScheme& scheme,
-                               const std::function<std::unique_ptr<VideoSource>()>& open_source,
-                               const std::function<std::unique_ptr<Tracker>()>& create_tracker) {
-  MovementOptions m;
-  m.allow_scale = s.movement_scale;
-  m.include_midline = !s.movement_no_midline;
-  if (!s.neutral_landmarks.empty()) {
-    m.neutral = ReadPts(s.neutral_landmarks, scheme.num_points);
-    m.neutral_origin = {{"rule", "landmark file"}, {"path", s.neutral_landmarks}, {"sha256", Sha256OfFile(s.neutral_landmarks)}};
-    return m;
-  }
-  if (s.neutral_frame < -1 || (s.neutral_time < 0 && s.neutral_time != -1))
-    throw Error(ErrorKind::kUsage, "--neutral-frame and --neutral-time must be >= 0");
-  if (!(s.neutral_window > 0)) throw Error(ErrorKind::kUsage, "--neutral-window must be > 0");
-  const bool automatic = s.neutral_frame < 0 && s.neutral_time < 0;
-  std::unique_ptr<VideoSource> source = open_source();
-  std::unique_ptr<Tracker> tracker = create_tracker();
-  std::vector<NeutralCandidate> candidates;
-  Frame frame;
-  TrackResult wanted;
-  int64_t wanted_frame = -1;
-  while (source->Next(&frame)) {
-    const bool is_wanted = s.neutral_frame >= 0 ? frame.index == s.neutral_frame : frame.timestamp_s >= s.neutral_time - 1e-9;
-    if (automatic && frame.timestamp_s >= s.neutral_window) break;
-    TrackResult track;
-    if (frame.decode_error.empty()) {
-      track = tracker->Track(frame);
-    } else {
-      track.message = frame.decode_error;
-    }
-    if (automatic) {
-      candidates.push_back({frame.index, track.success, track.landmarks.points});
-    } else if (is_wanted) {
-      wanted = track;
-      wanted_frame = frame.index;
-      break;
-    }
-  }
-  if (automatic) {
-    const int chosen = ChooseNeutralFrame(candidates);
-    if (chosen < 0)
-      throw Error(ErrorKind::kData, "no face in the first " + Number(s.neutral_window) +
-                                        " s to choose a neutral face from; give --neutral-frame or --neutral-landmarks");
-    m.neutral = candidates[static_cast<size_t>(chosen)].points;
-    m.neutral_origin = {{"rule", "automatic: the most typical low-motion frame of the first " +
-                                     Number(s.neutral_window) + " s (frames at most the median frame-to-frame change, "
-                                     "nearest the median shape after similarity alignment)"},
-                        {"frame", candidates[static_cast<size_t>(chosen)].frame},
-                        {"frames_searched", candidates.size()}};
-    return m;
-  }
-  const std::string which = s.neutral_frame >= 0 ? "frame " + std::to_string(s.neutral_frame)
-                                                  : "time " + Number(s.neutral_time) + " s";
-  if (wanted_frame < 0) throw Error(ErrorKind::kUsage, "neutral " + which + " is past the end of the input");
-  if (!wanted.success)
-    throw Error(ErrorKind::kData, "neutral " + which + " (frame " + std::to_string(wanted_frame) + ") has no face (" +
-                                      wanted.message + "); choose another");
-  m.neutral = wanted.landmarks.points;
-  m.neutral_origin = {{"rule", s.neutral_frame >= 0 ? "--neutral-frame" : "--neutral-time"}, {"frame", wanted_frame}};
-  return m;
-}
-
-class ProgressPrinter {
- public:
-  explicit ProgressPrinter(bool enabled) : enabled_(enabled), tty_(isatty(STDERR_FILENO) != 0) {}
-
-  void operator()(const PipelineProgress& p) {
-    if (!enabled_) return;
-    if (!tty_ && p.elapsed_s - last_line_s_ < 5.0 && p.frames_done != p.frames_expected) return;
-    last_line_s_ = p.elapsed_s;
-    const double fps = p.elapsed_s > 0 ? static_cast<double>(p.frames_done) / p.elapsed_s : 0;
-    std::string line = "frames " + std::to_string(p.frames_done);
-    char buffer[96];
-    if (p.frames_expected > 0) {
-      const double eta = fps > 0 ? static_cast<double>(p.frames_expected - p.frames_done) / fps : 0;
-      std::snprintf(buffer, sizeof(buffer), "/%lld (%.0f%%)  %.1f fps  ETA %.0f s", static_cast<long long>(p.frames_expected),
-                    100.0 * static_cast<double>(p.frames_done) / static_cast<double>(p.frames_expected), fps, std::max(0.0, eta));
-    } else {
-      std::snprintf(buffer, sizeof(buffer), "  %.1f fps", fps);
-    }
-    line += buffer;
-    std::cerr << (tty_ ? "\r" : "") << line << (tty_ ? "   " : "\n") << std::flush;
-    printed_ = true;
-  }
-
-  void Finish() {
-    if (enabled_ && tty_ && printed_) std::cerr << "\n";
-  }
-
- private:
-  bool enabled_, tty_;
-  bool printed_ = false;
-  double last_line_s_ = -1e9;
-};
-
-void PrintSummary(const nlohmann::json& summary, const std::string& out) {
-  const auto& frames = summary["frames"];
-  char line[200];
-  std::snprintf(line, sizeof(line), "frames:  %lld (%lld tracked, %lld without a face), %.1f fps",
-                static_cast<long long>(frames["total"].get<int64_t>()), static_cast<long long>(frames["success"].get<int64_t>()),
-                static_cast<long long>(frames["failed"].get<int64_t>()), summary["fps"].get<double>());
-  std::cout << "input:   " << summary["input"]["path"].get<std::string>() << "\n"
-            << "tracker: " << summary["tracker"]["name"].get<std::string>() << "\n"
-            << line << "\n";
-  for (const auto& measure : summary["measures"]) {
-    for (const auto& column_name : measure["columns"]) {
-      const std::string column = column_name.get<std::string>();
-      const auto& stats = summary["statistics"][column];
-      if (!stats.contains("mean")) {
-        std::cout << "  " << column << ": no value\n";
-        continue;
-      }
-      std::snprintf(line, sizeof(line), "  %-24s mean %.4f  median %.4f  p95 %.4f  max %.4f (frame %lld)", column.c_str(),
-                    stats["mean"].get<double>(), stats["median"].get<double>(), stats["p95"].get<double>(),
-                    stats["max"].get<double>(), static_cast<long long>(stats["frame_of_max"].get<int64_t>()));
-      std::cout << line << "\n";
-    }
-  }
-  for (const auto& [name, relation] : summary["relations"].items()) {
-    std::cout << "  " << name << ": "
-              << (relation["value"].is_null() ? std::string("undefined") : std::to_string(relation["value"].get<double>()))
-              << " (" << relation["frames"] << " frames)\n";
-  }
-  std::cout << "results: " << (fs::path(out) / "frames.csv").string() << "\n"
-            << "         " << (fs::path(out) / "summary.json").string() << "\n";
-}
-
 }  // namespace
 
 int RunMeasure(const std::vector<std::string>& args) {
-  Settings s;
-  const po::options_description options = MeasureOptions(&s);
+  MeasureSettings s;
+  po::options_description general("General");
+  general.add_options()
+      ("help,h", "show this help")
+      ("input", po::value(&s.input), "video file, image folder, or (with --tracker replay and no --landmarks) a landmark file")
+      ("out,o", po::value(&s.out), "output folder (required): frames.csv, summary.json")
+      ("tracker,t", po::value(&s.tracker)->default_value("dlib"), "tracker (see 'hemiface list')")
+      ("measure,m", po::value(&s.measures)->composing(), "measure(s), repeatable or comma-separated, or 'all' (default: procrustes)")
+      ("stills", po::bool_switch(&s.stills), "image folder: independent photos, each detected afresh")
+      ("fps", po::value(&s.folder_fps)->default_value(25.0), "image folder sequence: frames per second for timestamps")
+      ("overwrite", po::bool_switch(&s.overwrite), "replace results already in the output folder")
+      ("quiet,q", po::bool_switch(&s.quiet), "no progress line");
+  po::options_description options;
+  options.add(general).add(TrackerAndMeasureOptions(&s, /*model_option=*/true));
   po::positional_options_description positional;
   positional.add("input", 1);
   po::variables_map vm;
@@ -355,31 +54,10 @@ int RunMeasure(const std::vector<std::string>& args) {
   MeasureRegistry measures("measure");
   RegisterBuiltinMeasures(&measures);
 
-  const TrackerRegistry::Entry& tracker_entry = trackers.Get(s.tracker);
-  std::vector<std::string> measure_names = SplitList(s.measures);
-  if (measure_names.empty()) measure_names = {"procrustes"};
-  if (std::find(measure_names.begin(), measure_names.end(), "all") != measure_names.end()) {
-    measure_names.clear();
-    for (const auto& e : measures.entries()) measure_names.push_back(e.name);
-  }
-  for (const std::string& name : measure_names) measures.Get(name);
-  // A measure named twice is measured once (its columns would otherwise repeat).
-  std::vector<std::string> unique_names;
-  for (const std::string& name : measure_names)
-    if (std::find(unique_names.begin(), unique_names.end(), name) == unique_names.end()) unique_names.push_back(name);
-  measure_names = unique_names;
-  CheckOptionConflicts(vm, s.tracker, measure_names);
-  {
-    // The detection options are parsed once into the dlib options; the AAM and ASM share them.
-    const DlibTrackerOptions& d = s.tracker_config.dlib;
-    AamTrackerOptions& a = s.tracker_config.aam;
-    AsmTrackerOptions& m = s.tracker_config.asm_;
-    a.detector.face = m.detector.face = d.face;
-    a.detector.upsample = m.detector.upsample = d.detect_upsample;
-    a.detector.threshold = m.detector.threshold = d.detect_threshold;
-    a.verify_interval = m.verify_interval = d.verify_interval;
-    if (!s.model.empty()) s.tracker_config.dlib.model_path = a.model_path = m.model_path = s.model;
-  }
+  trackers.Get(s.tracker);
+  const std::vector<std::string> measure_names = ResolveMeasureNames(s, measures);
+  CheckOptionConflicts(vm, {s.tracker}, measure_names);
+  ShareDetectionOptions(&s);
 
   VideoSourceOptions source_options;
   source_options.stills = s.stills;
@@ -402,85 +80,20 @@ int RunMeasure(const std::vector<std::string>& args) {
     return OpenVideoSource(s.input, source_options);
   };
   std::unique_ptr<VideoSource> source = CreatePrefetchingSource(open_source());
-  std::unique_ptr<Tracker> tracker = tracker_entry.create(s.tracker_config);
-  MeasureConfig measure_config;
-  measure_config.scheme = tracker->scheme();
-  measure_config.procrustes = ProcrustesFromSettings(s);
-  measure_config.texture.pixels_per_iod = s.texture_pixels_per_iod;
-  measure_config.texture.equalise_halves = !s.texture_no_equalise;
-  if (std::find(measure_names.begin(), measure_names.end(), "movement") != measure_names.end())
-    measure_config.movement = ResolveNeutral(s, tracker->scheme(), open_source,
-                                             [&] { return tracker_entry.create(s.tracker_config); });
-  std::vector<std::unique_ptr<Measure>> measure_objects;
-  std::vector<Measure*> measure_pointers;
-  std::vector<std::vector<std::string>> columns;
-  for (const std::string& name : measure_names) {
-    measure_objects.push_back(measures.Get(name).create(measure_config));
-    measure_pointers.push_back(measure_objects.back().get());
-    columns.push_back(measure_objects.back()->ColumnNames());
-  }
-
-  std::error_code ec;
-  fs::create_directories(s.out, ec);
-  if (ec || !fs::is_directory(s.out)) throw Error(ErrorKind::kOutput, "cannot create output folder '" + s.out + "'");
-  const std::string csv_path = (fs::path(s.out) / "frames.csv").string();
-  const std::string summary_path = (fs::path(s.out) / "summary.json").string();
-  if (!s.overwrite && (fs::exists(csv_path) || fs::exists(summary_path)))
-    throw Error(ErrorKind::kOutput, "output folder '" + s.out + "' already holds results; pass --overwrite to replace them");
-  fs::remove(summary_path, ec);
-
-  nlohmann::json summary;
-  summary["hemiface_version"] = kVersion;
-  summary["command"] = "measure";
-  summary["started"] = NowIso8601();
-  const VideoInfo& info = source->info();
-  summary["input"] = {{"path", s.input}, {"kind", info.kind}, {"expected_frames", info.expected_frames},
-                      {"fps", info.fps}, {"width", info.width}, {"height", info.height}};
-  if (fs::is_regular_file(s.input)) summary["input"]["sha256"] = Sha256OfFile(s.input);
-  summary["tracker"] = {{"name", s.tracker}, {"description", tracker_entry.description}, {"settings", tracker->Describe()},
-                        {"scheme", tracker->scheme().name}};
-  summary["measures"] = nlohmann::json::array();
-  for (size_t k = 0; k < measure_names.size(); ++k)
-    summary["measures"].push_back({{"name", measure_names[k]}, {"columns", columns[k]}, {"settings", measure_objects[k]->Describe()}});
-  summary["options"] = OptionsToJson(options, vm);
-  summary["versions"] = {{"hemiface", kVersion}, {"opencv", CV_VERSION},
-                         {"eigen", std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) + "." +
-                                       std::to_string(EIGEN_MINOR_VERSION)},
-                         {"boost", BOOST_LIB_VERSION}};
-  summary["status"] = "running";
-  WriteJsonFile(summary, summary_path);
-
-  FramesCsvWriter csv(csv_path, tracker->scheme().num_points, columns);
-  StatisticsSink statistics(columns);
+  MeasureRun measure_run(s, s.tracker, measure_names, s.out, trackers, measures, open_source, source->info(), "measure",
+                         OptionsToJson(options, vm));
   ProgressPrinter progress(!s.quiet);
   PipelineCallbacks callbacks;
   callbacks.progress = [&](const PipelineProgress& p) { progress(p); };
   callbacks.stop_requested = &g_stop_requested;
   std::signal(SIGINT, OnInterrupt);
   std::signal(SIGTERM, OnInterrupt);
-  const PipelineStats stats = RunPipeline(*source, *tracker, measure_pointers, {&csv, &statistics}, callbacks);
+  const PipelineLane lane = measure_run.Lane();
+  const PipelineStats stats = RunPipeline(*source, *lane.tracker, lane.measures, lane.sinks, callbacks);
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
   progress.Finish();
-  csv.Close();
-
-  summary["frames"] = {{"total", stats.frames}, {"success", stats.frames_success},
-                       {"failed", stats.frames - stats.frames_success}, {"failure_reasons", stats.failure_messages}};
-  if (info.expected_frames > 0 && stats.frames < info.expected_frames && !stats.interrupted)
-    summary["frames"]["note"] = "the container announced " + std::to_string(info.expected_frames) + " frames; " +
-                                std::to_string(stats.frames) + " could be decoded";
-  summary["tracker"]["settings"] = tracker->Describe();  // now with the run's counts
-  summary["statistics"] = statistics.ToJson();
-  summary["relations"] = nlohmann::json::object();
-  for (const ColumnRelation& r : BuiltinRelations()) {
-    nlohmann::json relation = statistics.Relation(r.kind, r.column_a, r.column_b);
-    if (!relation.empty()) summary["relations"][r.name] = relation;
-  }
-  summary["wall_time_s"] = stats.wall_s;
-  summary["fps"] = stats.fps;
-  summary["finished"] = NowIso8601();
-  summary["status"] = stats.interrupted ? "interrupted" : "complete";
-  WriteJsonFile(summary, summary_path);
+  const nlohmann::json summary = measure_run.Finish(stats);
   PrintSummary(summary, s.out);
   if (stats.interrupted) {
     std::cerr << "hemiface: interrupted after " << stats.frames << " frames; results so far are in '" << s.out << "'\n";

@@ -1,0 +1,103 @@
+#pragma once
+// What `measure` and `compare` share: the tracker and measure options, and one tracker's
+// run of the measures over an input into a folder (frames.csv, summary.json).
+
+#include <functional>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "backends/builtin_trackers.h"
+#include "cli/option_parsing.h"
+#include "framework/frames_csv.h"
+#include "framework/pipeline.h"
+#include "framework/statistics.h"
+#include "framework/video_source.h"
+#include "measures/builtin_measures.h"
+
+namespace hemiface::cli {
+
+struct MeasureSettings {
+  std::string input, out, tracker, model;
+  std::vector<std::string> measures;
+  bool stills = false, overwrite = false, quiet = false;
+  double folder_fps = 25;
+  TrackerConfig tracker_config;
+  std::vector<std::string> procrustes_regions, procrustes_points, procrustes_weights;
+  bool procrustes_no_midline = false;
+  int texture_pixels_per_iod = TextureReflectionOptions().pixels_per_iod;
+  bool texture_no_equalise = false;
+  int neutral_frame = -1;
+  double neutral_time = -1;
+  std::string neutral_landmarks;
+  double neutral_window = 3.0;
+  bool movement_scale = false, movement_no_midline = false;
+};
+
+// The option groups of the trackers and the measures. `model_option`: whether the single
+// --model of measure is offered (compare has one per tracker instead).
+po::options_description TrackerAndMeasureOptions(MeasureSettings* s, bool model_option);
+
+// The measures to run: s.measures split, "all" expanded, duplicates dropped, procrustes by
+// default; each checked against the registry (Error(kUsage) naming the known ones).
+std::vector<std::string> ResolveMeasureNames(const MeasureSettings& s, const MeasureRegistry& measures);
+
+// Tracker options given for none of `trackers`, measure options for none of `measures`,
+// and conflicting neutral choices: Error(kUsage).
+void CheckOptionConflicts(const po::variables_map& vm, const std::vector<std::string>& trackers,
+                          const std::vector<std::string>& measures);
+
+// The face detection options are parsed once (into the dlib options); every other tracker
+// that detects gets the same. --model, if given, goes to dlib, aam and asm.
+void ShareDetectionOptions(MeasureSettings* s);
+
+// Progress on stderr: one updating line on a terminal, a line every 5 s otherwise.
+class ProgressPrinter {
+ public:
+  explicit ProgressPrinter(bool enabled);
+  void operator()(const PipelineProgress& p);
+  void Finish();
+
+ private:
+  bool enabled_, tty_;
+  bool printed_ = false;
+  double last_line_s_ = -1e9;
+};
+
+// One tracker measuring an input into a folder: its tracker (from the registry), the
+// measures (the movement measure's neutral face resolved with this tracker), frames.csv and
+// summary.json ("running" until Finish). Everything is validated before the folder is
+// touched; an existing result without `overwrite` is Error(kOutput).
+class MeasureRun {
+ public:
+  using SourceFactory = std::function<std::unique_ptr<VideoSource>()>;
+  MeasureRun(const MeasureSettings& s, const std::string& tracker_name, const std::vector<std::string>& measure_names,
+             const std::string& out, const TrackerRegistry& trackers, const MeasureRegistry& measures,
+             const SourceFactory& open_source, const VideoInfo& info, const std::string& command,
+             const nlohmann::json& options);
+  ~MeasureRun();
+
+  PipelineLane Lane();
+  const Tracker& tracker() const { return *tracker_; }
+  const std::string& out() const { return out_; }
+  // The movement measure's neutral face (its "neutral" description), or null.
+  nlohmann::json NeutralOrigin() const;
+
+  // Closes frames.csv, completes summary.json with the run's numbers and returns it.
+  nlohmann::json Finish(const PipelineStats& stats);
+
+ private:
+  std::string out_, summary_path_;
+  std::unique_ptr<Tracker> tracker_;
+  std::vector<std::unique_ptr<Measure>> measures_;
+  std::unique_ptr<FramesCsvWriter> csv_;
+  std::unique_ptr<StatisticsSink> statistics_;
+  nlohmann::json summary_;
+  nlohmann::json neutral_origin_;
+};
+
+// The summary on stdout: frames, each value column's statistics, the relations.
+void PrintSummary(const nlohmann::json& summary, const std::string& out);
+
+}  // namespace hemiface::cli
