@@ -1,6 +1,7 @@
 hemiface_add_executable(
   NAME hemiface
   SRCS
+    compare_command.cc
     json_file.cc
     list_command.cc
     main.cc

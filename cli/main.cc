@@ -17,6 +17,8 @@ constexpr const char* kUsage =
     "\n"
     "commands:\n"
     "  measure INPUT --out DIR   per-frame landmarks and facial asymmetry of a video or image folder\n"
+    "  compare INPUT --trackers dlib,aam,... --out DIR\n"
+    "                            every tracker on the same frames, and how well they agree\n"
     "  phantom --out DIR         a validation video from a face photo, with known, injected asymmetry\n"
     "  select-frames VIDEO --count N --out DIR [--annotate dlib]\n"
     "                            keyframes for a person-specific model, optionally annotated\n"
@@ -43,11 +45,12 @@ int main(int argc, char** argv) {
   args.erase(args.begin());
   try {
     if (command == "measure") return hemiface::cli::RunMeasure(args);
+    if (command == "compare") return hemiface::cli::RunCompare(args);
     if (command == "phantom") return hemiface::cli::RunPhantom(args);
     if (command == "select-frames") return hemiface::cli::RunSelectFrames(args);
     if (command == "train") return hemiface::cli::RunTrain(args);
     if (command == "list") return hemiface::cli::RunList(args);
-    throw hemiface::Error(hemiface::ErrorKind::kUsage, "unknown command '" + command + "'; known: list, measure, phantom, select-frames, train");
+    throw hemiface::Error(hemiface::ErrorKind::kUsage, "unknown command '" + command + "'; known: compare, list, measure, phantom, select-frames, train");
   } catch (const hemiface::Error& e) {
     std::cerr << "hemiface: " << e.what() << "\n";
     return hemiface::ExitCode(e.kind());

@@ -82,6 +82,7 @@ int RunMeasure(const std::vector<std::string>& args) {
   std::unique_ptr<VideoSource> source = CreatePrefetchingSource(open_source());
   MeasureRun measure_run(s, s.tracker, measure_names, s.out, trackers, measures, open_source, source->info(), "measure",
                          OptionsToJson(options, vm));
+  measure_run.Start();
   ProgressPrinter progress(!s.quiet);
   PipelineCallbacks callbacks;
   callbacks.progress = [&](const PipelineProgress& p) { progress(p); };

@@ -336,20 +336,13 @@ MeasureRun::MeasureRun(const MeasureSettings& s, const std::string& tracker_name
         ResolveNeutral(s, tracker_->scheme(), open_source, [&] { return tracker_entry.create(s.tracker_config); });
     neutral_origin_ = measure_config.movement.neutral_origin;
   }
-  std::vector<std::vector<std::string>> columns;
   for (const std::string& name : measure_names) {
     measures_.push_back(measures.Get(name).create(measure_config));
-    columns.push_back(measures_.back()->ColumnNames());
+    columns_.push_back(measures_.back()->ColumnNames());
   }
-
-  std::error_code ec;
-  fs::create_directories(out, ec);
-  if (ec || !fs::is_directory(out)) throw Error(ErrorKind::kOutput, "cannot create output folder '" + out + "'");
-  const std::string csv_path = (fs::path(out) / "frames.csv").string();
+  overwrite_ = s.overwrite;
+  csv_path_ = (fs::path(out) / "frames.csv").string();
   summary_path_ = (fs::path(out) / "summary.json").string();
-  if (!s.overwrite && (fs::exists(csv_path) || fs::exists(summary_path_)))
-    throw Error(ErrorKind::kOutput, "output folder '" + out + "' already holds results; pass --overwrite to replace them");
-  fs::remove(summary_path_, ec);
 
   summary_["hemiface_version"] = kVersion;
   summary_["command"] = command;
@@ -361,16 +354,29 @@ MeasureRun::MeasureRun(const MeasureSettings& s, const std::string& tracker_name
                          {"scheme", tracker_->scheme().name}};
   summary_["measures"] = nlohmann::json::array();
   for (size_t k = 0; k < measure_names.size(); ++k)
-    summary_["measures"].push_back({{"name", measure_names[k]}, {"columns", columns[k]}, {"settings", measures_[k]->Describe()}});
+    summary_["measures"].push_back({{"name", measure_names[k]}, {"columns", columns_[k]}, {"settings", measures_[k]->Describe()}});
   summary_["options"] = options;
   summary_["versions"] = {{"hemiface", kVersion}, {"opencv", CV_VERSION},
                           {"eigen", std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) + "." +
                                         std::to_string(EIGEN_MINOR_VERSION)},
                           {"boost", BOOST_LIB_VERSION}};
   summary_["status"] = "running";
+}
+
+void MeasureRun::CheckOutput() const {
+  if (!overwrite_ && (fs::exists(csv_path_) || fs::exists(summary_path_)))
+    throw Error(ErrorKind::kOutput, "output folder '" + out_ + "' already holds results; pass --overwrite to replace them");
+}
+
+void MeasureRun::Start() {
+  CheckOutput();
+  std::error_code ec;
+  fs::create_directories(out_, ec);
+  if (ec || !fs::is_directory(out_)) throw Error(ErrorKind::kOutput, "cannot create output folder '" + out_ + "'");
+  fs::remove(summary_path_, ec);
   WriteJsonFile(summary_, summary_path_);
-  csv_ = std::make_unique<FramesCsvWriter>(csv_path, tracker_->scheme().num_points, columns);
-  statistics_ = std::make_unique<StatisticsSink>(columns);
+  csv_ = std::make_unique<FramesCsvWriter>(csv_path_, tracker_->scheme().num_points, columns_);
+  statistics_ = std::make_unique<StatisticsSink>(columns_);
 }
 
 MeasureRun::~MeasureRun() = default;

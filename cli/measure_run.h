@@ -67,8 +67,8 @@ class ProgressPrinter {
 
 // One tracker measuring an input into a folder: its tracker (from the registry), the
 // measures (the movement measure's neutral face resolved with this tracker), frames.csv and
-// summary.json ("running" until Finish). Everything is validated before the folder is
-// touched; an existing result without `overwrite` is Error(kOutput).
+// summary.json ("running" until Finish). The constructor validates everything (models
+// loaded, options checked) without touching the folder; Start creates it and its files.
 class MeasureRun {
  public:
   using SourceFactory = std::function<std::unique_ptr<VideoSource>()>;
@@ -78,6 +78,12 @@ class MeasureRun {
              const nlohmann::json& options);
   ~MeasureRun();
 
+  // Error(kOutput) if the folder already holds results and `overwrite` was not given.
+  void CheckOutput() const;
+  // Creates the folder, summary.json ("running") and frames.csv. requires: CheckOutput passed.
+  void Start();
+
+  // The tracker, measures and sinks for the pipeline. requires: Start.
   PipelineLane Lane();
   const Tracker& tracker() const { return *tracker_; }
   const std::string& out() const { return out_; }
@@ -88,7 +94,9 @@ class MeasureRun {
   nlohmann::json Finish(const PipelineStats& stats);
 
  private:
-  std::string out_, summary_path_;
+  std::string out_, csv_path_, summary_path_;
+  bool overwrite_ = false;
+  std::vector<std::vector<std::string>> columns_;
   std::unique_ptr<Tracker> tracker_;
   std::vector<std::unique_ptr<Measure>> measures_;
   std::unique_ptr<FramesCsvWriter> csv_;

@@ -37,4 +37,19 @@ class FramesCsvWriter final : public FrameSink {
   std::string row_;
 };
 
+// A frames.csv read back.
+struct FramesTable {
+  int num_points = 0;
+  std::vector<int64_t> frame;
+  std::vector<bool> success;
+  std::vector<Points> landmarks;               // empty Points where success = 0
+  std::vector<std::string> value_columns;      // the measure columns, in file order
+  std::vector<std::vector<double>> values;     // [column][row]; NaN where the field is empty
+};
+
+// Reads a frames.csv written by FramesCsvWriter. Throws Error(kInput) if unreadable,
+// Error(kData) naming the line for a missing column, a row of the wrong length, a field
+// that is not a number, or a successful frame without all its landmarks.
+FramesTable ReadFramesCsv(const std::string& path);
+
 }  // namespace hemiface

@@ -51,6 +51,44 @@ TEST_CASE("rows: values for tracked frames, empty fields (never zeros) for faile
   REQUIRE(reader.Next(&f));
   CHECK(f == std::vector<std::string>{"1", "0.040000", "0", "0.0000", "", "", "", "", "", "", ""});
   CHECK_FALSE(reader.Next(&f));
+
+  // Read back as a table: landmarks of tracked frames, NaN for empty values.
+  const FramesTable table = ReadFramesCsv(path);
+  CHECK(table.num_points == 2);
+  CHECK(table.frame == std::vector<int64_t>{0, 1});
+  CHECK(table.success == std::vector<bool>{true, false});
+  REQUIRE(table.landmarks[0].rows() == 2);
+  CHECK(table.landmarks[0](1, 0) == 3.25);
+  CHECK(table.landmarks[0](1, 1) == 4.125);
+  CHECK(table.landmarks[1].rows() == 0);
+  CHECK(table.value_columns == std::vector<std::string>{"m_a", "m_b", "n"});
+  CHECK(table.values[0][0] == 0.5);
+  CHECK(std::isnan(table.values[2][0]));
+  CHECK(std::isnan(table.values[0][1]));
+}
+
+TEST_CASE("a damaged frames.csv is refused with the line") {
+  const std::string dir = testing::FreshDir("frames_csv_bad");
+  auto error_of = [&](const std::string& text) -> std::string {
+    {
+      std::ofstream out(dir + "/f.csv");
+      out << text;
+    }
+    try {
+      ReadFramesCsv(dir + "/f.csv");
+    } catch (const Error& e) {
+      CHECK(e.kind() == ErrorKind::kData);
+      return e.what();
+    }
+    return "";
+  };
+  const std::string header = "frame,timestamp,success,confidence,x_0,y_0,m\n";
+  CHECK(error_of("a,b\n1,2\n").find("not a hemiface frames.csv") != std::string::npos);
+  CHECK(error_of("frame,success,x_0\n0,1,3\n").find("column y_0 is missing") != std::string::npos);
+  CHECK(error_of(header + "0,0,1,1,5,6\n").find("line 2: has 6 fields") != std::string::npos);
+  CHECK(error_of(header + "0,0,1,1,,6,1\n").find("without landmark 0") != std::string::npos);
+  CHECK(error_of(header + "0,0,1,1,5,6,abc\n").find("'abc' in column m") != std::string::npos);
+  CHECK(error_of(header + "0,0,0,0,,,\n1,0.04,1,1,5,6,nan\n").find("line 3") != std::string::npos);
 }
 
 TEST_CASE("an output file that cannot be created is an output error") {
