@@ -70,14 +70,9 @@ int RunCompare(const std::vector<std::string>& args) {
       ("trackers,t", po::value(&tracker_list)->composing(), "trackers to compare, comma-separated (at least 2; see 'hemiface list')")
       ("model-dlib", po::value(&model_dlib), "dlib shape predictor (default: the packaged one)")
       ("model-aam", po::value(&model_aam), "AAM model (required with aam)")
-      ("model-asm", po::value(&model_asm), "ASM model (required with asm)")
-      ("measure,m", po::value(&s.measures)->composing(), "measure(s), repeatable or comma-separated, or 'all' (default: procrustes)")
-      ("stills", po::bool_switch(&s.stills), "image folder: independent photos, each detected afresh")
-      ("fps", po::value(&s.folder_fps)->default_value(25.0), "image folder sequence: frames per second for timestamps")
-      ("overwrite", po::bool_switch(&s.overwrite), "replace results already in the output folder")
-      ("quiet,q", po::bool_switch(&s.quiet), "no progress line");
+      ("model-asm", po::value(&model_asm), "ASM model (required with asm)");
   po::options_description options;
-  options.add(general).add(TrackerAndMeasureOptions(&s, /*model_option=*/false));
+  options.add(general).add(RunOptions(&s)).add(TrackerAndMeasureOptions(&s, /*model_option=*/false));
   po::positional_options_description positional;
   positional.add("input", 1);
   po::variables_map vm;

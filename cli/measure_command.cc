@@ -27,14 +27,9 @@ int RunMeasure(const std::vector<std::string>& args) {
       ("help,h", "show this help")
       ("input", po::value(&s.input), "video file, image folder, or (with --tracker replay and no --landmarks) a landmark file")
       ("out,o", po::value(&s.out), "output folder (required): frames.csv, summary.json")
-      ("tracker,t", po::value(&s.tracker)->default_value("dlib"), "tracker (see 'hemiface list')")
-      ("measure,m", po::value(&s.measures)->composing(), "measure(s), repeatable or comma-separated, or 'all' (default: procrustes)")
-      ("stills", po::bool_switch(&s.stills), "image folder: independent photos, each detected afresh")
-      ("fps", po::value(&s.folder_fps)->default_value(25.0), "image folder sequence: frames per second for timestamps")
-      ("overwrite", po::bool_switch(&s.overwrite), "replace results already in the output folder")
-      ("quiet,q", po::bool_switch(&s.quiet), "no progress line");
+      ("tracker,t", po::value(&s.tracker)->default_value("dlib"), "tracker (see 'hemiface list')");
   po::options_description options;
-  options.add(general).add(TrackerAndMeasureOptions(&s, /*model_option=*/true));
+  options.add(general).add(RunOptions(&s)).add(TrackerAndMeasureOptions(&s, /*model_option=*/true));
   po::positional_options_description positional;
   positional.add("input", 1);
   po::variables_map vm;

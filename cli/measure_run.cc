@@ -24,6 +24,17 @@
 namespace hemiface::cli {
 namespace fs = std::filesystem;
 
+po::options_description RunOptions(MeasureSettings* s) {
+  po::options_description run("Run");
+  run.add_options()
+      ("measure,m", po::value(&s->measures)->composing(), "measure(s), repeatable or comma-separated, or 'all' (default: procrustes)")
+      ("stills", po::bool_switch(&s->stills), "image folder: independent photos, each detected afresh")
+      ("fps", po::value(&s->folder_fps)->default_value(25.0), "image folder sequence: frames per second for timestamps")
+      ("overwrite", po::bool_switch(&s->overwrite), "replace results already in the output folder")
+      ("quiet,q", po::bool_switch(&s->quiet), "no progress line");
+  return run;
+}
+
 po::options_description TrackerAndMeasureOptions(MeasureSettings* s, bool model_option) {
   DlibTrackerOptions& d = s->tracker_config.dlib;
   po::options_description detection("Trackers dlib, aam and asm: model and face detection");

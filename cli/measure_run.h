@@ -35,6 +35,10 @@ struct MeasureSettings {
   bool movement_scale = false, movement_no_midline = false;
 };
 
+// The options of measure and compare about the run: --measure, --stills, --fps,
+// --overwrite, --quiet.
+po::options_description RunOptions(MeasureSettings* s);
+
 // The option groups of the trackers and the measures. `model_option`: whether the single
 // --model of measure is offered (compare has one per tracker instead).
 po::options_description TrackerAndMeasureOptions(MeasureSettings* s, bool model_option);

@@ -18,17 +18,9 @@ namespace {
 
 std::string Demo() { return "'" + hemiface::testing::DemoVideo() + "'"; }
 
-nlohmann::json ReadJson(const std::string& path) {
-  std::ifstream in(path);
-  return nlohmann::json::parse(in);
-}
+nlohmann::json ReadJson(const std::string& path) { return hemiface::testing::ReadJsonFile(path); }
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string ReadFile(const std::string& path) { return hemiface::testing::ReadTextFile(path); }
 
 }  // namespace
 

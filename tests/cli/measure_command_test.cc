@@ -40,10 +40,7 @@ Table ReadTable(const std::string& path) {
   return t;
 }
 
-nlohmann::json ReadJson(const std::string& path) {
-  std::ifstream in(path);
-  return nlohmann::json::parse(in);
-}
+nlohmann::json ReadJson(const std::string& path) { return hemiface::testing::ReadJsonFile(path); }
 
 // One dlib run over the demo video shared by the test cases below.
 const std::string& DemoRun() {

@@ -25,10 +25,7 @@ namespace {
 constexpr int kUsage = 2, kInput = 3, kOutput = 5, kData = 6;
 constexpr int kFrames = 350;  // the default script: 14 s at 25 fps
 
-nlohmann::json ReadJson(const std::string& path) {
-  std::ifstream in(path);
-  return nlohmann::json::parse(in);
-}
+nlohmann::json ReadJson(const std::string& path) { return hemiface::testing::ReadJsonFile(path); }
 
 Points PointsFromJson(const nlohmann::json& j) {
   Points p(static_cast<Eigen::Index>(j.size()), 2);

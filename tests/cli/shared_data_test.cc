@@ -17,10 +17,7 @@ using hemiface::testing::RunHemiface;
 
 namespace {
 
-nlohmann::json Summary(const std::string& dir) {
-  std::ifstream in(dir + "/summary.json");
-  return nlohmann::json::parse(in);
-}
+nlohmann::json Summary(const std::string& dir) { return hemiface::testing::ReadJsonFile(dir + "/summary.json"); }
 
 
 }  // namespace

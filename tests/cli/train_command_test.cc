@@ -18,10 +18,7 @@ namespace {
 
 std::string Demo() { return "'" + hemiface::testing::DemoVideo() + "'"; }
 
-nlohmann::json ReadJson(const std::string& path) {
-  std::ifstream in(path);
-  return nlohmann::json::parse(in);
-}
+nlohmann::json ReadJson(const std::string& path) { return hemiface::testing::ReadJsonFile(path); }
 
 struct Agreement {
   double mean = 0, worst = 0;

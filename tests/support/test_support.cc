@@ -12,7 +12,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <sstream>
 #include <stdexcept>
 
 #include "framework/csv.h"
@@ -145,6 +147,18 @@ void ExpectOneLineError(const std::string& args, int exit_code, const std::strin
   CHECK(r.output.find(text) != std::string::npos);
   CHECK(std::count(r.output.begin(), r.output.end(), '\n') == 1);
   CHECK(r.output.rfind("hemiface: ", 0) == 0);
+}
+
+std::string ReadTextFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+nlohmann::json ReadJsonFile(const std::string& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
 }
 
 }  // namespace hemiface::testing

@@ -1,6 +1,7 @@
 #pragma once
 // Helpers shared by the tests: paths, synthetic faces, running the hemiface binary.
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -42,6 +43,10 @@ std::vector<double> ReadCsvColumn(const std::string& path, const std::string& co
 // The 68 landmarks of every frame of a hemiface frames.csv, in row order (empty Points where
 // success = 0). Throws std::runtime_error for a missing column.
 std::vector<Points> ReadFrameLandmarks(const std::string& path);
+
+// A whole file as text / parsed as JSON (throws nlohmann::json::parse_error).
+std::string ReadTextFile(const std::string& path);
+nlohmann::json ReadJsonFile(const std::string& path);
 
 struct CommandResult {
   int exit_code = -1;
