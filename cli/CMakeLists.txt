@@ -9,6 +9,8 @@ hemiface_add_executable(
     measure_run.cc
     option_parsing.cc
     phantom_command.cc
+    report.cc
+    report_command.cc
     select_frames_command.cc
     train_command.cc
   LINK

@@ -11,6 +11,7 @@ int RunCompare(const std::vector<std::string>& args);
 int RunMeasure(const std::vector<std::string>& args);
 int RunList(const std::vector<std::string>& args);
 int RunPhantom(const std::vector<std::string>& args);
+int RunReport(const std::vector<std::string>& args);
 int RunSelectFrames(const std::vector<std::string>& args);
 int RunTrain(const std::vector<std::string>& args);
 

@@ -8,6 +8,7 @@
 #include "cli/commands.h"
 #include "cli/measure_run.h"
 #include "cli/option_parsing.h"
+#include "cli/report.h"
 #include "framework/errors.h"
 
 namespace hemiface::cli {
@@ -22,12 +23,14 @@ void OnInterrupt(int) { g_stop_requested.store(true); }
 
 int RunMeasure(const std::vector<std::string>& args) {
   MeasureSettings s;
+  bool no_report = false;
   po::options_description general("General");
   general.add_options()
       ("help,h", "show this help")
       ("input", po::value(&s.input), "video file, image folder, or (with --tracker replay and no --landmarks) a landmark file")
       ("out,o", po::value(&s.out), "output folder (required): frames.csv, summary.json")
-      ("tracker,t", po::value(&s.tracker)->default_value("dlib"), "tracker (see 'hemiface list')");
+      ("tracker,t", po::value(&s.tracker)->default_value("dlib"), "tracker (see 'hemiface list')")
+      ("no-report", po::bool_switch(&no_report), "no plots, thumbnails or report.html (see 'hemiface report')");
   po::options_description options;
   options.add(general).add(RunOptions(&s)).add(TrackerAndMeasureOptions(&s, /*model_option=*/true));
   po::positional_options_description positional;
@@ -91,6 +94,12 @@ int RunMeasure(const std::vector<std::string>& args) {
   progress.Finish();
   const nlohmann::json summary = measure_run.Finish(stats);
   PrintSummary(summary, s.out);
+  if (!no_report && !stats.interrupted) {
+    const ReportResult report = WriteReport(s.out);
+    std::cout << "report:  " << report.html << " (" << report.plots.size() << " plots, " << report.thumbnails.size()
+              << " thumbnails)\n";
+    if (!report.note.empty()) std::cerr << "hemiface: report: " << report.note << "\n";
+  }
   if (stats.interrupted) {
     std::cerr << "hemiface: interrupted after " << stats.frames << " frames; results so far are in '" << s.out << "'\n";
     return 130;

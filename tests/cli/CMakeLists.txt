@@ -5,3 +5,4 @@ hemiface_add_test(FOLDER cli UNIT shared_data LINK hemiface_framework LABELS sha
 hemiface_add_test(FOLDER cli UNIT select_frames_command LINK hemiface_framework FIXTURES_REQUIRED demo_video)
 hemiface_add_test(FOLDER cli UNIT train_command LINK hemiface_framework FIXTURES_REQUIRED demo_video)
 hemiface_add_test(FOLDER cli UNIT compare_command LINK hemiface_framework FIXTURES_REQUIRED demo_video)
+hemiface_add_test(FOLDER cli UNIT report_command LINK hemiface_framework FIXTURES_REQUIRED demo_video)

@@ -123,9 +123,9 @@ std::vector<double> ReadCsvColumn(const std::string& path, const std::string& co
   return values;
 }
 
-CommandResult RunHemiface(const std::string& args) {
+CommandResult RunHemiface(const std::string& args, const std::string& environment) {
   CommandResult result;
-  const std::string command = "'" + HemifaceBinary() + "' " + args + " 2>&1";
+  const std::string command = (environment.empty() ? "" : environment + " ") + "'" + HemifaceBinary() + "' " + args + " 2>&1";
   std::FILE* pipe = popen(command.c_str(), "r");
   if (!pipe) return result;
   std::array<char, 4096> buffer;

@@ -52,8 +52,9 @@ struct CommandResult {
   int exit_code = -1;
   std::string output;  // stdout and stderr together
 };
-// Runs `hemiface ARGS` through the shell (ARGS is pasted as is).
-CommandResult RunHemiface(const std::string& args);
+// Runs `hemiface ARGS` through the shell (ARGS is pasted as is), with `environment`
+// ("NAME=value ...") set for it if given.
+CommandResult RunHemiface(const std::string& args, const std::string& environment = "");
 
 // Runs `hemiface ARGS` and checks (doctest CHECKs) the exit code, and that the output is one
 // line, starting "hemiface: ", containing `text`.

@@ -1,0 +1,350 @@
+#include "cli/report.h"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+#include "framework/errors.h"
+#include "framework/frames_csv.h"
+#include "framework/landmark_scheme.h"
+#include "framework/video_source.h"
+
+namespace hemiface::cli {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr int kMaxThumbnails = 4;
+
+std::string Escape(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    if (c == '<') out += "&lt;";
+    else if (c == '>') out += "&gt;";
+    else if (c == '&') out += "&amp;";
+    else if (c == '"') out += "&quot;";
+    else out += c;
+  }
+  return out;
+}
+
+std::string Format(double v, const char* format = "%.4g") {
+  if (!std::isfinite(v)) return "";
+  char buffer[48];
+  std::snprintf(buffer, sizeof(buffer), format, v);
+  return buffer;
+}
+
+std::string JsonText(const nlohmann::json& v) {
+  if (v.is_number_float()) return Format(v.get<double>());
+  if (v.is_string()) return v.get<std::string>();
+  return v.dump();
+}
+
+// A gnuplot string literal (single quotes; a quote is doubled).
+std::string GnuplotQuoted(const std::string& text) {
+  std::string out = "'";
+  for (char c : text) out += c == '\'' ? std::string("''") : std::string(1, c);
+  return out + "'";
+}
+
+// A POSIX shell word: single quotes, a quote as '\''.
+std::string ShellQuoted(const std::string& text) {
+  std::string out = "'";
+  for (char c : text) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+struct Series {
+  std::map<std::string, int> column;  // name -> 1-based column in series.tsv
+  std::map<std::string, int64_t> count;
+};
+
+// plots/series.tsv: time then the plotted columns, NaN where a frame has no value.
+Series WriteSeries(const FramesTable& table, double fps, const std::string& path) {
+  const std::vector<std::string> wanted = {"procrustes_asym", "texture_asym_mean", "movement_left", "movement_right",
+                                           "movement"};
+  std::vector<int> source;
+  Series series;
+  std::ofstream out(path);
+  if (!out) throw Error(ErrorKind::kOutput, "cannot write '" + path + "'");
+  out << "# time_s";
+  for (const std::string& name : wanted) {
+    const auto it = std::find(table.value_columns.begin(), table.value_columns.end(), name);
+    if (it == table.value_columns.end()) continue;
+    source.push_back(static_cast<int>(it - table.value_columns.begin()));
+    series.column[name] = static_cast<int>(source.size()) + 1;
+    out << "\t" << name;
+  }
+  out << "\n";
+  for (size_t r = 0; r < table.frame.size(); ++r) {
+    out << Format(fps > 0 ? static_cast<double>(table.frame[r]) / fps : static_cast<double>(table.frame[r]), "%.6f");
+    for (size_t k = 0; k < source.size(); ++k) {
+      const double v = table.values[static_cast<size_t>(source[k])][r];
+      out << "\t" << (std::isfinite(v) ? Format(v, "%.9g") : "NaN");
+      if (std::isfinite(v)) ++series.count[table.value_columns[static_cast<size_t>(source[k])]];
+    }
+    out << "\n";
+  }
+  if (!out.flush()) throw Error(ErrorKind::kOutput, "cannot write '" + path + "'");
+  return series;
+}
+
+// Runs gnuplot on `body` once for PNG and once for SVG output; true if both files exist.
+bool Plot(const std::string& gnuplot, const std::string& dir, const std::string& name, const std::string& body,
+          std::string* error) {
+  const std::string script = (fs::path(dir) / (name + ".gp")).string();
+  {
+    std::ofstream out(script);
+    out << "set datafile separator '\\t'\nset datafile missing 'NaN'\nset key top left\nset grid\n";
+    out << "set terminal png size 960,480\nset output " << GnuplotQuoted(name + ".png") << "\n" << body << "\n";
+    out << "set terminal svg size 960,480\nset output " << GnuplotQuoted(name + ".svg") << "\n" << body << "\nset output\n";
+    if (!out.flush()) throw Error(ErrorKind::kOutput, "cannot write '" + script + "'");
+  }
+  const std::string log = (fs::absolute(dir) / (name + ".log")).string();
+  const std::string command = "cd " + ShellQuoted(fs::absolute(dir).string()) + " && " + ShellQuoted(gnuplot) + " " +
+                              ShellQuoted(name + ".gp") + " > " + ShellQuoted(log) + " 2>&1";
+  const int status = std::system(command.c_str());
+  const bool ok = status != -1 && WIFEXITED(status) && WEXITSTATUS(status) == 0 && fs::exists(fs::path(dir) / (name + ".png")) &&
+                  fs::exists(fs::path(dir) / (name + ".svg"));
+  if (!ok) {
+    *error = "gnuplot failed on " + name + ".gp (see " + log + ")";
+    return false;
+  }
+  fs::remove(log);
+  return true;
+}
+
+// Frames of the highest procrustes_asym, at least `min_gap` frames apart, highest first.
+std::vector<size_t> PeakRows(const FramesTable& table, int64_t min_gap) {
+  const auto it = std::find(table.value_columns.begin(), table.value_columns.end(), "procrustes_asym");
+  if (it == table.value_columns.end()) return {};
+  const std::vector<double>& v = table.values[static_cast<size_t>(it - table.value_columns.begin())];
+  std::vector<size_t> order;
+  for (size_t r = 0; r < v.size(); ++r)
+    if (std::isfinite(v[r]) && table.success[r]) order.push_back(r);
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return v[a] > v[b]; });
+  std::vector<size_t> chosen;
+  for (size_t r : order) {
+    bool far = true;
+    for (size_t c : chosen) far = far && std::llabs(table.frame[r] - table.frame[c]) >= min_gap;
+    if (far) chosen.push_back(r);
+    if (static_cast<int>(chosen.size()) == kMaxThumbnails) break;
+  }
+  return chosen;
+}
+
+// The face of `image` with its landmarks, cut out and scaled to 240 px wide.
+cv::Mat Thumbnail(const cv::Mat& image, const Points& points, const LandmarkScheme& scheme) {
+  cv::Mat canvas = image.clone();
+  const std::vector<int> partner = scheme.MirrorPartners();
+  std::vector<cv::Scalar> colour(static_cast<size_t>(points.rows()), cv::Scalar(160, 160, 160));
+  for (const MirrorPair& p : scheme.pairs) {
+    colour[static_cast<size_t>(p.left)] = cv::Scalar(255, 120, 0);   // subject's left: blue (BGR)
+    colour[static_cast<size_t>(p.right)] = cv::Scalar(0, 140, 255);  // subject's right: orange
+  }
+  for (int m : scheme.midline) colour[static_cast<size_t>(m)] = cv::Scalar(0, 200, 0);
+  const double size = std::max(2.0, (points.colwise().maxCoeff() - points.colwise().minCoeff()).maxCoeff());
+  const int radius = std::max(1, static_cast<int>(std::lround(size / 80)));
+  for (Eigen::Index i = 0; i < points.rows(); ++i)
+    cv::circle(canvas, cv::Point2d(points(i, 0), points(i, 1)), radius, colour[static_cast<size_t>(i)], cv::FILLED, cv::LINE_AA);
+  const Eigen::RowVector2d centre = 0.5 * (points.colwise().maxCoeff() + points.colwise().minCoeff());
+  const double half = 0.8 * size;
+  cv::Rect box(static_cast<int>(centre.x() - half), static_cast<int>(centre.y() - half), static_cast<int>(2 * half),
+               static_cast<int>(2 * half));
+  box &= cv::Rect(0, 0, canvas.cols, canvas.rows);
+  if (box.width < 2 || box.height < 2) box = cv::Rect(0, 0, canvas.cols, canvas.rows);
+  cv::Mat face = canvas(box), out;
+  cv::resize(face, out, cv::Size(240, std::max(1, 240 * face.rows / std::max(1, face.cols))), 0, 0, cv::INTER_AREA);
+  return out;
+}
+
+}  // namespace
+
+std::string FindGnuplot() {
+  if (const char* forced = std::getenv("HEMIFACE_GNUPLOT")) return access(forced, X_OK) == 0 ? std::string(forced) : "";
+  const char* path = std::getenv("PATH");
+  std::stringstream dirs(path ? path : "/usr/bin:/bin");
+  std::string dir;
+  while (std::getline(dirs, dir, ':')) {
+    const std::string candidate = (fs::path(dir.empty() ? "." : dir) / "gnuplot").string();
+    if (access(candidate.c_str(), X_OK) == 0) return candidate;
+  }
+  return "";
+}
+
+ReportResult WriteReport(const std::string& folder) {
+  const std::string summary_path = (fs::path(folder) / "summary.json").string();
+  std::ifstream summary_in(summary_path);
+  if (!summary_in) throw Error(ErrorKind::kInput, "no summary.json in '" + folder + "' (not a hemiface measure folder)");
+  nlohmann::json summary;
+  try {
+    summary = nlohmann::json::parse(summary_in);
+  } catch (const nlohmann::json::exception&) {
+    throw Error(ErrorKind::kData, "'" + summary_path + "' is not valid JSON");
+  }
+  const FramesTable table = ReadFramesCsv((fs::path(folder) / "frames.csv").string());
+  const LandmarkScheme scheme = LandmarkScheme::IBug68();
+  const double fps = summary.value("/input/fps"_json_pointer, 0.0);
+
+  ReportResult result;
+  std::vector<std::string> notes;
+  const fs::path plots_dir = fs::path(folder) / "plots";
+  std::error_code ec;
+  fs::create_directories(plots_dir, ec);
+  if (ec) throw Error(ErrorKind::kOutput, "cannot create '" + plots_dir.string() + "'");
+  const Series series = WriteSeries(table, fps, (plots_dir / "series.tsv").string());
+  const std::string gnuplot = FindGnuplot();
+  auto has = [&](const std::string& c) { return series.column.count(c) > 0 && series.count.count(c) > 0; };
+  auto col = [&](const std::string& c) { return std::to_string(series.column.at(c)); };
+  const std::string x_label = fps > 0 ? "time (s)" : "frame";
+  std::vector<std::pair<std::string, std::string>> plots;  // name, gnuplot body
+  if (has("procrustes_asym")) {
+    std::string body = "set title 'Shape asymmetry by frame'\nset xlabel '" + x_label + "'\nset ylabel 'procrustes asym (/ IOD)'\n";
+    std::string plot = "plot 'series.tsv' using 1:" + col("procrustes_asym") + " with lines lw 1.5 title 'procrustes\\_asym'";
+    if (has("texture_asym_mean")) {
+      body += "set y2label 'texture asym (grey levels)'\nset y2tics\n";
+      plot += ", '' using 1:" + col("texture_asym_mean") + " axes x1y2 with lines lw 1 title 'texture\\_asym\\_mean (right)'";
+    }
+    plots.emplace_back("asymmetry_by_frame", body + plot);
+  }
+  if (has("movement_left") && has("movement_right")) {
+    plots.emplace_back("movement_by_frame", "set title 'Movement from the neutral face: left and right halves'\nset xlabel '" +
+                                                x_label + "'\nset ylabel 'movement (/ IOD)'\nplot 'series.tsv' using 1:" +
+                                                col("movement_left") + " with lines lw 1.5 lc rgb '#0078ff' title 'left', '' using 1:" +
+                                                col("movement_right") + " with lines lw 1.5 lc rgb '#ff8c00' title 'right'");
+    plots.emplace_back("movement_left_right",
+                       "set title 'Left against right movement'\nset xlabel 'right half (/ IOD)'\nset ylabel 'left half (/ IOD)'\n"
+                       "set size ratio -1\nplot 'series.tsv' using " +
+                           col("movement_right") + ":" + col("movement_left") +
+                           " with points pt 7 ps 0.4 lc rgb '#404040' title 'frames', x with lines lc rgb 'red' title 'y = x'");
+  }
+  if (has("procrustes_asym") && has("movement")) {
+    const nlohmann::json& r = summary["relations"]["pearson_asymmetry_movement"];
+    const std::string pearson = r.contains("value") && r["value"].is_number() ? Format(r["value"].get<double>(), "%.3f") : "undefined";
+    plots.emplace_back("asymmetry_vs_movement", "set title 'Asymmetry against overall movement (Pearson r = " + pearson +
+                                                    ")'\nset xlabel 'movement (/ IOD)'\nset ylabel 'procrustes asym (/ IOD)'\n"
+                                                    "plot 'series.tsv' using " +
+                                                    col("movement") + ":" + col("procrustes_asym") +
+                                                    " with points pt 7 ps 0.4 lc rgb '#404040' title 'frames'");
+  }
+  if (gnuplot.empty()) {
+    notes.push_back("gnuplot not found (install gnuplot-nox, or set HEMIFACE_GNUPLOT): no plots");
+  } else {
+    for (const auto& [name, body] : plots) {
+      std::string error;
+      if (Plot(gnuplot, plots_dir.string(), name, body, &error)) {
+        result.plots.push_back((plots_dir / (name + ".png")).string());
+      } else {
+        notes.push_back(error);
+      }
+    }
+    if (plots.empty()) notes.push_back("no plotted column has values (no tracked frame?)");
+  }
+
+  // Thumbnails of the asymmetry peaks, from the input decoded again.
+  const std::vector<size_t> peaks = PeakRows(table, std::max<int64_t>(1, static_cast<int64_t>(std::lround(fps > 0 ? fps : 1))));
+  std::vector<std::pair<size_t, std::string>> thumbs;  // row, file name
+  if (!peaks.empty()) {
+    const std::string input = summary.value("/input/path"_json_pointer, std::string());
+    const std::string kind = summary.value("/input/kind"_json_pointer, std::string());
+    try {
+      if (kind == "landmarks") throw Error(ErrorKind::kInput, "the input has no images");
+      VideoSourceOptions options;
+      options.stills = kind == "stills";
+      if (fps > 0) options.folder_fps = fps;
+      std::unique_ptr<VideoSource> source = OpenVideoSource(input, options);
+      std::map<int64_t, size_t> wanted;
+      for (size_t r : peaks) wanted[table.frame[r]] = r;
+      const int64_t last = wanted.rbegin()->first;
+      fs::create_directories(fs::path(folder) / "thumbnails", ec);
+      Frame frame;
+      while (source->Next(&frame) && frame.index <= last) {
+        const auto it = wanted.find(frame.index);
+        if (it == wanted.end() || frame.image.empty()) continue;
+        const std::string name = "frame_" + std::to_string(frame.index) + ".jpg";
+        const std::string path = (fs::path(folder) / "thumbnails" / name).string();
+        if (!cv::imwrite(path, Thumbnail(frame.image, table.landmarks[it->second], scheme)))
+          throw Error(ErrorKind::kOutput, "cannot write '" + path + "'");
+        thumbs.emplace_back(it->second, name);
+        result.thumbnails.push_back(path);
+      }
+    } catch (const Error& e) {
+      if (e.kind() == ErrorKind::kOutput) throw;
+      notes.push_back(std::string("no thumbnails: ") + e.what());
+    }
+  }
+
+  // report.html
+  std::ostringstream html;
+  const std::string title = "hemiface: " + fs::path(summary.value("/input/path"_json_pointer, std::string("?"))).filename().string();
+  html << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>" << Escape(title) << "</title>\n"
+       << "<style>body{font-family:sans-serif;margin:2em;max-width:1100px}table{border-collapse:collapse;margin:1em 0}"
+          "td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}th{background:#f2f2f2}td:first-child{text-align:left}"
+          "img{max-width:100%}.thumbs img{margin:4px;border:1px solid #999}</style></head><body>\n";
+  html << "<h1>" << Escape(title) << "</h1>\n<h2>Input and settings</h2>\n<table>\n";
+  const nlohmann::json& frames = summary["frames"];
+  for (const auto& [key, value] : {std::pair<std::string, std::string>{"input", summary.value("/input/path"_json_pointer, std::string())},
+                                   {"frames", frames.is_object() ? JsonText(frames["total"]) : "?"},
+                                   {"tracked", frames.is_object() ? JsonText(frames["success"]) : "?"},
+                                   {"fps of the input", JsonText(summary["input"]["fps"])},
+                                   {"tracker", JsonText(summary["tracker"]["name"])},
+                                   {"status", JsonText(summary["status"])},
+                                   {"hemiface", JsonText(summary["hemiface_version"])},
+                                   {"started", JsonText(summary["started"])}})
+    html << "<tr><td>" << Escape(key) << "</td><td>" << Escape(value) << "</td></tr>\n";
+  html << "</table>\n<p>Every option, model hash and library version: <a href=\"summary.json\">summary.json</a>; "
+          "per-frame values: <a href=\"frames.csv\">frames.csv</a>.</p>\n";
+  html << "<h2>Statistics over the tracked frames</h2>\n<table>\n<tr><th>column</th><th>frames</th><th>mean</th><th>median</th>"
+          "<th>p95</th><th>max</th><th>frame of max</th></tr>\n";
+  for (const auto& [column, s] : summary["statistics"].items()) {
+    if (!s.is_object() || !s.contains("mean")) continue;
+    html << "<tr><td>" << Escape(column) << "</td><td>" << JsonText(s["count"]) << "</td><td>" << JsonText(s["mean"]) << "</td><td>"
+         << JsonText(s["median"]) << "</td><td>" << JsonText(s["p95"]) << "</td><td>" << JsonText(s["max"]) << "</td><td>"
+         << JsonText(s["frame_of_max"]) << "</td></tr>\n";
+  }
+  html << "</table>\n";
+  if (summary["relations"].is_object() && !summary["relations"].empty()) {
+    html << "<h2>Relations</h2>\n<table>\n<tr><th>relation</th><th>value</th><th>frames</th></tr>\n";
+    for (const auto& [name, r] : summary["relations"].items())
+      html << "<tr><td>" << Escape(name) << "</td><td>" << (r["value"].is_null() ? "undefined" : JsonText(r["value"])) << "</td><td>"
+           << JsonText(r["frames"]) << "</td></tr>\n";
+    html << "</table>\n";
+  }
+  html << "<h2>Plots</h2>\n";
+  for (const std::string& png : result.plots) {
+    const std::string name = fs::path(png).stem().string();
+    html << "<p><img src=\"plots/" << name << ".png\" alt=\"" << name << "\"><br><a href=\"plots/" << name << ".svg\">" << name
+         << ".svg</a></p>\n";
+  }
+  for (const std::string& note : notes) html << "<p><em>" << Escape(note) << "</em></p>\n";
+  if (!thumbs.empty()) {
+    html << "<h2>Frames at the highest asymmetry peaks</h2>\n<p>Subject's left side blue, right side orange, midline green.</p>"
+            "\n<div class=\"thumbs\">\n";
+    const auto it = std::find(table.value_columns.begin(), table.value_columns.end(), "procrustes_asym");
+    const std::vector<double>& v = table.values[static_cast<size_t>(it - table.value_columns.begin())];
+    for (const auto& [row, name] : thumbs)
+      html << "<figure style=\"display:inline-block\"><img src=\"thumbnails/" << name << "\" alt=\"" << name << "\"><figcaption>frame "
+           << table.frame[row] << ": procrustes_asym " << Format(v[row]) << "</figcaption></figure>\n";
+    html << "</div>\n";
+  }
+  html << "</body></html>\n";
+  result.html = (fs::path(folder) / "report.html").string();
+  std::ofstream out(result.html);
+  out << html.str();
+  if (!out.flush()) throw Error(ErrorKind::kOutput, "cannot write '" + result.html + "'");
+  for (size_t i = 0; i < notes.size(); ++i) result.note += (i ? "; " : "") + notes[i];
+  return result;
+}
+
+}  // namespace hemiface::cli
