@@ -13,6 +13,7 @@
 #include "cli/json_file.h"
 #include "cli/measure_run.h"
 #include "cli/option_parsing.h"
+#include "cli/report.h"
 #include "framework/agreement.h"
 #include "framework/errors.h"
 #include "framework/file_hash.h"
@@ -62,6 +63,7 @@ int RunCompare(const std::vector<std::string>& args) {
   MeasureSettings s;
   std::vector<std::string> tracker_list;
   std::string model_dlib, model_aam, model_asm;
+  bool no_report = false;
   po::options_description general("General");
   general.add_options()
       ("help,h", "show this help")
@@ -70,7 +72,8 @@ int RunCompare(const std::vector<std::string>& args) {
       ("trackers,t", po::value(&tracker_list)->composing(), "trackers to compare, comma-separated (at least 2; see 'hemiface list')")
       ("model-dlib", po::value(&model_dlib), "dlib shape predictor (default: the packaged one)")
       ("model-aam", po::value(&model_aam), "AAM model (required with aam)")
-      ("model-asm", po::value(&model_asm), "ASM model (required with asm)");
+      ("model-asm", po::value(&model_asm), "ASM model (required with asm)")
+      ("no-report", po::bool_switch(&no_report), "no plots or report.html (the compare report and each tracker's)");
   po::options_description options;
   options.add(general).add(RunOptions(&s)).add(TrackerAndMeasureOptions(&s, /*model_option=*/false));
   po::positional_options_description positional;
@@ -165,7 +168,7 @@ int RunCompare(const std::vector<std::string>& args) {
   report["hemiface_version"] = kVersion;
   report["command"] = "compare";
   report["created"] = NowIso8601();
-  report["input"] = {{"path", s.input}, {"frames", stats.front().frames}};
+  report["input"] = {{"path", s.input}, {"frames", stats.front().frames}, {"fps", source->info().fps}};
   if (fs::is_regular_file(s.input)) report["input"]["sha256"] = Sha256OfFile(s.input);
   report["wall_time_s"] = stats.front().wall_s;
   report["status"] = stats.front().interrupted ? "interrupted" : "complete";
@@ -213,6 +216,18 @@ int RunCompare(const std::vector<std::string>& args) {
     std::printf("\n");
   }
   std::cout << "results: " << agreement_json << "\n         " << agreement_csv << "\n";
+  if (!no_report && !stats.front().interrupted) {
+    std::string notes;
+    for (const auto& run : runs) {
+      const ReportResult own = WriteReport(run->out());
+      if (!own.note.empty() && notes.find(own.note) == std::string::npos) notes += (notes.empty() ? "" : "; ") + own.note;
+    }
+    const ReportResult compared = WriteCompareReport(s.out, report, names, tables);
+    std::cout << "report:  " << compared.html << " (" << compared.plots.size() << " plots; each tracker's report in its folder)\n";
+    if (!compared.note.empty() && notes.find(compared.note) == std::string::npos)
+      notes += (notes.empty() ? "" : "; ") + compared.note;
+    if (!notes.empty()) std::cerr << "hemiface: report: " << notes << "\n";
+  }
   if (stats.front().interrupted) {
     std::cerr << "hemiface: interrupted after " << stats.front().frames << " frames; results so far are in '" << s.out << "'\n";
     return 130;

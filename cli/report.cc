@@ -183,6 +183,151 @@ std::string FindGnuplot() {
   return "";
 }
 
+namespace {
+
+const std::vector<double>* Column(const FramesTable& table, const std::string& name) {
+  const auto it = std::find(table.value_columns.begin(), table.value_columns.end(), name);
+  return it == table.value_columns.end() ? nullptr : &table.values[static_cast<size_t>(it - table.value_columns.begin())];
+}
+
+constexpr const char* kReportStyle =
+    "<style>body{font-family:sans-serif;margin:2em;max-width:1100px}table{border-collapse:collapse;margin:1em 0}"
+    "td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}th{background:#f2f2f2}td:first-child{text-align:left}"
+    "img{max-width:100%}.thumbs img{margin:4px;border:1px solid #999}</style>";
+
+void WriteHtml(const std::string& path, const std::string& html) {
+  std::ofstream out(path);
+  out << html;
+  if (!out.flush()) throw Error(ErrorKind::kOutput, "cannot write '" + path + "'");
+}
+
+std::string PlotsHtml(const std::vector<std::string>& plots) {
+  std::string html;
+  for (const std::string& png : plots) {
+    const std::string name = fs::path(png).stem().string();
+    html += "<p><img src=\"plots/" + name + ".png\" alt=\"" + name + "\"><br><a href=\"plots/" + name + ".svg\">" + name +
+            ".svg</a></p>\n";
+  }
+  return html;
+}
+
+}  // namespace
+
+ReportResult WriteCompareReport(const std::string& folder, const nlohmann::json& agreement,
+                                const std::vector<std::string>& trackers, const std::vector<FramesTable>& tables) {
+  ReportResult result;
+  std::vector<std::string> notes;
+  const fs::path plots_dir = fs::path(folder) / "plots";
+  std::error_code ec;
+  fs::create_directories(plots_dir, ec);
+  if (ec) throw Error(ErrorKind::kOutput, "cannot create '" + plots_dir.string() + "'");
+  const double fps = agreement.value("/input/fps"_json_pointer, 0.0);
+  std::vector<std::pair<std::string, std::string>> plots;
+  // procrustes_asym of every tracker by frame index (rows of the first table).
+  {
+    std::map<int64_t, std::vector<double>> by_frame;
+    for (size_t k = 0; k < tables.size(); ++k) {
+      const std::vector<double>* v = Column(tables[k], "procrustes_asym");
+      for (size_t r = 0; r < tables[k].frame.size(); ++r) {
+        std::vector<double>& row = by_frame[tables[k].frame[r]];
+        row.resize(tables.size(), std::nan(""));
+        if (v) row[k] = (*v)[r];
+      }
+    }
+    std::ofstream out(plots_dir / "trackers.tsv");
+    out << "# time_s";
+    for (const std::string& t : trackers) out << "\t" << t;
+    out << "\n";
+    for (const auto& [frame, row] : by_frame) {
+      out << Format(fps > 0 ? static_cast<double>(frame) / fps : static_cast<double>(frame), "%.6f");
+      for (double v : row) out << "\t" << (std::isfinite(v) ? Format(v, "%.9g") : "NaN");
+      out << "\n";
+    }
+    if (!out.flush()) throw Error(ErrorKind::kOutput, "cannot write trackers.tsv");
+    std::string body = "set title 'Shape asymmetry by frame, per tracker'\nset xlabel '" +
+                       std::string(fps > 0 ? "time (s)" : "frame") + "'\nset ylabel 'procrustes asym (/ IOD)'\nplot ";
+    for (size_t k = 0; k < trackers.size(); ++k)
+      body += (k ? ", " : "") + std::string("'trackers.tsv' using 1:") + std::to_string(k + 2) + " with lines lw 1.2 title " +
+              GnuplotQuoted(trackers[k]);
+    plots.emplace_back("asymmetry_by_tracker", body);
+  }
+  for (const auto& pair : agreement["pairs"]) {
+    const std::string a = pair["tracker_a"].get<std::string>(), b = pair["tracker_b"].get<std::string>();
+    const size_t ia = static_cast<size_t>(std::find(trackers.begin(), trackers.end(), a) - trackers.begin());
+    const size_t ib = static_cast<size_t>(std::find(trackers.begin(), trackers.end(), b) - trackers.begin());
+    const std::vector<double>* va = Column(tables[ia], "procrustes_asym");
+    const std::vector<double>* vb = Column(tables[ib], "procrustes_asym");
+    if (!va || !vb || !pair["measures"].contains("procrustes_asym")) continue;
+    std::map<int64_t, double> b_of_frame;
+    for (size_t r = 0; r < tables[ib].frame.size(); ++r) b_of_frame[tables[ib].frame[r]] = (*vb)[r];
+    const std::string name = "bland_altman_" + a + "_" + b;
+    std::ofstream out(plots_dir / (name + ".tsv"));
+    out << "# mean\tdifference (" << a << " - " << b << ")\n";
+    for (size_t r = 0; r < tables[ia].frame.size(); ++r) {
+      const auto it = b_of_frame.find(tables[ia].frame[r]);
+      if (it == b_of_frame.end() || !std::isfinite((*va)[r]) || !std::isfinite(it->second)) continue;
+      out << Format(0.5 * ((*va)[r] + it->second), "%.9g") << "\t" << Format((*va)[r] - it->second, "%.9g") << "\n";
+    }
+    if (!out.flush()) throw Error(ErrorKind::kOutput, "cannot write " + name + ".tsv");
+    const nlohmann::json& ba = pair["measures"]["procrustes_asym"]["bland_altman"];
+    if (!ba["bias"].is_number()) continue;
+    const std::string bias = Format(ba["bias"].get<double>(), "%.6g"), lower = Format(ba["lower"].get<double>(), "%.6g"),
+                      upper = Format(ba["upper"].get<double>(), "%.6g");
+    plots.emplace_back(name, "set title " + GnuplotQuoted("Bland-Altman: procrustes asym, " + a + " - " + b) +
+                                 "\nset xlabel 'mean of the two (/ IOD)'\nset ylabel 'difference (/ IOD)'\nplot " +
+                                 GnuplotQuoted(name + ".tsv") + " using 1:2 with points pt 7 ps 0.4 lc rgb '#404040' title 'frames', " +
+                                 bias + " with lines lc rgb 'blue' title 'bias " + bias + "', " + lower +
+                                 " with lines dt 2 lc rgb 'red' title '95% limits', " + upper +
+                                 " with lines dt 2 lc rgb 'red' notitle");
+  }
+  const std::string gnuplot = FindGnuplot();
+  if (gnuplot.empty()) {
+    notes.push_back("gnuplot not found (install gnuplot-nox, or set HEMIFACE_GNUPLOT): no plots");
+  } else {
+    for (const auto& [name, body] : plots) {
+      std::string error;
+      if (Plot(gnuplot, plots_dir.string(), name, body, &error)) {
+        result.plots.push_back((plots_dir / (name + ".png")).string());
+      } else {
+        notes.push_back(error);
+      }
+    }
+  }
+  std::ostringstream html;
+  const std::string title = "hemiface compare: " + fs::path(agreement.value("/input/path"_json_pointer, std::string("?"))).filename().string();
+  html << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>" << Escape(title) << "</title>\n" << kReportStyle
+       << "</head><body>\n<h1>" << Escape(title) << "</h1>\n<p>Input " << Escape(agreement.value("/input/path"_json_pointer, std::string()))
+       << ", " << JsonText(agreement["input"]["frames"]) << " frames; all values in <a href=\"agreement.json\">agreement.json</a> and "
+       << "<a href=\"agreement.csv\">agreement.csv</a>.</p>\n<h2>Trackers</h2>\n<table>\n<tr><th>tracker</th><th>frames tracked</th>"
+          "<th>fps</th><th>own report</th></tr>\n";
+  for (const std::string& t : trackers) {
+    const nlohmann::json& info = agreement["trackers"][t];
+    html << "<tr><td>" << Escape(t) << "</td><td>" << JsonText(info["success"]) << " of " << JsonText(info["frames"]) << "</td><td>"
+         << Format(info["fps"].get<double>(), "%.1f") << "</td><td><a href=\"" << Escape(t) << "/report.html\">" << Escape(t)
+         << "/report.html</a></td></tr>\n";
+  }
+  html << "</table>\n<h2>Agreement on the frames both tracked</h2>\n<table>\n<tr><th>pair</th><th>frames</th><th>landmark NME</th>"
+          "<th>procrustes_asym Pearson</th><th>ICC(2,1)</th><th>ICC(3,1)</th><th>bias</th><th>95% limits</th></tr>\n";
+  for (const auto& pair : agreement["pairs"]) {
+    html << "<tr><td>" << Escape(pair["tracker_a"].get<std::string>() + " - " + pair["tracker_b"].get<std::string>()) << "</td><td>"
+         << JsonText(pair["frames"]["both"]) << "</td><td>" << JsonText(pair["landmarks"]["mean_nme"]) << "</td>";
+    if (pair["measures"].contains("procrustes_asym")) {
+      const nlohmann::json& m = pair["measures"]["procrustes_asym"];
+      html << "<td>" << JsonText(m["pearson"]) << "</td><td>" << JsonText(m["icc_2_1"]) << "</td><td>" << JsonText(m["icc_3_1"])
+           << "</td><td>" << JsonText(m["bland_altman"]["bias"]) << "</td><td>" << JsonText(m["bland_altman"]["lower"]) << " to "
+           << JsonText(m["bland_altman"]["upper"]) << "</td>";
+    }
+    html << "</tr>\n";
+  }
+  html << "</table>\n<h2>Plots</h2>\n" << PlotsHtml(result.plots);
+  for (const std::string& note : notes) html << "<p><em>" << Escape(note) << "</em></p>\n";
+  html << "</body></html>\n";
+  result.html = (fs::path(folder) / "report.html").string();
+  WriteHtml(result.html, html.str());
+  for (size_t i = 0; i < notes.size(); ++i) result.note += (i ? "; " : "") + notes[i];
+  return result;
+}
+
 ReportResult WriteReport(const std::string& folder) {
   const std::string summary_path = (fs::path(folder) / "summary.json").string();
   std::ifstream summary_in(summary_path);
@@ -289,9 +434,7 @@ ReportResult WriteReport(const std::string& folder) {
   std::ostringstream html;
   const std::string title = "hemiface: " + fs::path(summary.value("/input/path"_json_pointer, std::string("?"))).filename().string();
   html << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>" << Escape(title) << "</title>\n"
-       << "<style>body{font-family:sans-serif;margin:2em;max-width:1100px}table{border-collapse:collapse;margin:1em 0}"
-          "td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}th{background:#f2f2f2}td:first-child{text-align:left}"
-          "img{max-width:100%}.thumbs img{margin:4px;border:1px solid #999}</style></head><body>\n";
+       << kReportStyle << "</head><body>\n";
   html << "<h1>" << Escape(title) << "</h1>\n<h2>Input and settings</h2>\n<table>\n";
   const nlohmann::json& frames = summary["frames"];
   for (const auto& [key, value] : {std::pair<std::string, std::string>{"input", summary.value("/input/path"_json_pointer, std::string())},
@@ -321,12 +464,7 @@ ReportResult WriteReport(const std::string& folder) {
            << JsonText(r["frames"]) << "</td></tr>\n";
     html << "</table>\n";
   }
-  html << "<h2>Plots</h2>\n";
-  for (const std::string& png : result.plots) {
-    const std::string name = fs::path(png).stem().string();
-    html << "<p><img src=\"plots/" << name << ".png\" alt=\"" << name << "\"><br><a href=\"plots/" << name << ".svg\">" << name
-         << ".svg</a></p>\n";
-  }
+  html << "<h2>Plots</h2>\n" << PlotsHtml(result.plots);
   for (const std::string& note : notes) html << "<p><em>" << Escape(note) << "</em></p>\n";
   if (!thumbs.empty()) {
     html << "<h2>Frames at the highest asymmetry peaks</h2>\n<p>Subject's left side blue, right side orange, midline green.</p>"
@@ -340,9 +478,7 @@ ReportResult WriteReport(const std::string& folder) {
   }
   html << "</body></html>\n";
   result.html = (fs::path(folder) / "report.html").string();
-  std::ofstream out(result.html);
-  out << html.str();
-  if (!out.flush()) throw Error(ErrorKind::kOutput, "cannot write '" + result.html + "'");
+  WriteHtml(result.html, html.str());
   for (size_t i = 0; i < notes.size(); ++i) result.note += (i ? "; " : "") + notes[i];
   return result;
 }

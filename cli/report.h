@@ -11,8 +11,11 @@
 // thumbnails of the frames at the highest asymmetry peaks (at most 4, at least 1 s apart)
 // with the landmarks drawn: the subject's left side blue, right side orange, midline green.
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
+
+#include "framework/frames_csv.h"
 
 namespace hemiface::cli {
 
@@ -32,5 +35,13 @@ std::string FindGnuplot();
 // or Error(kData) for a folder without a readable frames.csv and summary.json,
 // Error(kOutput) when it cannot write.
 ReportResult WriteReport(const std::string& folder);
+
+// The report of a `compare` folder: DIR/plots/asymmetry_by_tracker (procrustes_asym of every
+// tracker over time) and bland_altman_A_B (per pair: difference against mean of the two
+// trackers' procrustes_asym, with the bias and the 95% limits), and DIR/report.html with the
+// trackers' and pairs' tables, the plots, and links to each tracker's own report.
+// `agreement` is agreement.json's content; tables[k] is trackers[k]'s frames.csv.
+ReportResult WriteCompareReport(const std::string& folder, const nlohmann::json& agreement,
+                                const std::vector<std::string>& trackers, const std::vector<FramesTable>& tables);
 
 }  // namespace hemiface::cli

@@ -76,6 +76,17 @@ TEST_CASE("compare: dlib against the replay of its own landmarks agrees perfectl
   CHECK(csv.find("dlib,replay,landmarks_mouth,250,0,") != std::string::npos);
   CHECK(csv.find("dlib,replay,procrustes_asym,250,,1,1,") != std::string::npos);
 
+  // The compare report: the per-tracker asymmetry plot, a Bland-Altman plot, links to each
+  // tracker's own report; every file it names exists.
+  const std::string html = ReadFile(dir + "/cmp/report.html");
+  for (const char* link : {"plots/asymmetry_by_tracker.png", "plots/bland_altman_dlib_replay.png", "plots/bland_altman_dlib_replay.svg",
+                           "dlib/report.html", "replay/report.html", "agreement.json"}) {
+    CAPTURE(link);
+    CHECK(html.find(std::string("\"") + link + "\"") != std::string::npos);
+    CHECK(std::filesystem::exists(dir + "/cmp/" + link));
+  }
+  CHECK(std::filesystem::exists(dir + "/cmp/dlib/plots/asymmetry_by_frame.png"));
+
   // A second run into the same folder needs --overwrite.
   r = RunHemiface("compare " + Demo() + " --trackers dlib,replay --landmarks '" + dir + "/measured/frames.csv' -q --out '" + dir +
                   "/cmp'");
