@@ -8,6 +8,7 @@ hemiface_add_executable(
     measure_command.cc
     measure_run.cc
     option_parsing.cc
+    overlay.cc
     phantom_command.cc
     report.cc
     report_command.cc

@@ -8,6 +8,7 @@
 #include "cli/commands.h"
 #include "cli/measure_run.h"
 #include "cli/option_parsing.h"
+#include "cli/overlay.h"
 #include "cli/report.h"
 #include "framework/errors.h"
 
@@ -24,13 +25,15 @@ void OnInterrupt(int) { g_stop_requested.store(true); }
 int RunMeasure(const std::vector<std::string>& args) {
   MeasureSettings s;
   bool no_report = false;
+  std::string overlay_path;
   po::options_description general("General");
   general.add_options()
       ("help,h", "show this help")
       ("input", po::value(&s.input), "video file, image folder, or (with --tracker replay and no --landmarks) a landmark file")
       ("out,o", po::value(&s.out), "output folder (required): frames.csv, summary.json")
       ("tracker,t", po::value(&s.tracker)->default_value("dlib"), "tracker (see 'hemiface list')")
-      ("no-report", po::bool_switch(&no_report), "no plots, thumbnails or report.html (see 'hemiface report')");
+      ("no-report", po::bool_switch(&no_report), "no plots, thumbnails or report.html (see 'hemiface report')")
+      ("overlay", po::value(&overlay_path), "also write this video (.mp4): the input with landmarks and asymmetry drawn");
   po::options_description options;
   options.add(general).add(RunOptions(&s)).add(TrackerAndMeasureOptions(&s, /*model_option=*/true));
   po::positional_options_description positional;
@@ -80,6 +83,11 @@ int RunMeasure(const std::vector<std::string>& args) {
   std::unique_ptr<VideoSource> source = CreatePrefetchingSource(open_source());
   MeasureRun measure_run(s, s.tracker, measure_names, s.out, trackers, measures, open_source, source->info(), "measure",
                          OptionsToJson(options, vm));
+  if (!overlay_path.empty()) {
+    const fs::path parent = fs::absolute(overlay_path).parent_path();
+    if (!fs::is_directory(parent)) throw Error(ErrorKind::kOutput, "--overlay: folder '" + parent.string() + "' does not exist");
+    if (landmark_only) throw Error(ErrorKind::kUsage, "--overlay needs images; this input has landmarks only");
+  }
   measure_run.Start();
   ProgressPrinter progress(!s.quiet);
   PipelineCallbacks callbacks;
@@ -87,13 +95,22 @@ int RunMeasure(const std::vector<std::string>& args) {
   callbacks.stop_requested = &g_stop_requested;
   std::signal(SIGINT, OnInterrupt);
   std::signal(SIGTERM, OnInterrupt);
-  const PipelineLane lane = measure_run.Lane();
+  PipelineLane lane = measure_run.Lane();
+  std::unique_ptr<OverlayWriter> overlay;
+  if (!overlay_path.empty()) {
+    std::vector<std::vector<std::string>> columns;
+    for (const Measure* m : lane.measures) columns.push_back(m->ColumnNames());
+    overlay = std::make_unique<OverlayWriter>(overlay_path, source->info().fps, measure_run.tracker().scheme(), columns);
+    lane.sinks.push_back(overlay.get());
+  }
   const PipelineStats stats = RunPipeline(*source, *lane.tracker, lane.measures, lane.sinks, callbacks);
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
   progress.Finish();
   const nlohmann::json summary = measure_run.Finish(stats);
+  if (overlay) overlay->Close();
   PrintSummary(summary, s.out);
+  if (overlay) std::cout << "overlay: " << overlay_path << " (" << overlay->frames_written() << " frames)\n";
   if (!no_report && !stats.interrupted) {
     const ReportResult report = WriteReport(s.out);
     std::cout << "report:  " << report.html << " (" << report.plots.size() << " plots, " << report.thumbnails.size()

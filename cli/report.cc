@@ -15,6 +15,7 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
+#include "cli/overlay.h"
 #include "framework/errors.h"
 #include "framework/frames_csv.h"
 #include "framework/landmark_scheme.h"
@@ -147,17 +148,8 @@ std::vector<size_t> PeakRows(const FramesTable& table, int64_t min_gap) {
 // The face of `image` with its landmarks, cut out and scaled to 240 px wide.
 cv::Mat Thumbnail(const cv::Mat& image, const Points& points, const LandmarkScheme& scheme) {
   cv::Mat canvas = image.clone();
-  const std::vector<int> partner = scheme.MirrorPartners();
-  std::vector<cv::Scalar> colour(static_cast<size_t>(points.rows()), cv::Scalar(160, 160, 160));
-  for (const MirrorPair& p : scheme.pairs) {
-    colour[static_cast<size_t>(p.left)] = cv::Scalar(255, 120, 0);   // subject's left: blue (BGR)
-    colour[static_cast<size_t>(p.right)] = cv::Scalar(0, 140, 255);  // subject's right: orange
-  }
-  for (int m : scheme.midline) colour[static_cast<size_t>(m)] = cv::Scalar(0, 200, 0);
+  DrawLandmarks(&canvas, points, scheme);
   const double size = std::max(2.0, (points.colwise().maxCoeff() - points.colwise().minCoeff()).maxCoeff());
-  const int radius = std::max(1, static_cast<int>(std::lround(size / 80)));
-  for (Eigen::Index i = 0; i < points.rows(); ++i)
-    cv::circle(canvas, cv::Point2d(points(i, 0), points(i, 1)), radius, colour[static_cast<size_t>(i)], cv::FILLED, cv::LINE_AA);
   const Eigen::RowVector2d centre = 0.5 * (points.colwise().maxCoeff() + points.colwise().minCoeff());
   const double half = 0.8 * size;
   cv::Rect box(static_cast<int>(centre.x() - half), static_cast<int>(centre.y() - half), static_cast<int>(2 * half),

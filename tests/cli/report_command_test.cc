@@ -4,6 +4,7 @@
 #include <doctest/doctest.h>
 
 #include <filesystem>
+#include <opencv2/videoio.hpp>
 #include <regex>
 
 #include "tests/support/test_support.h"
@@ -72,6 +73,36 @@ TEST_CASE("without gnuplot the report says so and names no plot") {
   CHECK(html.find("gnuplot not found") != std::string::npos);
   for (const std::string& link : Links(html)) CHECK(link.rfind("plots/", 0) != 0);
   CHECK_FALSE(std::filesystem::exists(dir + "/run/plots/asymmetry_by_frame.png"));
+}
+
+TEST_CASE("--overlay writes the input with landmarks coloured by side") {
+  const std::string dir = hemiface::testing::FreshDir("cli_overlay");
+  auto r = RunHemiface("measure " + Demo() + " -q --no-report --overlay '" + dir + "/overlay.mp4' --out '" + dir + "/run'");
+  REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+  CHECK(r.output.find("overlay: " + dir + "/overlay.mp4 (250 frames)") != std::string::npos);
+  const std::vector<hemiface::Points> landmarks = hemiface::testing::ReadFrameLandmarks(dir + "/run/frames.csv");
+  cv::VideoCapture video(dir + "/overlay.mp4", cv::CAP_FFMPEG);
+  REQUIRE(video.isOpened());
+  cv::Mat image;
+  int frames = 0, blue_left = 0, orange_right = 0, checked = 0;
+  while (video.read(image)) {
+    if (frames % 25 == 0 && landmarks[static_cast<size_t>(frames)].rows() == 68) {
+      // Point 45 is on the subject's left (blue dot), 36 on the right (orange dot).
+      const hemiface::Points& p = landmarks[static_cast<size_t>(frames)];
+      const cv::Vec3b left = image.at<cv::Vec3b>(static_cast<int>(std::lround(p(45, 1))), static_cast<int>(std::lround(p(45, 0))));
+      const cv::Vec3b right = image.at<cv::Vec3b>(static_cast<int>(std::lround(p(36, 1))), static_cast<int>(std::lround(p(36, 0))));
+      blue_left += left[0] > left[2] + 60;
+      orange_right += right[2] > right[0] + 60;
+      ++checked;
+    }
+    ++frames;
+  }
+  CHECK(frames == 250);
+  CHECK(checked == 10);
+  CHECK(blue_left == checked);
+  CHECK(orange_right == checked);
+  ExpectOneLineError("measure " + Demo() + " -q --overlay '" + dir + "/absent/o.mp4' --out '" + dir + "/run2'", 5,
+                     "--overlay: folder");
 }
 
 TEST_CASE("report of a folder that is not a measure folder is an input error") {
