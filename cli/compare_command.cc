@@ -173,6 +173,7 @@ int RunCompare(const std::vector<std::string>& args) {
   report["wall_time_s"] = stats.front().wall_s;
   report["status"] = stats.front().interrupted ? "interrupted" : "complete";
   if (!neutral.is_null()) report["neutral"] = neutral;
+  report["tracker_order"] = names;
   report["trackers"] = nlohmann::json::object();
   std::vector<FramesTable> tables;
   for (size_t k = 0; k < runs.size(); ++k) {

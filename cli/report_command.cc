@@ -1,7 +1,11 @@
 // `hemiface report DIR`: plots, thumbnails and report.html of a measure folder, rebuilt from
-// its frames.csv and summary.json.
+// its frames.csv and summary.json; of a compare folder (agreement.json), every tracker's and
+// the comparison's.
 
+#include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
 #include "cli/option_parsing.h"
@@ -9,6 +13,7 @@
 #include "framework/errors.h"
 
 namespace hemiface::cli {
+namespace fs = std::filesystem;
 
 int RunReport(const std::vector<std::string>& args) {
   std::string folder;
@@ -22,14 +27,43 @@ int RunReport(const std::vector<std::string>& args) {
     std::cout << "usage: hemiface report DIR\n\n"
                  "Rebuilds DIR/plots (gnuplot: PNG and SVG), DIR/thumbnails (the frames at the highest asymmetry\n"
                  "peaks, from the input decoded again) and DIR/report.html from DIR/frames.csv and summary.json.\n"
+                 "For a folder written by 'compare', rebuilds every tracker's report and the comparison's.\n"
               << options << "\n";
     return 0;
   }
   if (folder.empty()) throw Error(ErrorKind::kUsage, "missing DIR (see 'hemiface report --help')");
-  const ReportResult report = WriteReport(folder);
-  std::cout << "report:  " << report.html << " (" << report.plots.size() << " plots, " << report.thumbnails.size()
-            << " thumbnails)\n";
-  if (!report.note.empty()) std::cerr << "hemiface: report: " << report.note << "\n";
+  const std::string agreement_path = (fs::path(folder) / "agreement.json").string();
+  if (!fs::exists(agreement_path)) {
+    const ReportResult report = WriteReport(folder);
+    std::cout << "report:  " << report.html << " (" << report.plots.size() << " plots, " << report.thumbnails.size()
+              << " thumbnails)\n";
+    if (!report.note.empty()) std::cerr << "hemiface: report: " << report.note << "\n";
+    return 0;
+  }
+  // A compare folder: every tracker's report, then the comparison's.
+  nlohmann::json agreement;
+  try {
+    std::ifstream in(agreement_path);
+    agreement = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception&) {
+    throw Error(ErrorKind::kData, "'" + agreement_path + "' is not valid JSON");
+  }
+  if (!agreement.contains("tracker_order") || !agreement["tracker_order"].is_array())
+    throw Error(ErrorKind::kData, "'" + agreement_path + "' has no tracker_order (written by an older hemiface?)");
+  std::vector<std::string> names;
+  std::vector<FramesTable> tables;
+  std::string notes;
+  for (const auto& name : agreement["tracker_order"]) {
+    names.push_back(name.get<std::string>());
+    const std::string sub = (fs::path(folder) / names.back()).string();
+    const ReportResult own = WriteReport(sub);
+    if (!own.note.empty() && notes.find(own.note) == std::string::npos) notes += (notes.empty() ? "" : "; ") + own.note;
+    tables.push_back(ReadFramesCsv((fs::path(sub) / "frames.csv").string()));
+  }
+  const ReportResult compared = WriteCompareReport(folder, agreement, names, tables);
+  std::cout << "report:  " << compared.html << " (" << compared.plots.size() << " plots; each tracker's report in its folder)\n";
+  if (!compared.note.empty() && notes.find(compared.note) == std::string::npos) notes += (notes.empty() ? "" : "; ") + compared.note;
+  if (!notes.empty()) std::cerr << "hemiface: report: " << notes << "\n";
   return 0;
 }
 

@@ -87,6 +87,15 @@ TEST_CASE("compare: dlib against the replay of its own landmarks agrees perfectl
   }
   CHECK(std::filesystem::exists(dir + "/cmp/dlib/plots/asymmetry_by_frame.png"));
 
+  // report rebuilds the whole compare folder.
+  std::filesystem::remove_all(dir + "/cmp/plots");
+  std::filesystem::remove(dir + "/cmp/dlib/report.html");
+  const std::string rebuilt = RunHemiface("report '" + dir + "/cmp'").output;
+  CHECK(rebuilt.find("(2 plots; each tracker's report in its folder)") != std::string::npos);  // by tracker, one pair
+  CHECK(ReadFile(dir + "/cmp/report.html") == html);
+  CHECK(std::filesystem::exists(dir + "/cmp/dlib/report.html"));
+  CHECK(std::filesystem::exists(dir + "/cmp/plots/bland_altman_dlib_replay.svg"));
+
   // A second run into the same folder needs --overwrite.
   r = RunHemiface("compare " + Demo() + " --trackers dlib,replay --landmarks '" + dir + "/measured/frames.csv' -q --out '" + dir +
                   "/cmp'");
