@@ -74,12 +74,8 @@ int RunCompare(const std::vector<std::string>& args) {
       ("model-aam", po::value(&model_aam), "AAM model (required with aam)")
       ("model-asm", po::value(&model_asm), "ASM model (required with asm)")
       ("no-report", po::bool_switch(&no_report), "no plots or report.html (the compare report and each tracker's)");
-  po::options_description options;
-  options.add(general).add(RunOptions(&s)).add(TrackerAndMeasureOptions(&s, /*model_option=*/false));
-  po::positional_options_description positional;
-  positional.add("input", 1);
   po::variables_map vm;
-  ParseStrict("compare", args, options, positional, &vm);
+  const po::options_description options = ParseRunCommand("compare", general, &s, /*model_option=*/false, args, &vm);
   if (vm.count("help")) {
     std::cout << "usage: hemiface compare INPUT --trackers dlib,aam,asm [--model-aam M] [--model-asm M] --out DIR\n\n"
                  "Decodes INPUT once and runs every tracker on each frame (in parallel), with the same measures.\n"

@@ -34,12 +34,8 @@ int RunMeasure(const std::vector<std::string>& args) {
       ("tracker,t", po::value(&s.tracker)->default_value("dlib"), "tracker (see 'hemiface list')")
       ("no-report", po::bool_switch(&no_report), "no plots, thumbnails or report.html (see 'hemiface report')")
       ("overlay", po::value(&overlay_path), "also write this video (.mp4): the input with landmarks and asymmetry drawn");
-  po::options_description options;
-  options.add(general).add(RunOptions(&s)).add(TrackerAndMeasureOptions(&s, /*model_option=*/true));
-  po::positional_options_description positional;
-  positional.add("input", 1);
   po::variables_map vm;
-  ParseStrict("measure", args, options, positional, &vm);
+  const po::options_description options = ParseRunCommand("measure", general, &s, /*model_option=*/true, args, &vm);
   if (vm.count("help")) {
     std::cout << "usage: hemiface measure INPUT --out DIR [options]\n\n"
                  "Tracks the face in every frame of INPUT and writes per-frame landmarks and asymmetry\n"

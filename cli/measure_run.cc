@@ -35,6 +35,17 @@ po::options_description RunOptions(MeasureSettings* s) {
   return run;
 }
 
+po::options_description ParseRunCommand(const std::string& command, const po::options_description& general,
+                                        MeasureSettings* s, bool model_option, const std::vector<std::string>& args,
+                                        po::variables_map* vm) {
+  po::options_description options;
+  options.add(general).add(RunOptions(s)).add(TrackerAndMeasureOptions(s, model_option));
+  po::positional_options_description positional;
+  positional.add("input", 1);
+  ParseStrict(command, args, options, positional, vm);
+  return options;
+}
+
 po::options_description TrackerAndMeasureOptions(MeasureSettings* s, bool model_option) {
   DlibTrackerOptions& d = s->tracker_config.dlib;
   po::options_description detection("Trackers dlib, aam and asm: model and face detection");

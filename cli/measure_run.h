@@ -39,6 +39,13 @@ struct MeasureSettings {
 // --overwrite, --quiet.
 po::options_description RunOptions(MeasureSettings* s);
 
+// Parses a run command's args: its own `general` options, RunOptions and
+// TrackerAndMeasureOptions; INPUT positional. Returns all the options (for --help and
+// summary.json).
+po::options_description ParseRunCommand(const std::string& command, const po::options_description& general,
+                                        MeasureSettings* s, bool model_option, const std::vector<std::string>& args,
+                                        po::variables_map* vm);
+
 // The option groups of the trackers and the measures. `model_option`: whether the single
 // --model of measure is offered (compare has one per tracker instead).
 po::options_description TrackerAndMeasureOptions(MeasureSettings* s, bool model_option);

@@ -193,6 +193,25 @@ void WriteHtml(const std::string& path, const std::string& html) {
   if (!out.flush()) throw Error(ErrorKind::kOutput, "cannot write '" + path + "'");
 }
 
+// Each (name, gnuplot body) through gnuplot into `dir`; the PNGs made go to result->plots,
+// failures and a missing gnuplot to *notes.
+void RunPlots(const std::vector<std::pair<std::string, std::string>>& plots, const std::string& dir, ReportResult* result,
+              std::vector<std::string>* notes) {
+  const std::string gnuplot = FindGnuplot();
+  if (gnuplot.empty()) {
+    notes->push_back("gnuplot not found (install gnuplot-nox, or set HEMIFACE_GNUPLOT): no plots");
+    return;
+  }
+  for (const auto& [name, body] : plots) {
+    std::string error;
+    if (Plot(gnuplot, dir, name, body, &error)) {
+      result->plots.push_back((fs::path(dir) / (name + ".png")).string());
+    } else {
+      notes->push_back(error);
+    }
+  }
+}
+
 std::string PlotsHtml(const std::vector<std::string>& plots) {
   std::string html;
   for (const std::string& png : plots) {
@@ -272,19 +291,7 @@ ReportResult WriteCompareReport(const std::string& folder, const nlohmann::json&
                                  " with lines dt 2 lc rgb 'red' title '95% limits', " + upper +
                                  " with lines dt 2 lc rgb 'red' notitle");
   }
-  const std::string gnuplot = FindGnuplot();
-  if (gnuplot.empty()) {
-    notes.push_back("gnuplot not found (install gnuplot-nox, or set HEMIFACE_GNUPLOT): no plots");
-  } else {
-    for (const auto& [name, body] : plots) {
-      std::string error;
-      if (Plot(gnuplot, plots_dir.string(), name, body, &error)) {
-        result.plots.push_back((plots_dir / (name + ".png")).string());
-      } else {
-        notes.push_back(error);
-      }
-    }
-  }
+  RunPlots(plots, plots_dir.string(), &result, &notes);
   std::ostringstream html;
   const std::string title = "hemiface compare: " + fs::path(agreement.value("/input/path"_json_pointer, std::string("?"))).filename().string();
   html << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>" << Escape(title) << "</title>\n" << kReportStyle
@@ -341,7 +348,6 @@ ReportResult WriteReport(const std::string& folder) {
   fs::create_directories(plots_dir, ec);
   if (ec) throw Error(ErrorKind::kOutput, "cannot create '" + plots_dir.string() + "'");
   const Series series = WriteSeries(table, fps, (plots_dir / "series.tsv").string());
-  const std::string gnuplot = FindGnuplot();
   auto has = [&](const std::string& c) { return series.column.count(c) > 0 && series.count.count(c) > 0; };
   auto col = [&](const std::string& c) { return std::to_string(series.column.at(c)); };
   const std::string x_label = fps > 0 ? "time (s)" : "frame";
@@ -375,19 +381,8 @@ ReportResult WriteReport(const std::string& folder) {
                                                     col("movement") + ":" + col("procrustes_asym") +
                                                     " with points pt 7 ps 0.4 lc rgb '#404040' title 'frames'");
   }
-  if (gnuplot.empty()) {
-    notes.push_back("gnuplot not found (install gnuplot-nox, or set HEMIFACE_GNUPLOT): no plots");
-  } else {
-    for (const auto& [name, body] : plots) {
-      std::string error;
-      if (Plot(gnuplot, plots_dir.string(), name, body, &error)) {
-        result.plots.push_back((plots_dir / (name + ".png")).string());
-      } else {
-        notes.push_back(error);
-      }
-    }
-    if (plots.empty()) notes.push_back("no plotted column has values (no tracked frame?)");
-  }
+  RunPlots(plots, plots_dir.string(), &result, &notes);
+  if (plots.empty()) notes.push_back("no plotted column has values (no tracked frame?)");
 
   // Thumbnails of the asymmetry peaks, from the input decoded again.
   const std::vector<size_t> peaks = PeakRows(table, std::max<int64_t>(1, static_cast<int64_t>(std::lround(fps > 0 ? fps : 1))));
