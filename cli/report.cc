@@ -66,6 +66,14 @@ std::string ShellQuoted(const std::string& text) {
   return out + "'";
 }
 
+// "procrustes, texture, ..." from summary.json's measures.
+std::string MeasureNames(const nlohmann::json& summary) {
+  std::string names;
+  if (summary.contains("measures") && summary["measures"].is_array())
+    for (const auto& m : summary["measures"]) names += (names.empty() ? "" : ", ") + m.value("name", std::string("?"));
+  return names;
+}
+
 struct Series {
   std::map<std::string, int> column;  // name -> 1-based column in series.tsv
   std::map<std::string, int64_t> count;
@@ -429,6 +437,8 @@ ReportResult WriteReport(const std::string& folder) {
                                    {"tracked", frames.is_object() ? JsonText(frames["success"]) : "?"},
                                    {"fps of the input", JsonText(summary["input"]["fps"])},
                                    {"tracker", JsonText(summary["tracker"]["name"])},
+                                   {"model", summary.value("/tracker/settings/model_path"_json_pointer, std::string("-"))},
+                                   {"measures", MeasureNames(summary)},
                                    {"status", JsonText(summary["status"])},
                                    {"hemiface", JsonText(summary["hemiface_version"])},
                                    {"started", JsonText(summary["started"])}})
