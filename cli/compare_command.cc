@@ -214,16 +214,8 @@ int RunCompare(const std::vector<std::string>& args) {
   }
   std::cout << "results: " << agreement_json << "\n         " << agreement_csv << "\n";
   if (!no_report && !stats.front().interrupted) {
-    std::string notes;
-    for (const auto& run : runs) {
-      const ReportResult own = WriteReport(run->out());
-      if (!own.note.empty() && notes.find(own.note) == std::string::npos) notes += (notes.empty() ? "" : "; ") + own.note;
-    }
     const ReportResult compared = WriteCompareReport(s.out, report, names, tables);
-    std::cout << "report:  " << compared.html << " (" << compared.plots.size() << " plots; each tracker's report in its folder)\n";
-    if (!compared.note.empty() && notes.find(compared.note) == std::string::npos)
-      notes += (notes.empty() ? "" : "; ") + compared.note;
-    if (!notes.empty()) std::cerr << "hemiface: report: " << notes << "\n";
+    PrintReport(compared, std::to_string(compared.plots.size()) + " plots; each tracker's report in its folder");
   }
   if (stats.front().interrupted) {
     std::cerr << "hemiface: interrupted after " << stats.front().frames << " frames; results so far are in '" << s.out << "'\n";

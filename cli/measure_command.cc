@@ -109,9 +109,7 @@ int RunMeasure(const std::vector<std::string>& args) {
   if (overlay) std::cout << "overlay: " << overlay_path << " (" << overlay->frames_written() << " frames)\n";
   if (!no_report && !stats.interrupted) {
     const ReportResult report = WriteReport(s.out);
-    std::cout << "report:  " << report.html << " (" << report.plots.size() << " plots, " << report.thumbnails.size()
-              << " thumbnails)\n";
-    if (!report.note.empty()) std::cerr << "hemiface: report: " << report.note << "\n";
+    PrintReport(report, std::to_string(report.plots.size()) + " plots, " + std::to_string(report.thumbnails.size()) + " thumbnails");
   }
   if (stats.interrupted) {
     std::cerr << "hemiface: interrupted after " << stats.frames << " frames; results so far are in '" << s.out << "'\n";

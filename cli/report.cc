@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -220,6 +221,14 @@ void RunPlots(const std::vector<std::pair<std::string, std::string>>& plots, con
   }
 }
 
+fs::path CreatePlotsDir(const std::string& folder) {
+  const fs::path dir = fs::path(folder) / "plots";
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw Error(ErrorKind::kOutput, "cannot create '" + dir.string() + "'");
+  return dir;
+}
+
 std::string PlotsHtml(const std::vector<std::string>& plots) {
   std::string html;
   for (const std::string& png : plots) {
@@ -236,10 +245,11 @@ ReportResult WriteCompareReport(const std::string& folder, const nlohmann::json&
                                 const std::vector<std::string>& trackers, const std::vector<FramesTable>& tables) {
   ReportResult result;
   std::vector<std::string> notes;
-  const fs::path plots_dir = fs::path(folder) / "plots";
-  std::error_code ec;
-  fs::create_directories(plots_dir, ec);
-  if (ec) throw Error(ErrorKind::kOutput, "cannot create '" + plots_dir.string() + "'");
+  for (const std::string& t : trackers) {
+    const ReportResult own = WriteReport((fs::path(folder) / t).string());
+    if (!own.note.empty() && std::find(notes.begin(), notes.end(), own.note) == notes.end()) notes.push_back(own.note);
+  }
+  const fs::path plots_dir = CreatePlotsDir(folder);
   const double fps = agreement.value("/input/fps"_json_pointer, 0.0);
   std::vector<std::pair<std::string, std::string>> plots;
   // procrustes_asym of every tracker by frame index (rows of the first table).
@@ -300,6 +310,11 @@ ReportResult WriteCompareReport(const std::string& folder, const nlohmann::json&
                                  " with lines dt 2 lc rgb 'red' notitle");
   }
   RunPlots(plots, plots_dir.string(), &result, &notes);
+  // One note for a missing gnuplot, not one per report.
+  std::vector<std::string> unique_notes;
+  for (const std::string& n : notes)
+    if (std::find(unique_notes.begin(), unique_notes.end(), n) == unique_notes.end()) unique_notes.push_back(n);
+  notes = unique_notes;
   std::ostringstream html;
   const std::string title = "hemiface compare: " + fs::path(agreement.value("/input/path"_json_pointer, std::string("?"))).filename().string();
   html << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>" << Escape(title) << "</title>\n" << kReportStyle
@@ -351,10 +366,8 @@ ReportResult WriteReport(const std::string& folder) {
 
   ReportResult result;
   std::vector<std::string> notes;
-  const fs::path plots_dir = fs::path(folder) / "plots";
+  const fs::path plots_dir = CreatePlotsDir(folder);
   std::error_code ec;
-  fs::create_directories(plots_dir, ec);
-  if (ec) throw Error(ErrorKind::kOutput, "cannot create '" + plots_dir.string() + "'");
   const Series series = WriteSeries(table, fps, (plots_dir / "series.tsv").string());
   auto has = [&](const std::string& c) { return series.column.count(c) > 0 && series.count.count(c) > 0; };
   auto col = [&](const std::string& c) { return std::to_string(series.column.at(c)); };
@@ -478,6 +491,11 @@ ReportResult WriteReport(const std::string& folder) {
   WriteHtml(result.html, html.str());
   for (size_t i = 0; i < notes.size(); ++i) result.note += (i ? "; " : "") + notes[i];
   return result;
+}
+
+void PrintReport(const ReportResult& report, const std::string& detail) {
+  std::cout << "report:  " << report.html << " (" << detail << ")\n";
+  if (!report.note.empty()) std::cerr << "hemiface: report: " << report.note << "\n";
 }
 
 }  // namespace hemiface::cli

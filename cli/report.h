@@ -36,12 +36,16 @@ std::string FindGnuplot();
 // Error(kOutput) when it cannot write.
 ReportResult WriteReport(const std::string& folder);
 
-// The report of a `compare` folder: DIR/plots/asymmetry_by_tracker (procrustes_asym of every
+// The report of a `compare` folder: first every tracker's own report (WriteReport of
+// DIR/TRACKER; their notes join this one's), then DIR/plots/asymmetry_by_tracker (procrustes_asym of every
 // tracker over time) and bland_altman_A_B (per pair: difference against mean of the two
 // trackers' procrustes_asym, with the bias and the 95% limits), and DIR/report.html with the
 // trackers' and pairs' tables, the plots, and links to each tracker's own report.
 // `agreement` is agreement.json's content; tables[k] is trackers[k]'s frames.csv.
 ReportResult WriteCompareReport(const std::string& folder, const nlohmann::json& agreement,
                                 const std::vector<std::string>& trackers, const std::vector<FramesTable>& tables);
+
+// "report:  PATH (DETAIL)" on stdout, and the note, if any, as "hemiface: report: ..." on stderr.
+void PrintReport(const ReportResult& report, const std::string& detail);
 
 }  // namespace hemiface::cli

@@ -35,9 +35,7 @@ int RunReport(const std::vector<std::string>& args) {
   const std::string agreement_path = (fs::path(folder) / "agreement.json").string();
   if (!fs::exists(agreement_path)) {
     const ReportResult report = WriteReport(folder);
-    std::cout << "report:  " << report.html << " (" << report.plots.size() << " plots, " << report.thumbnails.size()
-              << " thumbnails)\n";
-    if (!report.note.empty()) std::cerr << "hemiface: report: " << report.note << "\n";
+    PrintReport(report, std::to_string(report.plots.size()) + " plots, " + std::to_string(report.thumbnails.size()) + " thumbnails");
     return 0;
   }
   // A compare folder: every tracker's report, then the comparison's.
@@ -52,18 +50,12 @@ int RunReport(const std::vector<std::string>& args) {
     throw Error(ErrorKind::kData, "'" + agreement_path + "' has no tracker_order (written by an older hemiface?)");
   std::vector<std::string> names;
   std::vector<FramesTable> tables;
-  std::string notes;
   for (const auto& name : agreement["tracker_order"]) {
     names.push_back(name.get<std::string>());
-    const std::string sub = (fs::path(folder) / names.back()).string();
-    const ReportResult own = WriteReport(sub);
-    if (!own.note.empty() && notes.find(own.note) == std::string::npos) notes += (notes.empty() ? "" : "; ") + own.note;
-    tables.push_back(ReadFramesCsv((fs::path(sub) / "frames.csv").string()));
+    tables.push_back(ReadFramesCsv((fs::path(folder) / names.back() / "frames.csv").string()));
   }
   const ReportResult compared = WriteCompareReport(folder, agreement, names, tables);
-  std::cout << "report:  " << compared.html << " (" << compared.plots.size() << " plots; each tracker's report in its folder)\n";
-  if (!compared.note.empty() && notes.find(compared.note) == std::string::npos) notes += (notes.empty() ? "" : "; ") + compared.note;
-  if (!notes.empty()) std::cerr << "hemiface: report: " << notes << "\n";
+  PrintReport(compared, std::to_string(compared.plots.size()) + " plots; each tracker's report in its folder");
   return 0;
 }
 
