@@ -2,6 +2,7 @@ hemiface_add_executable(
   NAME hemiface
   SRCS
     compare_command.cc
+    eval_command.cc
     json_file.cc
     list_command.cc
     main.cc

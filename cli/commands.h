@@ -8,6 +8,7 @@
 namespace hemiface::cli {
 
 int RunCompare(const std::vector<std::string>& args);
+int RunEval(const std::vector<std::string>& args);
 int RunMeasure(const std::vector<std::string>& args);
 int RunList(const std::vector<std::string>& args);
 int RunPhantom(const std::vector<std::string>& args);

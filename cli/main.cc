@@ -20,6 +20,8 @@ constexpr const char* kUsage =
     "  compare INPUT --trackers dlib,aam,... --out DIR\n"
     "                            every tracker on the same frames, and how well they agree\n"
     "  report DIR                plots, thumbnails and report.html of a measure folder, rebuilt\n"
+    "  eval --tracker T --images DIR --out OUT\n"
+    "                            landmark accuracy (NME) on photos with .pts ground truth\n"
     "  phantom --out DIR         a validation video from a face photo, with known, injected asymmetry\n"
     "  select-frames VIDEO --count N --out DIR [--annotate dlib]\n"
     "                            keyframes for a person-specific model, optionally annotated\n"
@@ -48,11 +50,12 @@ int main(int argc, char** argv) {
     if (command == "measure") return hemiface::cli::RunMeasure(args);
     if (command == "compare") return hemiface::cli::RunCompare(args);
     if (command == "report") return hemiface::cli::RunReport(args);
+    if (command == "eval") return hemiface::cli::RunEval(args);
     if (command == "phantom") return hemiface::cli::RunPhantom(args);
     if (command == "select-frames") return hemiface::cli::RunSelectFrames(args);
     if (command == "train") return hemiface::cli::RunTrain(args);
     if (command == "list") return hemiface::cli::RunList(args);
-    throw hemiface::Error(hemiface::ErrorKind::kUsage, "unknown command '" + command + "'; known: compare, list, measure, phantom, report, select-frames, train");
+    throw hemiface::Error(hemiface::ErrorKind::kUsage, "unknown command '" + command + "'; known: compare, eval, list, measure, phantom, report, select-frames, train");
   } catch (const hemiface::Error& e) {
     std::cerr << "hemiface: " << e.what() << "\n";
     return hemiface::ExitCode(e.kind());

@@ -202,25 +202,6 @@ void WriteHtml(const std::string& path, const std::string& html) {
   if (!out.flush()) throw Error(ErrorKind::kOutput, "cannot write '" + path + "'");
 }
 
-// Each (name, gnuplot body) through gnuplot into `dir`; the PNGs made go to result->plots,
-// failures and a missing gnuplot to *notes.
-void RunPlots(const std::vector<std::pair<std::string, std::string>>& plots, const std::string& dir, ReportResult* result,
-              std::vector<std::string>* notes) {
-  const std::string gnuplot = FindGnuplot();
-  if (gnuplot.empty()) {
-    notes->push_back("gnuplot not found (install gnuplot-nox, or set HEMIFACE_GNUPLOT): no plots");
-    return;
-  }
-  for (const auto& [name, body] : plots) {
-    std::string error;
-    if (Plot(gnuplot, dir, name, body, &error)) {
-      result->plots.push_back((fs::path(dir) / (name + ".png")).string());
-    } else {
-      notes->push_back(error);
-    }
-  }
-}
-
 fs::path CreatePlotsDir(const std::string& folder) {
   const fs::path dir = fs::path(folder) / "plots";
   std::error_code ec;
@@ -309,7 +290,7 @@ ReportResult WriteCompareReport(const std::string& folder, const nlohmann::json&
                                  " with lines dt 2 lc rgb 'red' title '95% limits', " + upper +
                                  " with lines dt 2 lc rgb 'red' notitle");
   }
-  RunPlots(plots, plots_dir.string(), &result, &notes);
+  RunGnuplot(plots, plots_dir.string(), &result, &notes);
   // One note for a missing gnuplot, not one per report.
   std::vector<std::string> unique_notes;
   for (const std::string& n : notes)
@@ -402,7 +383,7 @@ ReportResult WriteReport(const std::string& folder) {
                                                     col("movement") + ":" + col("procrustes_asym") +
                                                     " with points pt 7 ps 0.4 lc rgb '#404040' title 'frames'");
   }
-  RunPlots(plots, plots_dir.string(), &result, &notes);
+  RunGnuplot(plots, plots_dir.string(), &result, &notes);
   if (plots.empty()) notes.push_back("no plotted column has values (no tracked frame?)");
 
   // Thumbnails of the asymmetry peaks, from the input decoded again.
@@ -491,6 +472,23 @@ ReportResult WriteReport(const std::string& folder) {
   WriteHtml(result.html, html.str());
   for (size_t i = 0; i < notes.size(); ++i) result.note += (i ? "; " : "") + notes[i];
   return result;
+}
+
+void RunGnuplot(const std::vector<std::pair<std::string, std::string>>& plots, const std::string& dir, ReportResult* result,
+                std::vector<std::string>* notes) {
+  const std::string gnuplot = FindGnuplot();
+  if (gnuplot.empty()) {
+    notes->push_back("gnuplot not found (install gnuplot-nox, or set HEMIFACE_GNUPLOT): no plots");
+    return;
+  }
+  for (const auto& [name, body] : plots) {
+    std::string error;
+    if (Plot(gnuplot, dir, name, body, &error)) {
+      result->plots.push_back((fs::path(dir) / (name + ".png")).string());
+    } else {
+      notes->push_back(error);
+    }
+  }
 }
 
 void PrintReport(const ReportResult& report, const std::string& detail) {

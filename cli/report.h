@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "framework/frames_csv.h"
@@ -44,6 +45,12 @@ ReportResult WriteReport(const std::string& folder);
 // `agreement` is agreement.json's content; tables[k] is trackers[k]'s frames.csv.
 ReportResult WriteCompareReport(const std::string& folder, const nlohmann::json& agreement,
                                 const std::vector<std::string>& trackers, const std::vector<FramesTable>& tables);
+
+// Each (name, gnuplot script body) through gnuplot in `dir`, writing NAME.png and NAME.svg
+// there (the script reads its data files from `dir`); the PNGs made are added to
+// report->plots, failures and a missing gnuplot to *notes.
+void RunGnuplot(const std::vector<std::pair<std::string, std::string>>& plots, const std::string& dir, ReportResult* report,
+                std::vector<std::string>* notes);
 
 // "report:  PATH (DETAIL)" on stdout, and the note, if any, as "hemiface: report: ..." on stderr.
 void PrintReport(const ReportResult& report, const std::string& detail);

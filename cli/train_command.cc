@@ -137,15 +137,10 @@ int RunTrain(const std::vector<std::string>& args) {
   std::vector<cv::Mat> images;
   std::vector<Points> shapes;
   int without_pts = 0;
-  for (const std::string& path : ListImageFiles(s.images)) {
-    const std::string pts = (fs::path(path).parent_path() / fs::path(path).stem()).string() + ".pts";
-    if (!fs::exists(pts)) {
-      ++without_pts;
-      continue;
-    }
-    cv::Mat image = cv::imread(path, cv::IMREAD_COLOR);
-    if (image.empty()) throw Error(ErrorKind::kInput, "cannot read image '" + path + "'");
-    shapes.push_back(ReadPts(pts, scheme.num_points));
+  for (const AnnotatedImage& annotated : ListAnnotatedImages(s.images, &without_pts)) {
+    cv::Mat image = cv::imread(annotated.image, cv::IMREAD_COLOR);
+    if (image.empty()) throw Error(ErrorKind::kInput, "cannot read image '" + annotated.image + "'");
+    shapes.push_back(ReadPts(annotated.pts, scheme.num_points));
     images.push_back(std::move(image));
   }
   if (images.size() < 2)

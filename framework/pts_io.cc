@@ -1,11 +1,14 @@
 #include "framework/pts_io.h"
 
+#include <filesystem>
+
 #include <fstream>
 #include <sstream>
 #include <vector>
 
 #include "framework/csv.h"
 #include "framework/errors.h"
+#include "framework/video_source.h"
 
 namespace hemiface {
 
@@ -75,6 +78,21 @@ void WritePts(const std::string& path, const Points& points) {
   for (Eigen::Index i = 0; i < points.rows(); ++i) out << points(i, 0) + 1.0 << ' ' << points(i, 1) + 1.0 << '\n';
   out << "}\n";
   if (!out) throw Error(ErrorKind::kOutput, "cannot write landmark file '" + path + "'");
+}
+
+std::vector<AnnotatedImage> ListAnnotatedImages(const std::string& directory, int* without_pts) {
+  std::vector<AnnotatedImage> out;
+  int missing = 0;
+  for (const std::string& path : ListImageFiles(directory)) {
+    const std::string pts = (std::filesystem::path(path).parent_path() / std::filesystem::path(path).stem()).string() + ".pts";
+    if (std::filesystem::exists(pts)) {
+      out.push_back({path, pts});
+    } else {
+      ++missing;
+    }
+  }
+  if (without_pts) *without_pts = missing;
+  return out;
 }
 
 }  // namespace hemiface

@@ -12,6 +12,7 @@
 // file of bare "x y" lines is accepted too.
 
 #include <string>
+#include <vector>
 
 #include "framework/landmarks.h"
 
@@ -23,5 +24,14 @@ Points ReadPts(const std::string& path, int expected_points = -1);
 
 // Throws Error(kOutput) on failure.
 void WritePts(const std::string& path, const Points& points);
+
+// An image and its ground truth beside it (NAME.jpg and NAME.pts).
+struct AnnotatedImage {
+  std::string image, pts;
+};
+
+// The images of `directory` (ListImageFiles, in name order) that have a same-named .pts file
+// beside them; *without_pts (if given) counts those that have none.
+std::vector<AnnotatedImage> ListAnnotatedImages(const std::string& directory, int* without_pts = nullptr);
 
 }  // namespace hemiface
