@@ -105,10 +105,14 @@ void AsmModel::SampleProfile(const cv::Mat& level, const Eigen::RowVector2d& poi
 double AsmModel::Distance(int level, int point, const float* profile) const {
   const AsmLevel& l = levels_[static_cast<size_t>(level)];
   const int d = profile_length();
-  Eigen::VectorXf g = Eigen::Map<const Eigen::VectorXf>(profile, d);
+  // Called for every candidate offset of every landmark: vectors of at most 25 values
+  // (profile_half_length <= 12) on the stack, not the heap.
+  using Profile = Eigen::Matrix<float, Eigen::Dynamic, 1, 0, 25, 1>;
+  Profile g = Eigen::Map<const Eigen::VectorXf>(profile, d);
   NormaliseProfile(g.data(), d);
   g -= l.profile_mean.col(point);
-  return static_cast<double>(g.dot(l.profile_inverse_covariance.middleCols(static_cast<Eigen::Index>(point) * d, d) * g));
+  const Profile sg = l.profile_inverse_covariance.middleCols(static_cast<Eigen::Index>(point) * d, d) * g;
+  return static_cast<double>(g.dot(sg));
 }
 
 double AsmModel::MeanDistance(const cv::Mat& level_image, int level, const Points& shape) const {
