@@ -34,3 +34,13 @@ hemiface_add_executable(
     facemark_aam_peer.cc
   LINK hemiface_backends opencv_face opencv_objdetect
 )
+
+# Runs the hemiface executable of this build as a child process: its path is compiled in, and
+# building the benchmark builds it.
+hemiface_add_executable(
+  NAME hemiface_long_input_memory_bench
+  SRCS long_input_memory_bench.cc
+  LINK hemiface_framework nlohmann_json::nlohmann_json
+)
+target_compile_definitions(hemiface_long_input_memory_bench PRIVATE HEMIFACE_BINARY="$<TARGET_FILE:hemiface>")
+add_dependencies(hemiface_long_input_memory_bench hemiface)
