@@ -11,6 +11,7 @@ namespace {
 
 constexpr const char* kSchemeMagic = "hemiface-scheme";
 constexpr int kSchemeVersion = 1;
+constexpr int kMaxSchemePoints = 100000;
 
 std::vector<int> Range(int first, int last) {
   std::vector<int> v(static_cast<size_t>(last - first + 1));
@@ -25,7 +26,9 @@ bool LandmarkScheme::Check(std::string* error) const {
     if (error) *error = "scheme '" + name + "': " + what;
     return false;
   };
-  if (num_points <= 0) return fail("num_points must be > 0");
+  // The bound keeps a corrupt count from allocating gigabytes below; shape models allow as many.
+  if (num_points <= 0 || num_points > kMaxSchemePoints)
+    return fail("num_points must be in [1, " + std::to_string(kMaxSchemePoints) + "], got " + std::to_string(num_points));
   auto in_range = [&](int i) { return i >= 0 && i < num_points; };
   std::vector<int> uses(static_cast<size_t>(num_points), 0);
   for (const MirrorPair& p : pairs) {
@@ -125,6 +128,10 @@ LandmarkScheme LandmarkScheme::IBug68() {
 LandmarkScheme LoadLandmarkScheme(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw Error(ErrorKind::kInput, "cannot read scheme file '" + path + "'");
+  return LoadLandmarkScheme(in, path);
+}
+
+LandmarkScheme LoadLandmarkScheme(std::istream& in, const std::string& path) {
   nlohmann::json j;
   try {
     in >> j;

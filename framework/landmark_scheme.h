@@ -6,6 +6,7 @@
 // In the built-in iBUG 68 scheme (0-based indices), points 36-41 are the subject's RIGHT
 // eye and 42-47 the subject's LEFT eye; jaw point 0 is on the subject's right, 16 on the left.
 
+#include <istream>
 #include <map>
 
 #include "framework/landmarks.h"
@@ -33,8 +34,9 @@ class LandmarkScheme {
   // height 0), the canonical frontal frame of texture measures. Empty when the scheme has none.
   Points reference_shape;
 
-  // True when every point index is in range, every point is in at most one pair or the
-  // midline, and the normalisation points are set. Otherwise names the problem in *error.
+  // True when num_points is in [1, 100000], every point index is in range, every point is in
+  // at most one pair or the midline, and the normalisation points are set. Otherwise names
+  // the problem in *error.
   bool Check(std::string* error) const;
 
   // Mirror partner of every point (itself for midline points, -1 when unpaired).
@@ -55,6 +57,8 @@ class LandmarkScheme {
 //    "normalisation": [a, b], "reference_shape": [[x, y], ...] (optional)}
 // Indices are 0-based. Throws Error(kData) naming the problem; Error(kInput) if unreadable.
 LandmarkScheme LoadLandmarkScheme(const std::string& path);
+// The same from a stream; `name` stands for the file in messages.
+LandmarkScheme LoadLandmarkScheme(std::istream& in, const std::string& name);
 void SaveLandmarkScheme(const LandmarkScheme& scheme, const std::string& path);
 
 // "ibug68" gives the built-in scheme; anything else is read as a scheme file.

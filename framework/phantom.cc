@@ -19,6 +19,7 @@ constexpr double kPi = 3.14159265358979323846;
 // Segment boundaries are sums of decimal durations, so t = k / fps lands on a boundary only
 // up to rounding; this tolerance puts such a frame into the segment that starts there.
 constexpr double kTimeTolerance = 1e-9;
+constexpr double kMaxPhantomFrames = 1e8;
 
 const std::map<std::string, PhantomExpression>& Expressions() {
   static const std::map<std::string, PhantomExpression> expressions = {
@@ -216,6 +217,13 @@ PhantomScript ParsePhantomScript(const std::string& text, const std::string& sou
   }
   if (script.segments.empty())
     throw Error(ErrorKind::kData, "'" + source_name + "': no segments, so the total duration is 0 s");
+  // FrameCount casts to int64, undefined beyond its range; no phantom needs this many frames.
+  if (!(script.DurationSeconds() * script.fps <= kMaxPhantomFrames)) {
+    std::ostringstream what;
+    what << "'" << source_name << "': the total duration " << script.DurationSeconds() << " s at " << script.fps
+         << " fps is more than " << kMaxPhantomFrames << " frames";
+    throw Error(ErrorKind::kData, what.str());
+  }
   if (script.FrameCount() < 1) {
     std::ostringstream what;
     what << "'" << source_name << "': the total duration " << script.DurationSeconds() << " s at " << script.fps

@@ -76,7 +76,8 @@ extern const char* const kDefaultPhantomScript;
 // Parses script text; `source_name` names it in messages. Throws Error(kData)
 // "'FILE' line N: ..." for an unknown expression, key or side, a malformed or out-of-range
 // number, a key the expression does not take, a missing or repeated fps, and
-// "'FILE': ..." for a script without segments or shorter than one frame.
+// "'FILE': ..." for a script without segments, shorter than one frame or longer than 10^8
+// frames.
 PhantomScript ParsePhantomScript(const std::string& text, const std::string& source_name);
 
 // Reads and parses a script file. Throws Error(kInput) if unreadable, else as above.

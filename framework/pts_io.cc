@@ -1,8 +1,9 @@
 #include "framework/pts_io.h"
 
+#include <cmath>
 #include <filesystem>
-
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <vector>
 
@@ -15,6 +16,10 @@ namespace hemiface {
 Points ReadPts(const std::string& path, int expected_points) {
   std::ifstream in(path);
   if (!in) throw Error(ErrorKind::kInput, "cannot read landmark file '" + path + "'");
+  return ReadPts(in, path, expected_points);
+}
+
+Points ReadPts(std::istream& in, const std::string& path, int expected_points) {
   auto fail = [&](int line, const std::string& what) {
     return Error(ErrorKind::kData, "'" + path + "' line " + std::to_string(line) + ": " + what);
   };
@@ -33,7 +38,9 @@ Points ReadPts(const std::string& path, int expected_points) {
       std::string count;
       tokens >> count;
       double n = 0;
-      if (!ParseFiniteDouble(count, &n) || n <= 0 || n != static_cast<int>(n)) throw fail(line_number, "bad n_points '" + count + "'");
+      // Range first: casting a double beyond int's range is undefined.
+      if (!ParseFiniteDouble(count, &n) || !(n > 0 && n <= std::numeric_limits<int>::max()) || n != std::floor(n))
+        throw fail(line_number, "bad n_points '" + count + "'");
       declared = static_cast<int>(n);
       continue;
     }

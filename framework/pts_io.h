@@ -11,6 +11,7 @@
 // works in 0-based coordinates, so ReadPts subtracts 1 and WritePts adds 1. A headerless
 // file of bare "x y" lines is accepted too.
 
+#include <istream>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,8 @@ namespace hemiface {
 // Throws Error(kInput) if unreadable; Error(kData) naming the line for a malformed file,
 // a non-number, NaN or infinity, or (expected_points > 0) a wrong point count.
 Points ReadPts(const std::string& path, int expected_points = -1);
+// The same from a stream; `name` stands for the file in messages.
+Points ReadPts(std::istream& in, const std::string& name, int expected_points = -1);
 
 // Throws Error(kOutput) on failure.
 void WritePts(const std::string& path, const Points& points);

@@ -85,6 +85,9 @@ TEST_CASE("scheme file: bad files are data errors with a clear message") {
       "pairs":[[0,5]],"normalisation":[0,1]})")).find("out of range") != std::string::npos);
   CHECK(message(write("twice.json", R"({"format":"hemiface-scheme","version":1,"name":"x","num_points":3,
       "pairs":[[0,1]],"midline":[1],"normalisation":[0,1]})")).find("more than one") != std::string::npos);
+  // A corrupt count is refused before the 8 GB of its point table (found by fuzz/scheme_fuzz).
+  CHECK(message(write("huge.json", R"({"format":"hemiface-scheme","version":1,"name":"x","num_points":2147483647,
+      "pairs":[[0,1]],"normalisation":[0,1]})")).find("num_points must be in [1, 100000], got 2147483647") != std::string::npos);
   try {
     LoadLandmarkScheme(dir + "/absent.json");
     CHECK(false);

@@ -114,6 +114,8 @@ TEST_CASE("script errors name the file and line and are data errors") {
       {"# nothing\n\nfps 25\n", "'s.txt': no segments, so the total duration is 0 s"},
       {"", "'s.txt': no segments, so the total duration is 0 s"},
       {"1e-12 neutral", "'s.txt': the total duration 1e-12 s at 25 fps is shorter than one frame"},
+      // Found by fuzz/phantom_script_fuzz: the frame count's cast to int64 was undefined.
+      {"fps 1e200\n1e200 neutral", "'s.txt': the total duration 1e+200 s at 1e+200 fps is more than 1e+08 frames"},
   };
   for (const auto& [text, message] : cases) {
     CAPTURE(text);

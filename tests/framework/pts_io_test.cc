@@ -59,5 +59,7 @@ TEST_CASE(".pts: wrong count, non-numbers, NaN and infinity are data errors nami
   CHECK(DataErrorOf(Write(dir, "inf.pts", "{\n1 inf\n}\n")).find("finite") != std::string::npos);
   CHECK(DataErrorOf(Write(dir, "open.pts", "{\n1 1\n")).find("missing closing") != std::string::npos);
   CHECK(DataErrorOf(Write(dir, "empty.pts", "")).find("no points") != std::string::npos);
+  // Beyond int's range (found by fuzz/pts_fuzz: the cast was undefined).
+  CHECK(DataErrorOf(Write(dir, "huge.pts", "n_points: 5e9\n{\n1 2\n}\n")).find("line 1: bad n_points '5e9'") != std::string::npos);
   CHECK_THROWS_AS(ReadPts(dir + "/absent.pts"), Error);
 }
