@@ -58,6 +58,24 @@ class BinaryReader {
  public:
   BinaryReader(std::istream& in, std::string kind) : in_(in), kind_(std::move(kind)) {}
 
+  // Throws Error(kModel) "<kind> truncated in <what> (N bytes needed, M left)" when the
+  // stream holds fewer than `bytes` more bytes: called before allocating for a size read
+  // from the file, so a corrupt count fails at once instead of allocating gigabytes. No-op
+  // on a stream that cannot tell its length (not seekable).
+  void Require(uint64_t bytes, const std::string& what) {
+    const std::istream::pos_type here = in_.tellg();
+    if (here < 0) return;
+    in_.seekg(0, std::ios::end);
+    const std::istream::pos_type end = in_.tellg();
+    in_.clear();
+    in_.seekg(here);
+    if (end < 0 || !in_) return;
+    const uint64_t left = static_cast<uint64_t>(end - here);
+    if (bytes > left)
+      throw Error(ErrorKind::kModel, kind_ + " truncated in " + what + " (" + std::to_string(bytes) + " bytes needed, " +
+                                         std::to_string(left) + " left)");
+  }
+
   // Each read throws Error(kModel) "<kind> truncated in <what>" at the end of the data.
   template <typename T>
   T Value(const std::string& what) {
@@ -107,6 +125,7 @@ class BinaryReader {
     const int64_t c = Value<int64_t>(what + " columns");
     if (r < 0 || c < 0 || (rows >= 0 && r != rows) || (cols >= 0 && c != cols) || (r > 0 && c > max_size / r))
       Fail("bad size of " + what + " (" + std::to_string(r) + " x " + std::to_string(c) + ")");
+    Require(static_cast<uint64_t>(r * c) * sizeof(Scalar), what);
     Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> m(r, c);
     Finite(m.data(), m.size(), what);
     return m;

@@ -179,9 +179,14 @@ ShapeModel ShapeModel::Load(std::istream& in, const std::string& expected_scheme
   if (points < 1 || points > 100000 || modes < 0 || modes > 2 * points) reader.Fail("bad sizes");
   model.variance_kept_ = reader.Value<double>("variance kept");
   model.limit_sd_ = reader.Value<double>("limit");
+  reader.Require(sizeof(double) * (2 * static_cast<uint64_t>(points) * (1 + static_cast<uint64_t>(modes)) + modes), "values");
   Eigen::VectorXd mean(2 * points);
   reader.Finite(mean.data(), mean.size(), "mean");
   model.mean_ = FromVector(mean);
+  // The model frame's mean is centred with unit RMS size (Train normalises it); the crop
+  // layouts of the trackers are sized from it.
+  if (!(Centroid(model.mean_).norm() < 1e-6 && std::abs(RmsSize(model.mean_) - 1) < 1e-6))
+    reader.Fail("mean shape is not centred with unit RMS size");
   model.modes_.resize(2 * points, modes);
   reader.Finite(model.modes_.data(), model.modes_.size(), "modes");
   model.variances_.resize(modes);

@@ -72,7 +72,7 @@ class ShapeModel {
 
   // Binary file: magic "hemiface-shape-model", format version, scheme name, sizes, values.
   // Save throws Error(kOutput); Load throws Error(kModel) naming what is wrong (magic,
-  // version, scheme, truncated data).
+  // version, scheme, sizes beyond the data left, a mean not centred with unit RMS size).
   void Save(std::ostream& out) const;
   static ShapeModel Load(std::istream& in, const std::string& expected_scheme);
 

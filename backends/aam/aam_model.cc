@@ -308,6 +308,7 @@ AamModel AamModel::Load(std::istream& in, const std::string& expected_scheme) {
     model.triangles_.push_back(tri);
   }
   model.box_relation_ = ReadBoxRelation(&reader);
+  CheckCropLayout(reader, FaceCropLayout(model.shape_.mean(), model.reference_size_, levels));
   model.levels_.resize(static_cast<size_t>(levels));
   model.BuildLevelLayouts();
   const int shape_modes = model.shape_.num_modes();

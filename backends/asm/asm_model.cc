@@ -251,6 +251,7 @@ AsmModel AsmModel::Load(std::istream& in, const std::string& expected_scheme) {
       reader.Fail("contour neighbour out of range");
   }
   model.crop_layout_ = FaceCropLayout(model.shape_.mean(), reference_size, levels, kCropMargin);
+  CheckCropLayout(reader, model.crop_layout_);
   model.levels_.resize(static_cast<size_t>(levels));
   const int d = model.profile_length();
   for (AsmLevel& level : model.levels_) {

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <string>
 
+#include "backends/common/face_crop.h"
 #include "backends/common/face_detector.h"
 #include "framework/binary_io.h"
 #include "framework/errors.h"
@@ -41,6 +42,16 @@ inline FaceBoxRelation ReadBoxRelation(BinaryReader* reader) {
   relation.faces = reader->Value<int32_t>("box relation");
   if (!(relation.side > 0) || !std::isfinite(relation.dx) || !std::isfinite(relation.dy)) reader->Fail("bad box relation");
   return relation;
+}
+
+// A loaded model's crop pyramid; fails (Error(kModel)) when level 0 is wider than any face
+// model needs (reference size <= 200 px puts a face in about 1,000 px), as a corrupt mean
+// shape would make it, so that the crop's buffers are never gigabytes.
+inline void CheckCropLayout(const BinaryReader& reader, const FaceCropLayout& layout) {
+  constexpr int kMaxCropSide = 4096;
+  if (layout.size(0).width > kMaxCropSide)
+    reader.Fail("face crop of " + std::to_string(layout.size(0).width) + " px (at most " + std::to_string(kMaxCropSide) +
+                "); bad mean shape");
 }
 
 }  // namespace hemiface

@@ -1,22 +1,106 @@
 #include "backends/dlib/flat_shape_predictor.h"
 
+#include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
 namespace hemiface {
+namespace {
+
+// dlib's deserialize sizes a std::vector or matrix by the count in the stream before it reads
+// an element, so a corrupt count allocates gigabytes. Every element takes at least one byte,
+// so this reader refuses a count beyond the bytes left, and reads the elements with dlib's
+// own deserializers (the same format).
+// Shapes, leaves and feature offsets are in units of the face box (a trained model's stay
+// within a few); far larger finite values overflow dlib's rounding to whole pixels.
+bool InRange(float value) { return std::abs(value) <= 1000.0f; }
+
+class BoundedInput {
+ public:
+  explicit BoundedInput(std::istream& in) : in_(in) {
+    const std::istream::pos_type here = in.tellg();
+    if (here < 0) return;
+    in.seekg(0, std::ios::end);
+    end_ = in.tellg();
+    in.clear();
+    in.seekg(here);
+  }
+
+  template <typename T>
+  void Read(T* item) {
+    using dlib::deserialize;  // and by argument-dependent lookup the hidden friends of dlib::impl's types
+    deserialize(*item, in_);
+  }
+
+  template <typename T, typename ReadElement>
+  void Vector(std::vector<T>* v, const char* what, ReadElement read_element) {
+    unsigned long count = 0;
+    Read(&count);
+    Check(count, what);
+    v->resize(count);
+    for (T& element : *v) read_element(&element);
+  }
+
+  // A dlib::matrix<float, 0, 1>: rows and columns (negated in dlib's newer format), values.
+  void Column(dlib::matrix<float, 0, 1>* m, const char* what) {
+    long rows = 0, columns = 0;
+    Read(&rows);
+    Read(&columns);
+    if (rows < 0 && columns < 0 && rows != std::numeric_limits<long>::min() && columns != std::numeric_limits<long>::min()) {
+      rows = -rows;
+      columns = -columns;
+    }
+    if (rows < 0 || columns != 1) throw std::runtime_error(std::string("shape_predictor ") + what + " is not a column vector");
+    Check(static_cast<unsigned long>(rows), what);
+    m->set_size(rows);
+    for (long r = 0; r < rows; ++r) {
+      Read(&(*m)(r));
+      if (!InRange((*m)(r))) throw std::runtime_error(std::string("shape_predictor ") + what + " holds a value beyond +-1000");
+    }
+  }
+
+ private:
+  void Check(unsigned long count, const char* what) {
+    const std::istream::pos_type here = in_.tellg();
+    if (end_ < 0 || here < 0) return;
+    const unsigned long left = static_cast<unsigned long>(end_ - here);
+    if (count > left)
+      throw std::runtime_error(std::string("shape_predictor ") + what + " count " + std::to_string(count) + " exceeds the " +
+                               std::to_string(left) + " bytes left");
+  }
+
+  std::istream& in_;
+  std::istream::pos_type end_ = -1;
+};
+
+}  // namespace
 
 void FlatShapePredictor::Load(std::istream& in) {
   // The field order of dlib::serialize(const shape_predictor&), dlib 19.x.
+  BoundedInput input(in);
   int version = 0;
-  dlib::deserialize(version, in);
+  input.Read(&version);
   if (version != 1) throw std::runtime_error("unsupported shape_predictor version " + std::to_string(version));
   std::vector<std::vector<dlib::impl::regression_tree>> forests;
   std::vector<std::vector<unsigned long>> anchor_index;
   std::vector<std::vector<dlib::vector<float, 2>>> anchor_deltas;
-  dlib::deserialize(initial_shape_, in);
-  dlib::deserialize(forests, in);
-  dlib::deserialize(anchor_index, in);
-  dlib::deserialize(anchor_deltas, in);
+  input.Column(&initial_shape_, "initial shape");
+  input.Vector(&forests, "cascade", [&](std::vector<dlib::impl::regression_tree>* trees) {
+    input.Vector(trees, "tree", [&](dlib::impl::regression_tree* tree) {
+      input.Vector(&tree->splits, "split", [&](dlib::impl::split_feature* split) { input.Read(split); });
+      input.Vector(&tree->leaf_values, "leaf", [&](dlib::matrix<float, 0, 1>* leaf) { input.Column(leaf, "leaf"); });
+    });
+  });
+  input.Vector(&anchor_index, "cascade", [&](std::vector<unsigned long>* indices) {
+    input.Vector(indices, "anchor", [&](unsigned long* index) { input.Read(index); });
+  });
+  input.Vector(&anchor_deltas, "cascade", [&](std::vector<dlib::vector<float, 2>>* deltas) {
+    input.Vector(deltas, "anchor", [&](dlib::vector<float, 2>* delta) {
+      input.Read(delta);
+      if (!InRange(delta->x()) || !InRange(delta->y())) throw std::runtime_error("shape_predictor anchor offset beyond +-1000");
+    });
+  });
   if (initial_shape_.size() == 0 || initial_shape_.size() % 2 != 0 || forests.size() != anchor_index.size() ||
       forests.size() != anchor_deltas.size())
     throw std::runtime_error("inconsistent shape_predictor");

@@ -23,7 +23,9 @@ namespace hemiface {
 class FlatShapePredictor {
  public:
   // Reads a dlib shape_predictor serialisation (format version 1). Throws std::exception
-  // (dlib::serialization_error or std::runtime_error) if the stream is not one.
+  // (dlib::serialization_error or std::runtime_error) if the stream is not one; counts are
+  // checked against the bytes left before anything is allocated for them, and shape, leaf
+  // and offset values must be within +-1000 face box sizes.
   void Load(std::istream& in);
 
   int num_parts() const { return static_cast<int>(initial_shape_.size() / 2); }
