@@ -15,6 +15,7 @@ option(HEMIFACE_BUILD_TESTS "Build the doctest suite" ON)
 option(HEMIFACE_BUILD_BENCH "Build the benchmarks" ON)
 option(HEMIFACE_BUILD_EXAMPLES "Build the examples" ON)
 option(HEMIFACE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(HEMIFACE_FUZZ "Build the libFuzzer targets in fuzz/ (clang only; see scripts/fuzz.sh)" OFF)
 
 if(HEMIFACE_SANITIZE)
   # Asserts stay on in the checking build: Eigen's size checks catch a mismatched
@@ -38,6 +39,10 @@ add_subdirectory(framework)
 add_subdirectory(backends)
 add_subdirectory(measures)
 add_subdirectory(cli)
+
+if(HEMIFACE_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 if(HEMIFACE_BUILD_EXAMPLES)
   add_subdirectory(examples)
