@@ -2,8 +2,6 @@
 // frames (one decode), each with its own frames.csv and summary.json, and how well each
 // pair of trackers agrees (agreement.json, agreement.csv).
 
-#include <atomic>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -23,10 +21,6 @@
 namespace hemiface::cli {
 namespace fs = std::filesystem;
 namespace {
-
-std::atomic<bool> g_stop_requested{false};
-
-void OnInterrupt(int) { g_stop_requested.store(true); }
 
 std::string Field(const nlohmann::json& value) {
   if (value.is_null()) return "";
@@ -152,12 +146,16 @@ int RunCompare(const std::vector<std::string>& args) {
   ProgressPrinter progress(!s.quiet);
   PipelineCallbacks callbacks;
   callbacks.progress = [&](const PipelineProgress& p) { progress(p); };
-  callbacks.stop_requested = &g_stop_requested;
-  std::signal(SIGINT, OnInterrupt);
-  std::signal(SIGTERM, OnInterrupt);
-  const std::vector<PipelineStats> stats = RunPipelines(*source, lanes, callbacks);
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
+  std::vector<PipelineStats> stats;
+  try {
+    const StopOnInterrupt stop;
+    callbacks.stop_requested = stop.flag();
+    stats = RunPipelines(*source, lanes, callbacks);
+  } catch (const Error& e) {
+    progress.Finish();
+    for (const auto& run : runs) run->Fail(e.what());
+    throw;
+  }
   progress.Finish();
 
   nlohmann::json report;
@@ -167,13 +165,15 @@ int RunCompare(const std::vector<std::string>& args) {
   report["input"] = {{"path", s.input}, {"frames", stats.front().frames}, {"fps", source->info().fps}};
   if (fs::is_regular_file(s.input)) report["input"]["sha256"] = Sha256OfFile(s.input);
   report["wall_time_s"] = stats.front().wall_s;
-  report["status"] = stats.front().interrupted ? "interrupted" : "complete";
+  report["status"] = "complete";  // until the first tracker's summary says otherwise
   if (!neutral.is_null()) report["neutral"] = neutral;
   report["tracker_order"] = names;
   report["trackers"] = nlohmann::json::object();
   std::vector<FramesTable> tables;
+  nlohmann::json first_summary;
   for (size_t k = 0; k < runs.size(); ++k) {
-    runs[k]->Finish(stats[k]);
+    const nlohmann::json summary = runs[k]->Finish(stats[k]);
+    if (k == 0) first_summary = summary;
     const PipelineStats& st = stats[k];
     report["trackers"][names[k]] = {
         {"folder", names[k]},
@@ -184,6 +184,7 @@ int RunCompare(const std::vector<std::string>& args) {
         {"fps_note", "frames / the time this tracker's thread spent tracking, measuring and writing"}};
     tables.push_back(ReadFramesCsv((fs::path(runs[k]->out()) / "frames.csv").string()));
   }
+  report["status"] = first_summary["status"];  // every tracker saw the same frames
   report["pairs"] = nlohmann::json::array();
   for (size_t i = 0; i < names.size(); ++i)
     for (size_t j = i + 1; j < names.size(); ++j) {
@@ -213,15 +214,12 @@ int RunCompare(const std::vector<std::string>& args) {
     std::printf("\n");
   }
   std::cout << "results: " << agreement_json << "\n         " << agreement_csv << "\n";
-  if (!no_report && !stats.front().interrupted) {
+  const int outcome = RunOutcome(first_summary, s.out);
+  if (!no_report && (outcome == 0 || outcome == kExitTruncated)) {
     const ReportResult compared = WriteCompareReport(s.out, report, names, tables);
     PrintReport(compared, std::to_string(compared.plots.size()) + " plots; each tracker's report in its folder");
   }
-  if (stats.front().interrupted) {
-    std::cerr << "hemiface: interrupted after " << stats.front().frames << " frames; results so far are in '" << s.out << "'\n";
-    return 130;
-  }
-  return 0;
+  return outcome;
 }
 
 }  // namespace hemiface::cli

@@ -19,4 +19,14 @@ void WriteJsonFile(const nlohmann::json& j, const std::string& path) {
   if (ec) throw Error(ErrorKind::kOutput, "cannot write '" + path + "': " + ec.message());
 }
 
+nlohmann::json ReadJsonFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(ErrorKind::kInput, "cannot read '" + path + "'");
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception&) {
+    throw Error(ErrorKind::kData, "'" + path + "' is not valid JSON");
+  }
+}
+
 }  // namespace hemiface::cli

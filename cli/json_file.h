@@ -8,4 +8,8 @@ namespace hemiface::cli {
 // written file. Throws Error(kOutput).
 void WriteJsonFile(const nlohmann::json& j, const std::string& path);
 
+// Reads the JSON file at `path`: Error(kInput) if it cannot be opened, Error(kData) if it
+// is not valid JSON.
+nlohmann::json ReadJsonFile(const std::string& path);
+
 }  // namespace hemiface::cli

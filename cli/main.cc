@@ -1,6 +1,7 @@
 // The `hemiface` executable: dispatches to subcommands and turns errors into one line on
 // stderr and a distinct exit code.
 
+#include <csignal>
 #include <cstdlib>
 #include <exception>
 #include <iostream>
@@ -31,7 +32,8 @@ constexpr const char* kUsage =
     "\n"
     "'hemiface COMMAND --help' shows a command's options.\n"
     "exit codes: 0 ok, 2 usage, 3 unreadable input, 4 model problem, 5 output not writable,\n"
-    "            6 invalid input data, 130 interrupted, 1 internal error\n";
+    "            6 invalid input data, 7 input cut short (results partial), 8 no face in any frame,\n"
+    "            130 interrupted (resumable), 1 internal error\n";
 
 }  // namespace
 
@@ -39,6 +41,9 @@ int main(int argc, char** argv) {
   // FFmpeg's own log lines would break the one-line error contract; hemiface reports decode
   // problems itself. A user can still set OPENCV_FFMPEG_LOGLEVEL to debug a file.
   setenv("OPENCV_FFMPEG_LOGLEVEL", "-8", /*overwrite=*/0);
+  // A file-size limit (ulimit -f) then fails the write, which is reported, instead of
+  // killing the process.
+  std::signal(SIGXFSZ, SIG_IGN);
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
     std::cout << kUsage;

@@ -1,7 +1,5 @@
 // `hemiface measure INPUT --out DIR`: per-frame landmarks and measures of one input.
 
-#include <atomic>
-#include <csignal>
 #include <filesystem>
 #include <iostream>
 
@@ -14,17 +12,9 @@
 
 namespace hemiface::cli {
 namespace fs = std::filesystem;
-namespace {
-
-std::atomic<bool> g_stop_requested{false};
-
-void OnInterrupt(int) { g_stop_requested.store(true); }
-
-}  // namespace
-
 int RunMeasure(const std::vector<std::string>& args) {
   MeasureSettings s;
-  bool no_report = false;
+  bool no_report = false, resume = false;
   std::string overlay_path;
   po::options_description general("General");
   general.add_options()
@@ -32,6 +22,7 @@ int RunMeasure(const std::vector<std::string>& args) {
       ("input", po::value(&s.input), "video file, image folder, or (with --tracker replay and no --landmarks) a landmark file")
       ("out,o", po::value(&s.out), "output folder (required): frames.csv, summary.json")
       ("tracker,t", po::value(&s.tracker)->default_value("dlib"), "tracker (see 'hemiface list')")
+      ("resume", po::bool_switch(&resume), "continue the interrupted run in --out (same input and options)")
       ("no-report", po::bool_switch(&no_report), "no plots, thumbnails or report.html (see 'hemiface report')")
       ("overlay", po::value(&overlay_path), "also write this video (.mp4): the input with landmarks and asymmetry drawn");
   po::variables_map vm;
@@ -45,6 +36,9 @@ int RunMeasure(const std::vector<std::string>& args) {
   }
   if (s.input.empty()) throw Error(ErrorKind::kUsage, "missing INPUT (see 'hemiface measure --help')");
   if (s.out.empty()) throw Error(ErrorKind::kUsage, "missing --out DIR (see 'hemiface measure --help')");
+  if (resume && s.overwrite) throw Error(ErrorKind::kUsage, "--resume and --overwrite exclude each other");
+  if (resume && !overlay_path.empty())
+    throw Error(ErrorKind::kUsage, "--overlay cannot be resumed; run measure --overlay again without --resume");
 
   TrackerRegistry trackers("tracker");
   RegisterBuiltinTrackers(&trackers);
@@ -84,13 +78,16 @@ int RunMeasure(const std::vector<std::string>& args) {
     if (!fs::is_directory(parent)) throw Error(ErrorKind::kOutput, "--overlay: folder '" + parent.string() + "' does not exist");
     if (landmark_only) throw Error(ErrorKind::kUsage, "--overlay needs images; this input has landmarks only");
   }
-  measure_run.Start();
+  if (resume) {
+    const int64_t done = measure_run.Resume();
+    if (!s.quiet) std::cerr << "resuming after frame " << done - 1 << " (" << done << " frames done)\n";
+    source = measure_run.SkipDone(std::move(source));
+  } else {
+    measure_run.Start();
+  }
   ProgressPrinter progress(!s.quiet);
   PipelineCallbacks callbacks;
   callbacks.progress = [&](const PipelineProgress& p) { progress(p); };
-  callbacks.stop_requested = &g_stop_requested;
-  std::signal(SIGINT, OnInterrupt);
-  std::signal(SIGTERM, OnInterrupt);
   PipelineLane lane = measure_run.Lane();
   std::unique_ptr<OverlayWriter> overlay;
   if (!overlay_path.empty()) {
@@ -99,23 +96,27 @@ int RunMeasure(const std::vector<std::string>& args) {
     overlay = std::make_unique<OverlayWriter>(overlay_path, source->info().fps, measure_run.tracker().scheme(), columns);
     lane.sinks.push_back(overlay.get());
   }
-  const PipelineStats stats = RunPipeline(*source, *lane.tracker, lane.measures, lane.sinks, callbacks);
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
-  progress.Finish();
-  const nlohmann::json summary = measure_run.Finish(stats);
-  if (overlay) overlay->Close();
+  nlohmann::json summary;
+  try {
+    const StopOnInterrupt stop;
+    callbacks.stop_requested = stop.flag();
+    const PipelineStats stats = RunPipeline(*source, *lane.tracker, lane.measures, lane.sinks, callbacks);
+    progress.Finish();
+    summary = measure_run.Finish(stats);
+    if (overlay) overlay->Close();
+  } catch (const Error& e) {
+    progress.Finish();
+    measure_run.Fail(e.what());
+    throw;
+  }
   PrintSummary(summary, s.out);
   if (overlay) std::cout << "overlay: " << overlay_path << " (" << overlay->frames_written() << " frames)\n";
-  if (!no_report && !stats.interrupted) {
+  const int outcome = RunOutcome(summary, s.out);
+  if (!no_report && (outcome == 0 || outcome == kExitTruncated)) {
     const ReportResult report = WriteReport(s.out);
     PrintReport(report, std::to_string(report.plots.size()) + " plots, " + std::to_string(report.thumbnails.size()) + " thumbnails");
   }
-  if (stats.interrupted) {
-    std::cerr << "hemiface: interrupted after " << stats.frames << " frames; results so far are in '" << s.out << "'\n";
-    return 130;
-  }
-  return 0;
+  return outcome;
 }
 
 }  // namespace hemiface::cli

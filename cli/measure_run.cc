@@ -8,7 +8,11 @@
 #include <algorithm>
 #include <boost/version.hpp>
 #include <cstdio>
+#include <cmath>
+#include <csignal>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <iostream>
 #include <map>
 #include <opencv2/core/version.hpp>
@@ -283,6 +287,48 @@ void ProgressPrinter::Finish() {
   if (enabled_ && tty_ && printed_) std::cerr << "\n";
 }
 
+namespace {
+
+std::atomic<bool> g_stop_requested{false};
+
+void OnInterrupt(int) { g_stop_requested.store(true); }
+
+}  // namespace
+
+StopOnInterrupt::StopOnInterrupt() {
+  g_stop_requested.store(false);
+  std::signal(SIGINT, OnInterrupt);
+  std::signal(SIGTERM, OnInterrupt);
+}
+
+StopOnInterrupt::~StopOnInterrupt() {
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+}
+
+const std::atomic<bool>* StopOnInterrupt::flag() const { return &g_stop_requested; }
+
+int RunOutcome(const nlohmann::json& summary, const std::string& out) {
+  const std::string status = summary.value("status", "");
+  const int64_t total = summary["frames"]["total"].get<int64_t>();
+  if (status == "interrupted") {
+    std::cerr << "hemiface: interrupted after " << total << " frames; results so far are in '" << out
+              << "' (continue with --resume)\n";
+    return kExitInterrupted;
+  }
+  if (status == "truncated") {
+    std::cerr << "hemiface: " << summary["frames"]["note"].get<std::string>() << "; results cover frames 0-" << total - 1
+              << " in '" << out << "'\n";
+    return kExitTruncated;
+  }
+  if (total > 0 && summary["frames"]["success"].get<int64_t>() == 0) {
+    std::cerr << "hemiface: no face was found in any of the " << total << " frames; frames.csv in '" << out
+              << "' gives each frame's reason\n";
+    return kExitNoFace;
+  }
+  return 0;
+}
+
 void PrintSummary(const nlohmann::json& summary, const std::string& out) {
   const auto& frames = summary["frames"];
   char line[200];
@@ -401,6 +447,114 @@ void MeasureRun::Start() {
   statistics_ = std::make_unique<StatisticsSink>(columns_);
 }
 
+namespace {
+
+// The options that may differ between an interrupted run and its resumption.
+bool MayDifferOnResume(const std::string& option) {
+  static const char* const kNames[] = {"input", "out", "resume", "overwrite", "quiet", "no-report", "overlay", "help"};
+  return std::find(std::begin(kNames), std::end(kNames), option) != std::end(kNames);
+}
+
+// Drops a last line without its newline (a row cut short when the run was killed).
+void DropIncompleteLastRow(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (text.empty() || text.back() == '\n') return;
+  const size_t end = text.rfind('\n');
+  if (end == std::string::npos) throw Error(ErrorKind::kData, "--resume: '" + path + "' has no complete header line");
+  std::error_code ec;
+  fs::resize_file(path, end + 1, ec);
+  if (ec) throw Error(ErrorKind::kOutput, "--resume: cannot truncate '" + path + "': " + ec.message());
+}
+
+}  // namespace
+
+int64_t MeasureRun::Resume() {
+  if (!fs::exists(summary_path_) || !fs::exists(csv_path_))
+    throw Error(ErrorKind::kUsage, "--resume: '" + out_ + "' holds no run to resume (no summary.json and frames.csv)");
+  const nlohmann::json earlier = ReadJsonFile(summary_path_);
+  const std::string status = earlier.value("status", "");
+  if (status != "interrupted" && status != "running")
+    throw Error(ErrorKind::kUsage, "--resume: the run in '" + out_ + "' is " + (status.empty() ? "of unknown status" : status) +
+                                       ", not interrupted; nothing to resume");
+  auto differ = [&](const std::string& what) {
+    return Error(ErrorKind::kUsage, "--resume: " + what + " differs from the interrupted run's in '" + out_ + "'");
+  };
+  if (earlier.value("/input/sha256"_json_pointer, std::string()) != summary_.value("/input/sha256"_json_pointer, std::string()))
+    throw differ("the input (SHA-256)");
+  for (const auto& [name, value] : summary_["options"].items()) {
+    if (MayDifferOnResume(name)) continue;
+    if (!earlier["options"].contains(name) || earlier["options"][name] != value) throw differ("option --" + name);
+  }
+  if (earlier["tracker"]["name"] != summary_["tracker"]["name"]) throw differ("the tracker");
+  if (earlier["measures"] != summary_["measures"])
+    throw differ("the measures' settings (for movement, the neutral face)");
+
+  DropIncompleteLastRow(csv_path_);
+  const FramesTable done = ReadFramesCsv(csv_path_);
+  std::vector<std::string> flat;
+  for (const auto& columns : columns_) flat.insert(flat.end(), columns.begin(), columns.end());
+  if (done.num_points != tracker_->scheme().num_points || done.value_columns != flat)
+    throw differ("the columns of frames.csv");
+  statistics_ = std::make_unique<StatisticsSink>(columns_);
+  for (size_t row = 0; row < done.frame.size(); ++row) {
+    if (done.frame[row] != static_cast<int64_t>(row))
+      throw Error(ErrorKind::kData, "--resume: '" + csv_path_ + "' row " + std::to_string(row + 1) + " is frame " +
+                                        std::to_string(done.frame[row]) + ", expected " + std::to_string(row));
+    // A measure gave a value for a frame when any of its fields is not empty.
+    Frame frame;
+    frame.index = done.frame[row];
+    TrackResult track;
+    track.success = done.success[row];
+    std::vector<MeasureResult> results(columns_.size());
+    size_t column = 0;
+    for (size_t k = 0; k < columns_.size(); ++k) {
+      for (size_t c = 0; c < columns_[k].size(); ++c, ++column) {
+        const double value = done.values[column][row];
+        results[k].values.push_back(value);
+        results[k].valid = results[k].valid || std::isfinite(value);
+      }
+    }
+    statistics_->Consume(frame, track, results);
+    done_success_ += track.success ? 1 : 0;
+  }
+  done_frames_ = static_cast<int64_t>(done.frame.size());
+  if (status == "interrupted" && earlier.contains("frames")) {
+    for (const auto& [reason, count] : earlier["frames"]["failure_reasons"].items()) done_failures_[reason] += count.get<int64_t>();
+  } else if (done_frames_ > done_success_) {
+    done_failures_["reason not recorded (the run was killed)"] = done_frames_ - done_success_;
+  }
+  if (earlier.contains("resumed")) earlier_runs_ = earlier["resumed"]["earlier_runs"];
+  nlohmann::json run = {{"started", earlier.value("started", "")}, {"status", status}};
+  for (const char* key : {"finished", "wall_time_s", "fps"})
+    if (earlier.contains(key)) run[key] = earlier[key];
+  run["frames_kept"] = done_frames_;
+  earlier_runs_.push_back(run);
+  summary_["resumed"] = {{"from_frame", done_frames_}, {"earlier_runs", earlier_runs_}};
+  WriteJsonFile(summary_, summary_path_);
+  csv_ = std::make_unique<FramesCsvWriter>(csv_path_, tracker_->scheme().num_points, columns_, /*append=*/true);
+  return done_frames_;
+}
+
+std::unique_ptr<VideoSource> MeasureRun::SkipDone(std::unique_ptr<VideoSource> source) {
+  const int64_t warm_up = std::min(done_frames_, kResumeWarmUpFrames);
+  source = SkipFrames(std::move(source), done_frames_ - warm_up);
+  Frame frame;
+  for (int64_t i = 0; i < warm_up && source->Next(&frame); ++i)
+    if (frame.decode_error.empty()) tracker_->Track(frame);
+  return source;
+}
+
+void MeasureRun::Fail(const std::string& error) {
+  summary_["status"] = "failed";
+  summary_["error"] = error;
+  try {
+    WriteJsonFile(summary_, summary_path_);
+  } catch (const Error&) {
+    // The disk that made the run fail may not take the summary either; it stays "running".
+  }
+}
+
 MeasureRun::~MeasureRun() = default;
 
 PipelineLane MeasureRun::Lane() {
@@ -416,11 +570,15 @@ nlohmann::json MeasureRun::NeutralOrigin() const { return neutral_origin_; }
 nlohmann::json MeasureRun::Finish(const PipelineStats& stats) {
   csv_->Close();
   const int64_t expected = summary_["input"]["expected_frames"].get<int64_t>();
-  summary_["frames"] = {{"total", stats.frames}, {"success", stats.frames_success},
-                        {"failed", stats.frames - stats.frames_success}, {"failure_reasons", stats.failure_messages}};
-  if (expected > 0 && stats.frames < expected && !stats.interrupted)
-    summary_["frames"]["note"] = "the container announced " + std::to_string(expected) + " frames; " +
-                                 std::to_string(stats.frames) + " could be decoded";
+  const int64_t frames = done_frames_ + stats.frames, success = done_success_ + stats.frames_success;
+  std::map<std::string, int64_t> failures = done_failures_;
+  for (const auto& [reason, count] : stats.failure_messages) failures[reason] += count;
+  summary_["frames"] = {{"total", frames}, {"success", success}, {"failed", frames - success}, {"failure_reasons", failures}};
+  // Containers estimate their frame count from the duration: a frame or two short is not a cut.
+  const bool truncated = !stats.interrupted && expected > 0 && frames < expected - std::max<int64_t>(2, expected / 100);
+  if (truncated)
+    summary_["frames"]["note"] = "the input ended at frame " + std::to_string(frames) + " of the " +
+                                 std::to_string(expected) + " its container announces (a file cut short?)";
   summary_["tracker"]["settings"] = tracker_->Describe();  // now with the run's counts
   summary_["statistics"] = statistics_->ToJson();
   summary_["relations"] = nlohmann::json::object();
@@ -432,7 +590,7 @@ nlohmann::json MeasureRun::Finish(const PipelineStats& stats) {
   summary_["fps"] = stats.fps;
   summary_["busy_time_s"] = stats.busy_s;
   summary_["finished"] = NowIso8601();
-  summary_["status"] = stats.interrupted ? "interrupted" : "complete";
+  summary_["status"] = stats.interrupted ? "interrupted" : truncated ? "truncated" : "complete";
   WriteJsonFile(summary_, summary_path_);
   return summary_;
 }

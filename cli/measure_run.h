@@ -2,7 +2,10 @@
 // What `measure` and `compare` share: the tracker and measure options, and one tracker's
 // run of the measures over an input into a folder (frames.csv, summary.json).
 
+#include <atomic>
+#include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -94,14 +97,32 @@ class MeasureRun {
   // Creates the folder, summary.json ("running") and frames.csv. requires: CheckOutput passed.
   void Start();
 
-  // The tracker, measures and sinks for the pipeline. requires: Start.
+  // Instead of Start (--resume): continues the interrupted or killed run in the folder. Its
+  // summary.json must be of the same input (SHA-256) and the same tracker and measure
+  // options (Error(kUsage) naming what differs, or saying there is nothing to resume). A
+  // last row cut short is dropped; the rows already written go into the statistics, and
+  // frames.csv is opened to append. Returns the number of frames already done (to skip).
+  int64_t Resume();
+  // For a resumed run: `source` without the frames already done. The tracker first sees the
+  // last kResumeWarmUpFrames of them (their results are dropped), so that it arrives at the
+  // first new frame tracking, as the interrupted run did, not detecting afresh.
+  std::unique_ptr<VideoSource> SkipDone(std::unique_ptr<VideoSource> source);
+  static constexpr int64_t kResumeWarmUpFrames = 50;
+
+  // The tracker, measures and sinks for the pipeline. requires: Start or Resume.
   PipelineLane Lane();
   const Tracker& tracker() const { return *tracker_; }
   const std::string& out() const { return out_; }
   // The movement measure's neutral face (its "neutral" description), or null.
   nlohmann::json NeutralOrigin() const;
 
-  // Closes frames.csv, completes summary.json with the run's numbers and returns it.
+  // The run failed with `error` (a write error): summary.json says "failed" if it can be
+  // written.
+  void Fail(const std::string& error);
+
+  // Closes frames.csv, completes summary.json with the run's numbers and returns it:
+  // status "complete", "interrupted", or "truncated" when the input ended well before the
+  // frame count its container announces.
   nlohmann::json Finish(const PipelineStats& stats);
 
  private:
@@ -114,7 +135,27 @@ class MeasureRun {
   std::unique_ptr<StatisticsSink> statistics_;
   nlohmann::json summary_;
   nlohmann::json neutral_origin_;
+  // Of the frames a resumed run found done: their count, how many were tracked, why the
+  // others failed, and the earlier runs' summaries.
+  int64_t done_frames_ = 0, done_success_ = 0;
+  std::map<std::string, int64_t> done_failures_;
+  nlohmann::json earlier_runs_ = nlohmann::json::array();
 };
+
+// While it lives, SIGINT and SIGTERM set flag() (the pipeline stops after the frame at hand)
+// instead of killing the process.
+class StopOnInterrupt {
+ public:
+  StopOnInterrupt();
+  ~StopOnInterrupt();
+  StopOnInterrupt(const StopOnInterrupt&) = delete;
+  StopOnInterrupt& operator=(const StopOnInterrupt&) = delete;
+  const std::atomic<bool>* flag() const;
+};
+
+// A finished run's outcome from its summary: 0 when complete with faces; otherwise one line
+// on stderr and kExitInterrupted, kExitTruncated or kExitNoFace (framework/errors.h).
+int RunOutcome(const nlohmann::json& summary, const std::string& out);
 
 // The summary on stdout: frames, each value column's statistics, the relations.
 void PrintSummary(const nlohmann::json& summary, const std::string& out);

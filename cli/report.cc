@@ -16,6 +16,7 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
+#include "cli/json_file.h"
 #include "cli/overlay.h"
 #include "framework/errors.h"
 #include "framework/frames_csv.h"
@@ -333,14 +334,9 @@ ReportResult WriteCompareReport(const std::string& folder, const nlohmann::json&
 
 ReportResult WriteReport(const std::string& folder) {
   const std::string summary_path = (fs::path(folder) / "summary.json").string();
-  std::ifstream summary_in(summary_path);
-  if (!summary_in) throw Error(ErrorKind::kInput, "no summary.json in '" + folder + "' (not a hemiface measure folder)");
-  nlohmann::json summary;
-  try {
-    summary = nlohmann::json::parse(summary_in);
-  } catch (const nlohmann::json::exception&) {
-    throw Error(ErrorKind::kData, "'" + summary_path + "' is not valid JSON");
-  }
+  if (!fs::exists(summary_path))
+    throw Error(ErrorKind::kInput, "no summary.json in '" + folder + "' (not a hemiface measure folder)");
+  const nlohmann::json summary = ReadJsonFile(summary_path);
   const FramesTable table = ReadFramesCsv((fs::path(folder) / "frames.csv").string());
   const LandmarkScheme scheme = LandmarkScheme::IBug68();
   const double fps = summary.value("/input/fps"_json_pointer, 0.0);

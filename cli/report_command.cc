@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
+#include "cli/json_file.h"
 #include "cli/option_parsing.h"
 #include "cli/report.h"
 #include "framework/errors.h"
@@ -39,13 +40,7 @@ int RunReport(const std::vector<std::string>& args) {
     return 0;
   }
   // A compare folder: every tracker's report, then the comparison's.
-  nlohmann::json agreement;
-  try {
-    std::ifstream in(agreement_path);
-    agreement = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception&) {
-    throw Error(ErrorKind::kData, "'" + agreement_path + "' is not valid JSON");
-  }
+  const nlohmann::json agreement = ReadJsonFile(agreement_path);
   if (!agreement.contains("tracker_order") || !agreement["tracker_order"].is_array())
     throw Error(ErrorKind::kData, "'" + agreement_path + "' has no tracker_order (written by an older hemiface?)");
   std::vector<std::string> names;

@@ -29,10 +29,13 @@ std::vector<std::string> FramesCsvHeader(int num_points, const std::vector<std::
 }
 
 FramesCsvWriter::FramesCsvWriter(const std::string& path, int num_points,
-                                 std::vector<std::vector<std::string>> measure_columns)
+                                 std::vector<std::vector<std::string>> measure_columns, bool append)
     : path_(path), num_points_(num_points), measure_columns_(std::move(measure_columns)) {
-  file_ = std::fopen(path.c_str(), "w");
-  if (!file_) throw Error(ErrorKind::kOutput, "cannot create '" + path + "': " + std::strerror(errno));
+  file_ = std::fopen(path.c_str(), append ? "a" : "w");
+  if (!file_)
+    throw Error(ErrorKind::kOutput,
+                std::string(append ? "cannot open '" : "cannot create '") + path + "': " + std::strerror(errno));
+  if (append) return;
   std::string header;
   std::vector<std::string> flat;
   for (const auto& columns : measure_columns_) flat.insert(flat.end(), columns.begin(), columns.end());

@@ -19,7 +19,9 @@ class FramesCsvWriter final : public FrameSink {
  public:
   // Throws Error(kOutput) when the file cannot be created.
   // measure_columns[k] are the ColumnNames() of the k-th measure given to the pipeline.
-  FramesCsvWriter(const std::string& path, int num_points, std::vector<std::vector<std::string>> measure_columns);
+  // `append`: add rows to an existing file that already has this header (a resumed run).
+  FramesCsvWriter(const std::string& path, int num_points, std::vector<std::vector<std::string>> measure_columns,
+                  bool append = false);
   ~FramesCsvWriter() override;
 
   void Consume(const Frame& frame, const TrackResult& track, const std::vector<MeasureResult>& measures) override;

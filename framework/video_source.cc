@@ -18,14 +18,49 @@ namespace hemiface {
 namespace fs = std::filesystem;
 namespace {
 
+// For an MP4/MOV file (it starts with an "ftyp" box): whether its top-level boxes end
+// before a "moov" box (the index) is found. A file cut short loses the index FFmpeg writes
+// last, and then no frame can be read.
+bool Mp4WithoutIndex(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  const auto size = static_cast<uint64_t>(fs::file_size(path));
+  uint64_t offset = 0;
+  bool is_mp4 = false;
+  while (offset + 8 <= size) {
+    unsigned char header[16];
+    in.seekg(static_cast<std::streamoff>(offset));
+    if (!in.read(reinterpret_cast<char*>(header), 8)) break;
+    uint64_t box = (uint64_t{header[0]} << 24) | (uint64_t{header[1]} << 16) | (uint64_t{header[2]} << 8) | header[3];
+    const std::string type(reinterpret_cast<const char*>(header + 4), 4);
+    if (offset == 0 && type != "ftyp") return false;
+    is_mp4 = true;
+    if (type == "moov") return false;
+    if (box == 1) {  // 64-bit size follows
+      if (!in.read(reinterpret_cast<char*>(header + 8), 8)) break;
+      box = 0;
+      for (int i = 8; i < 16; ++i) box = (box << 8) | header[i];
+    } else if (box == 0) {  // to the end of the file
+      break;
+    }
+    if (box < 8) break;
+    offset += box;
+  }
+  return is_mp4;
+}
+
 class VideoFileSource final : public VideoSource {
  public:
   explicit VideoFileSource(const std::string& path) {
     info_.path = path;
     info_.kind = "video";
     // Only FFmpeg: other OpenCV backends would read printf patterns or single images.
-    if (!capture_.open(path, cv::CAP_FFMPEG) || !capture_.isOpened())
+    if (!capture_.open(path, cv::CAP_FFMPEG) || !capture_.isOpened()) {
+      if (Mp4WithoutIndex(path))
+        throw Error(ErrorKind::kInput, "cannot decode '" + path +
+                                           "': an MP4 without its index (moov box), as a file cut short or still being "
+                                           "written is; no frame can be read");
       throw Error(ErrorKind::kInput, "cannot decode '" + path + "' as a video");
+    }
     info_.fps = capture_.get(cv::CAP_PROP_FPS);
     if (!(info_.fps > 0 && info_.fps < 1000)) info_.fps = 25.0;
     const double count = capture_.get(cv::CAP_PROP_FRAME_COUNT);
@@ -194,6 +229,27 @@ class PrefetchingSource final : public VideoSource {
   std::thread thread_;  // last: starts after every other member is constructed
 };
 
+class SkippingSource final : public VideoSource {
+ public:
+  SkippingSource(std::unique_ptr<VideoSource> source, int64_t count) : source_(std::move(source)), to_skip_(count) {}
+
+  bool Next(Frame* frame) override {
+    const bool first = to_skip_ >= 0;
+    for (; to_skip_ > 0; --to_skip_)
+      if (!source_->Next(frame)) return false;
+    to_skip_ = -1;
+    if (!source_->Next(frame)) return false;
+    if (first) frame->starts_sequence = true;
+    return true;
+  }
+
+  const VideoInfo& info() const override { return source_->info(); }
+
+ private:
+  std::unique_ptr<VideoSource> source_;
+  int64_t to_skip_;  // -1 once the first frame after the skipped ones was given out
+};
+
 }  // namespace
 
 bool VideoSourceOptions::Check(std::string* error) const {
@@ -232,6 +288,10 @@ std::unique_ptr<VideoSource> OpenVideoSource(const std::string& path, const Vide
 
 std::unique_ptr<VideoSource> CreatePrefetchingSource(std::unique_ptr<VideoSource> source, int depth) {
   return std::make_unique<PrefetchingSource>(std::move(source), depth);
+}
+
+std::unique_ptr<VideoSource> SkipFrames(std::unique_ptr<VideoSource> source, int64_t count) {
+  return std::make_unique<SkippingSource>(std::move(source), std::max<int64_t>(0, count));
 }
 
 std::unique_ptr<VideoSource> CreateLandmarkOnlySource(const std::string& path, std::vector<double> timestamps) {

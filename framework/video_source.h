@@ -58,6 +58,11 @@ std::unique_ptr<VideoSource> CreateLandmarkOnlySource(const std::string& path, s
 // order; an exception thrown by the wrapped source is rethrown from Next().
 std::unique_ptr<VideoSource> CreatePrefetchingSource(std::unique_ptr<VideoSource> source, int depth = 4);
 
+// The frames of `source` after its first `count`, which are decoded and dropped (to resume
+// an interrupted run). Frames keep their indexes; the first one given out starts a sequence,
+// so trackers detect afresh.
+std::unique_ptr<VideoSource> SkipFrames(std::unique_ptr<VideoSource> source, int64_t count);
+
 // The image files of a folder, sorted by name (jpg, jpeg, png, bmp, tif, tiff, ppm, pgm).
 std::vector<std::string> ListImageFiles(const std::string& directory);
 

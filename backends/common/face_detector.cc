@@ -124,6 +124,7 @@ std::vector<FaceBox> FaceDetector::DetectAll(const cv::Mat& image) {
 bool FaceDetector::Detect(const cv::Mat& image, FaceBox* chosen) {
   const std::vector<FaceBox> boxes = DetectAll(image);
   if (boxes.empty()) return false;
+  if (boxes.size() > 1) ++several_faces_;
   auto key = [&](const FaceBox& b) {
     if (options_.face == "center") return -std::hypot(b.cx - image.cols / 2.0, b.cy - image.rows / 2.0);
     if (options_.face == "leftmost") return -b.cx;

@@ -3,6 +3,7 @@
 // features, 80 px window), behind an interface with no dlib type so that only
 // face_detector.cc pays dlib's compile cost.
 
+#include <cstdint>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <string>
@@ -72,6 +73,8 @@ class FaceDetector {
   std::vector<FaceBox> DetectAll(const cv::Mat& image);
   // The face chosen by options.face; false when there is none.
   bool Detect(const cv::Mat& image, FaceBox* chosen);
+  // How many Detect calls found more than one face (options.face chose among them).
+  int64_t detections_with_several_faces() const { return several_faces_; }
   // Looks for a face overlapping `expected` (IoU >= min_iou) in a window two boxes wide
   // around it, scaled so the face is about 100 px (cheap; used to confirm a tracked face).
   // On success sets *score to the detection's score.
@@ -85,6 +88,7 @@ class FaceDetector {
   struct Impl;
   FaceDetectorOptions options_;
   std::unique_ptr<Impl> impl_;
+  int64_t several_faces_ = 0;
 };
 
 }  // namespace hemiface

@@ -60,6 +60,7 @@ TrackResult ModelTracking::Succeed(const ModelFit& fit) {
 
 nlohmann::json ModelTracking::RunCounts() const {
   return {{"full_frame_detections", counts_.full_detections},
+          {"detections_with_several_faces", detector_.detections_with_several_faces()},
           {"verifications", confirmation_.counts().verifications},
           {"verifications_failed", confirmation_.counts().verifications_failed},
           {"appearance_changes", confirmation_.counts().appearance_changes},

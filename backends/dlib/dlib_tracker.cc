@@ -114,6 +114,7 @@ class DlibTrackerImpl final : public Tracker {
             {"confidence", "1/(1+exp(-s)), s = HOG score of the latest detection confirming the face"},
             {"run_counts",
              {{"full_frame_detections", full_detections_},
+              {"detections_with_several_faces", detector_.detections_with_several_faces()},
               {"verifications", confirmation_.counts().verifications},
               {"verifications_failed", confirmation_.counts().verifications_failed},
               {"appearance_changes", confirmation_.counts().appearance_changes}}}};
