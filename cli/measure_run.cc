@@ -400,9 +400,12 @@ MeasureRun::MeasureRun(const MeasureSettings& s, const std::string& tracker_name
   measure_config.texture.pixels_per_iod = s.texture_pixels_per_iod;
   measure_config.texture.equalise_halves = !s.texture_no_equalise;
   if (std::find(measure_names.begin(), measure_names.end(), "movement") != measure_names.end()) {
+    // The neutral frame is tracked with this tracker, handed over and destroyed, and the run
+    // gets a fresh one: two dlib predictors (about 70 MB each) are never resident at once.
     measure_config.movement =
-        ResolveNeutral(s, tracker_->scheme(), open_source, [&] { return tracker_entry.create(s.tracker_config); });
+        ResolveNeutral(s, measure_config.scheme, open_source, [&] { return std::move(tracker_); });
     neutral_origin_ = measure_config.movement.neutral_origin;
+    if (!tracker_) tracker_ = tracker_entry.create(s.tracker_config);
   }
   for (const std::string& name : measure_names) {
     measures_.push_back(measures.Get(name).create(measure_config));
