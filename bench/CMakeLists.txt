@@ -1,6 +1,7 @@
 hemiface_add_executable(
   NAME hemiface_throughput_bench
   SRCS
+    machine.cc
     naive_dlib_loop.cc
     throughput_bench.cc
   LINK
@@ -32,6 +33,7 @@ hemiface_add_executable(
   SRCS
     generic_models_bench.cc
     facemark_aam_peer.cc
+    machine.cc
   LINK hemiface_backends opencv_face opencv_objdetect
 )
 
@@ -39,7 +41,7 @@ hemiface_add_executable(
 # building the benchmark builds it.
 hemiface_add_executable(
   NAME hemiface_long_input_memory_bench
-  SRCS long_input_memory_bench.cc
+  SRCS long_input_memory_bench.cc machine.cc
   LINK hemiface_framework nlohmann_json::nlohmann_json
 )
 target_compile_definitions(hemiface_long_input_memory_bench PRIVATE HEMIFACE_BINARY="$<TARGET_FILE:hemiface>")

@@ -39,26 +39,20 @@
 #include "backends/common/face_detector.h"
 #include "backends/dlib/dlib_tracker.h"
 #include "bench/facemark_aam_peer.h"
+#include "bench/machine.h"
 #include "framework/landmark_scheme.h"
 #include "framework/pts_io.h"
 
 namespace {
 
 using hemiface::Points;
+using hemiface::bench::CpuModel;
 using Clock = std::chrono::steady_clock;
 
 double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
 double Nme(const Points& p, const Points& truth) {
   return (p - truth).rowwise().norm().mean() / (truth.row(36) - truth.row(45)).norm();
-}
-
-std::string Cpu() {
-  std::ifstream in("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(in, line))
-    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-  return "unknown";
 }
 
 struct Scores {
@@ -131,7 +125,7 @@ int main(int argc, char** argv) {
     (test ? test_images : train_images).push_back(image);
     (test ? test_shapes : train_shapes).push_back(shape);
   }
-  std::printf("machine: %s, %u threads\n", Cpu().c_str(), std::thread::hardware_concurrency());
+  std::printf("machine: %s, %u threads\n", CpuModel().c_str(), std::thread::hardware_concurrency());
   std::printf("faces68: %zu training, %zu held-out faces (index %% 5 == 4)\n", train_images.size(), test_images.size());
 
   hemiface::FaceDetector detector{hemiface::FaceDetectorOptions()};

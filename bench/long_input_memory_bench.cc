@@ -13,7 +13,6 @@
 // asserted (exit 0 unless a run or a check fails).
 
 #include <fcntl.h>
-#include <sched.h>
 #include <spawn.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -32,6 +31,7 @@
 #include <thread>
 #include <vector>
 
+#include "bench/machine.h"
 #include "framework/errors.h"
 #include "framework/time_format.h"
 
@@ -277,29 +277,6 @@ MeasureRunResult MeasureVideo(const Arguments& args, const std::string& label, c
   result.status = summary.value("status", "missing");
   result.reported_fps = summary.value("fps", 0.0);
   return result;
-}
-
-std::string CpuModel() {
-  std::ifstream cpuinfo("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(cpuinfo, line)) {
-    if (line.rfind("model name", 0) != 0) continue;
-    const size_t colon = line.find(':');
-    if (colon != std::string::npos) return line.substr(line.find_first_not_of(" \t", colon + 1));
-  }
-  return "unknown";
-}
-
-// The CPUs this process may run on, as `nproc` counts them.
-int UsableCpus() {
-  cpu_set_t set;
-  return sched_getaffinity(0, sizeof(set), &set) == 0 ? CPU_COUNT(&set) : -1;
-}
-
-std::string Fixed(double value, int decimals) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof(buffer), "%.*f", decimals, value);
-  return buffer;
 }
 
 std::string MiB(long kib) { return Fixed(kib / 1024.0, 1); }

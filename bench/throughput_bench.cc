@@ -9,7 +9,6 @@
 // shared machine drifts. Prints one fact per line, to paste into a README; asserts nothing
 // about the numbers.
 
-#include <sched.h>
 #include <sys/resource.h>
 #include <stdlib.h>
 
@@ -28,6 +27,7 @@
 #include "backends/aam/aam_tracker.h"
 #include "backends/asm/asm_tracker.h"
 #include "backends/dlib/dlib_tracker.h"
+#include "bench/machine.h"
 #include "bench/naive_dlib_loop.h"
 #include "framework/errors.h"
 #include "framework/frames_csv.h"
@@ -170,29 +170,6 @@ PipelineStats RunHemiface(std::unique_ptr<VideoSource> source, Tracker& tracker)
   const PipelineStats stats = RunPipeline(*source, tracker, {procrustes.get()}, {&csv, &statistics});
   csv.Close();
   return stats;
-}
-
-std::string CpuModel() {
-  std::ifstream cpuinfo("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(cpuinfo, line)) {
-    if (line.rfind("model name", 0) != 0) continue;
-    const size_t colon = line.find(':');
-    if (colon != std::string::npos) return line.substr(line.find_first_not_of(" \t", colon + 1));
-  }
-  return "unknown";
-}
-
-// The CPUs this process may run on, as `nproc` counts them.
-int UsableCpus() {
-  cpu_set_t set;
-  return sched_getaffinity(0, sizeof(set), &set) == 0 ? CPU_COUNT(&set) : -1;
-}
-
-std::string Fixed(double value, int decimals) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof(buffer), "%.*f", decimals, value);
-  return buffer;
 }
 
 std::string TargetVerdict(double hemiface_over_decode) {

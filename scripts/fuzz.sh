@@ -15,19 +15,7 @@ ALL_TARGETS=(pts_fuzz replay_csv_fuzz scheme_fuzz phantom_script_fuzz aam_model_
 if [ $# -gt 0 ]; then TARGETS=("$@"); else TARGETS=("${ALL_TARGETS[@]}"); fi
 BUILD=build-fuzz
 
-missing=()
-for p in clang libclang-rt-14-dev; do
-  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then missing+=("$p"); fi
-done
-if [ ${#missing[@]} -gt 0 ]; then
-  echo "fuzz: installing ${missing[*]}" >&2
-  SUDO=""
-  if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
-  export DEBIAN_FRONTEND=noninteractive
-  $SUDO apt-get update -qq
-  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
-fi
-bash scripts/setup.sh
+bash scripts/setup.sh clang libclang-rt-14-dev
 
 CC=clang CXX=clang++ cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DHEMIFACE_FUZZ=ON \
   -DHEMIFACE_BUILD_TESTS=OFF -DHEMIFACE_BUILD_BENCH=OFF -DHEMIFACE_BUILD_EXAMPLES=OFF >/dev/null

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs every Debian package hemiface needs to build, test and run its demo.
 # Idempotent: packages already present are skipped; apt-get runs only when something is missing.
+# usage: scripts/setup.sh [EXTRA_PACKAGE ...]   (extra packages, e.g. scripts/fuzz.sh's clang)
 set -euo pipefail
 
 PACKAGES=(
@@ -14,6 +15,7 @@ PACKAGES=(
   ffmpeg
   python-matplotlib-data
   gnuplot-nox
+  "$@"
 )
 
 missing=()

@@ -163,16 +163,7 @@ TEST_CASE("a damaged or foreign ASM model file is refused with the reason") {
 
 TEST_CASE("corrupt counts and shapes in ASM model files fail at once, without allocating for them") {
   const std::string bytes = Saved(Model());
-  const size_t counts = testing::ShapeModelCountsOffset(bytes);
-  // 100,000 points with 200,000 modes (the largest counts allowed) would be 320 GB of modes.
-  std::string huge = bytes;
-  testing::Put<int32_t>(&huge, counts, 100000);
-  testing::Put<int32_t>(&huge, counts + 4, 200000);
-  CHECK(LoadError(huge, "ibug68").find("shape model truncated in values (320003200000 bytes needed") != std::string::npos);
-  // The first mean coordinate far out: a face crop of gigapixels.
-  std::string spread = bytes;
-  testing::Put<double>(&spread, counts + 8 + 16, 1e300);
-  CHECK(LoadError(spread, "ibug68").find("shape model: mean shape is not centred with unit RMS size") != std::string::npos);
+  testing::CheckCorruptShapeModelRefused<AsmModel>(bytes);
 }
 
 TEST_CASE("the search brings a displaced start back onto unseen expressions") {

@@ -48,4 +48,21 @@ inline size_t ShapeModelCountsOffset(const std::string& bytes) {
   return found + magic.size() + 4 + 4 + 6;
 }
 
+// The shape model inside the model file `bytes` made corrupt: counts of 100,000 points with
+// 200,000 modes (the largest allowed; 320 GB of modes) fail as truncated before allocating,
+// and a mean coordinate far out (a face crop of gigapixels) fails the mean's check.
+template <typename Model>
+void CheckCorruptShapeModelRefused(const std::string& bytes) {
+  const size_t counts = ShapeModelCountsOffset(bytes);
+  std::string huge = bytes;
+  Put<int32_t>(&huge, counts, 100000);
+  Put<int32_t>(&huge, counts + 4, 200000);
+  CHECK(LoadError<Model>(huge, "ibug68").find("shape model truncated in values (320003200000 bytes needed") !=
+        std::string::npos);
+  std::string spread = bytes;
+  Put<double>(&spread, counts + 8 + 16, 1e300);
+  CHECK(LoadError<Model>(spread, "ibug68").find("shape model: mean shape is not centred with unit RMS size") !=
+        std::string::npos);
+}
+
 }  // namespace hemiface::testing
