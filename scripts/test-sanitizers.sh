@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# The whole test suite built with AddressSanitizer and UndefinedBehaviorSanitizer (asserts
+# on, -O3) into build-asan/. Any sanitizer report fails the test that triggered it: ASan and
+# UBSan stop the process at the first finding with a nonzero exit code, in the tests and in
+# every hemiface process they start. Run by CI after scripts/test.sh.
+# usage: scripts/test-sanitizers.sh   (env BUILD_DIR, default: build-asan)
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+build=${BUILD_DIR:-$root/build-asan}
+"$root/scripts/setup.sh"
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DHEMIFACE_SANITIZE=ON -DHEMIFACE_BUILD_BENCH=OFF >/dev/null
+cmake --build "$build" -j2
+export ASAN_OPTIONS=halt_on_error=1:abort_on_error=0:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1
+export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
+cd "$build"
+# Sanitized code runs several times slower: a longer per-test limit than CTest's default.
+ctest --output-on-failure -j2 --timeout 3000
