@@ -477,7 +477,8 @@ int64_t MeasureRun::Resume() {
     throw Error(ErrorKind::kUsage, "--resume: '" + out_ + "' holds no run to resume (no summary.json and frames.csv)");
   const nlohmann::json earlier = ReadJsonFile(summary_path_);
   const std::string status = earlier.value("status", "");
-  if (status != "interrupted" && status != "running")
+  // "running": killed without a chance to say so; "failed": e.g. a full disk, since freed.
+  if (status != "interrupted" && status != "running" && status != "failed")
     throw Error(ErrorKind::kUsage, "--resume: the run in '" + out_ + "' is " + (status.empty() ? "of unknown status" : status) +
                                        ", not interrupted; nothing to resume");
   auto differ = [&](const std::string& what) {
@@ -525,7 +526,8 @@ int64_t MeasureRun::Resume() {
   if (status == "interrupted" && earlier.contains("frames")) {
     for (const auto& [reason, count] : earlier["frames"]["failure_reasons"].items()) done_failures_[reason] += count.get<int64_t>();
   } else if (done_frames_ > done_success_) {
-    done_failures_["reason not recorded (the run was killed)"] = done_frames_ - done_success_;
+    done_failures_["reason not recorded (the run was " + std::string(status == "failed" ? "failed" : "killed") + ")"] =
+        done_frames_ - done_success_;
   }
   if (earlier.contains("resumed")) earlier_runs_ = earlier["resumed"]["earlier_runs"];
   nlohmann::json run = {{"started", earlier.value("started", "")}, {"status", status}};
@@ -582,6 +584,9 @@ nlohmann::json MeasureRun::Finish(const PipelineStats& stats) {
   if (truncated)
     summary_["frames"]["note"] = "the input ended at frame " + std::to_string(frames) + " of the " +
                                  std::to_string(expected) + " its container announces (a file cut short?)";
+  else if (!stats.interrupted && expected > 0 && frames < expected)
+    summary_["frames"]["note"] = "the container announced " + std::to_string(expected) + " frames; " +
+                                 std::to_string(frames) + " could be decoded";
   summary_["tracker"]["settings"] = tracker_->Describe();  // now with the run's counts
   summary_["statistics"] = statistics_->ToJson();
   summary_["relations"] = nlohmann::json::object();

@@ -271,7 +271,7 @@ TEST_CASE("bad .pts and replay files given on the command line are data errors n
   CHECK_FALSE(fs::exists(dir + "/o"));
 }
 
-TEST_CASE("a full disk: one line, exit 5, and summary.json says the run failed") {
+TEST_CASE("a full disk: one line, exit 5, summary.json says the run failed, and --resume completes it") {
   const std::string dir = hemiface::testing::FreshDir("robust_full_disk");
   const std::string demo = hemiface::testing::DemoVideo();
   // A write error: the file-size limit stops frames.csv at 100 KiB (about 60 rows).
@@ -285,6 +285,14 @@ TEST_CASE("a full disk: one line, exit 5, and summary.json says the run failed")
   const nlohmann::json summary = ReadJsonFile(out + "/summary.json");
   CHECK(summary["status"] == "failed");
   CHECK(summary["error"].get<std::string>().find("File too large") != std::string::npos);
+  // With the space back, --resume completes it: a row cut short by the failed write is dropped.
+  const auto resumed = RunHemiface(Measure(demo, out, "--resume"));
+  INFO(resumed.output);
+  CHECK(resumed.exit_code == 0);
+  CHECK(ReadJsonFile(out + "/summary.json")["status"] == "complete");
+  const hemiface::FramesTable table = hemiface::ReadFramesCsv(out + "/frames.csv");
+  REQUIRE(table.frame.size() == 250);
+  for (size_t i = 0; i < table.frame.size(); ++i) CHECK(table.frame[i] == static_cast<int64_t>(i));
 
   // A small filesystem that fills up (root may mount a tmpfs; elsewhere this part is skipped).
   const std::string small = dir + "/small_fs";
