@@ -12,7 +12,6 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <iostream>
 #include <map>
 #include <opencv2/core/version.hpp>
@@ -458,15 +457,24 @@ bool MayDifferOnResume(const std::string& option) {
   return std::find(std::begin(kNames), std::end(kNames), option) != std::end(kNames);
 }
 
-// Drops a last line without its newline (a row cut short when the run was killed).
+// Drops a last line without its newline (a row cut short when the run was killed). Reads
+// only the file's tail: a row is a few KB.
 void DropIncompleteLastRow(const std::string& path) {
+  constexpr uintmax_t kTail = 1 << 20;
+  const uintmax_t size = fs::file_size(path);
+  const uintmax_t start = size > kTail ? size - kTail : 0;
   std::ifstream in(path, std::ios::binary);
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (text.empty() || text.back() == '\n') return;
-  const size_t end = text.rfind('\n');
-  if (end == std::string::npos) throw Error(ErrorKind::kData, "--resume: '" + path + "' has no complete header line");
+  in.seekg(static_cast<std::streamoff>(start));
+  std::string tail(static_cast<size_t>(size - start), '\0');
+  in.read(tail.data(), static_cast<std::streamsize>(tail.size()));
+  if (!in) throw Error(ErrorKind::kInput, "--resume: cannot read '" + path + "'");
+  if (tail.empty() || tail.back() == '\n') return;
+  const size_t end = tail.rfind('\n');
+  if (end == std::string::npos)
+    throw Error(ErrorKind::kData, "--resume: '" + path + "' " +
+                                      (start == 0 ? "has no complete header line" : "ends in a line over 1 MB long"));
   std::error_code ec;
-  fs::resize_file(path, end + 1, ec);
+  fs::resize_file(path, start + end + 1, ec);
   if (ec) throw Error(ErrorKind::kOutput, "--resume: cannot truncate '" + path + "': " + ec.message());
 }
 
