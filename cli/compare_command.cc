@@ -165,7 +165,6 @@ int RunCompare(const std::vector<std::string>& args) {
   report["input"] = {{"path", s.input}, {"frames", stats.front().frames}, {"fps", source->info().fps}};
   if (fs::is_regular_file(s.input)) report["input"]["sha256"] = Sha256OfFile(s.input);
   report["wall_time_s"] = stats.front().wall_s;
-  report["status"] = "complete";  // until the first tracker's summary says otherwise
   if (!neutral.is_null()) report["neutral"] = neutral;
   report["tracker_order"] = names;
   report["trackers"] = nlohmann::json::object();

@@ -54,6 +54,18 @@ class BinaryWriter {
   std::string kind_;
 };
 
+// Where a seekable stream ends (its read position left as it was), or -1 when the stream
+// cannot tell (not seekable): the bound for sizes read from a file before allocating.
+inline std::istream::pos_type StreamEnd(std::istream& in) {
+  const std::istream::pos_type here = in.tellg();
+  if (here < 0) return -1;
+  in.seekg(0, std::ios::end);
+  const std::istream::pos_type end = in.tellg();
+  in.clear();
+  in.seekg(here);
+  return in ? end : std::istream::pos_type(-1);
+}
+
 class BinaryReader {
  public:
   BinaryReader(std::istream& in, std::string kind) : in_(in), kind_(std::move(kind)) {}
@@ -63,13 +75,9 @@ class BinaryReader {
   // from the file, so a corrupt count fails at once instead of allocating gigabytes. No-op
   // on a stream that cannot tell its length (not seekable).
   void Require(uint64_t bytes, const std::string& what) {
+    const std::istream::pos_type end = StreamEnd(in_);
+    if (end < 0) return;
     const std::istream::pos_type here = in_.tellg();
-    if (here < 0) return;
-    in_.seekg(0, std::ios::end);
-    const std::istream::pos_type end = in_.tellg();
-    in_.clear();
-    in_.seekg(here);
-    if (end < 0 || !in_) return;
     const uint64_t left = static_cast<uint64_t>(end - here);
     if (bytes > left)
       throw Error(ErrorKind::kModel, kind_ + " truncated in " + what + " (" + std::to_string(bytes) + " bytes needed, " +

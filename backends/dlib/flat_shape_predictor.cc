@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "framework/binary_io.h"
+
 namespace hemiface {
 namespace {
 
@@ -18,14 +20,7 @@ bool InRange(float value) { return std::abs(value) <= 1000.0f; }
 
 class BoundedInput {
  public:
-  explicit BoundedInput(std::istream& in) : in_(in) {
-    const std::istream::pos_type here = in.tellg();
-    if (here < 0) return;
-    in.seekg(0, std::ios::end);
-    end_ = in.tellg();
-    in.clear();
-    in.seekg(here);
-  }
+  explicit BoundedInput(std::istream& in) : in_(in), end_(StreamEnd(in)) {}
 
   template <typename T>
   void Read(T* item) {
@@ -71,7 +66,7 @@ class BoundedInput {
   }
 
   std::istream& in_;
-  std::istream::pos_type end_ = -1;
+  const std::istream::pos_type end_;  // -1: unknown
 };
 
 }  // namespace
