@@ -409,4 +409,12 @@ TEST_CASE("SIGINT mid-run leaves a valid prefix and an interrupted summary; --re
   CHECK(summary["measures"] == whole_summary["measures"]);  // the same neutral face
   ExpectOneLineError(Measure(video, out, "-m all --resume"), 2, "is complete, not interrupted; nothing to resume");
   ExpectOneLineError(Measure(video, dir + "/nothing", "--resume"), 2, "holds no run to resume");
+  ExpectOneLineError(Measure(video, out, "-m all --resume --overwrite"), 2, "--resume and --overwrite exclude each other");
+  ExpectOneLineError(Measure(video, out, "-m all --resume --overlay '" + dir + "/o.mp4'"), 2, "--overlay cannot be resumed");
+  // A frames.csv without even a whole header line (killed at once) cannot be resumed.
+  nlohmann::json running = ReadJsonFile(out + "/summary.json");
+  running["status"] = "running";
+  std::ofstream(out + "/summary.json") << running.dump();
+  std::ofstream(out + "/frames.csv") << "frame,timest";
+  ExpectOneLineError(Measure(video, out, "-m all --resume"), kData, "has no complete header line");
 }
