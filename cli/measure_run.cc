@@ -62,7 +62,8 @@ po::options_description TrackerAndMeasureOptions(MeasureSettings* s, bool model_
       ("detect-threshold", po::value(&d.detect_threshold)->default_value(d.detect_threshold), "added to the HOG detector threshold");
   po::options_description dlib("Tracker dlib");
   dlib.add_options()
-      ("detect-every-frame", po::bool_switch(&d.detect_every_frame), "detect on every frame instead of tracking");
+      ("detect-every-frame", po::bool_switch(&d.detect_every_frame), "detect on every frame instead of tracking")
+      ("dlib-box-samples", po::value(&d.box_samples)->default_value(d.box_samples), "boxes the predictor runs from, landmarks averaged: 1, 5 (box shifted 2% each way) or 7 (also scaled)");
   AamTrackerOptions& a = s->tracker_config.aam;
   po::options_description aam("Tracker aam");
   aam.add_options()
@@ -167,7 +168,7 @@ void CheckOwnedOptions(const po::variables_map& vm, const std::string& kind,
 void CheckOptionConflicts(const po::variables_map& vm, const std::vector<std::string>& trackers,
                           const std::vector<std::string>& measures) {
   CheckOwnedOptions(vm, "tracker",
-                    {{"dlib", {"model", "face", "verify-interval", "detect-upsample", "detect-threshold", "detect-every-frame"}},
+                    {{"dlib", {"model", "face", "verify-interval", "detect-upsample", "detect-threshold", "detect-every-frame", "dlib-box-samples"}},
                      {"aam", {"model", "face", "verify-interval", "detect-upsample", "detect-threshold", "aam-fitter",
                               "aam-max-residual", "aam-iterations"}},
                      {"asm", {"model", "face", "verify-interval", "detect-upsample", "detect-threshold", "asm-max-distance",

@@ -110,6 +110,8 @@ class DlibTrackerImpl final : public Tracker {
             {"detect_upsample", options_.detect_upsample},
             {"detect_threshold", options_.detect_threshold},
             {"detect_every_frame", options_.detect_every_frame},
+            {"box_samples", options_.box_samples},
+            {"box_shift", DlibTrackerOptions::kBoxShift},
             {"dlib_version", std::to_string(DLIB_MAJOR_VERSION) + "." + std::to_string(DLIB_MINOR_VERSION)},
             {"confidence", "1/(1+exp(-s)), s = HOG score of the latest detection confirming the face"},
             {"run_counts",
@@ -133,8 +135,19 @@ class DlibTrackerImpl final : public Tracker {
     return result;
   }
 
+  // The mean of the predictions from the box ensemble about `box`.
   Points Predict(const dlib::cv_image<dlib::bgr_pixel>& image, const FaceBox& box) const {
-    return predictor_.Predict(image, ToDlib(box));
+    // (dx, dy, scale) in units of the box side, in symmetric pairs after the box itself.
+    static constexpr double kShift = DlibTrackerOptions::kBoxShift;
+    static constexpr double kOffsets[7][3] = {{0, 0, 0},       {kShift, 0, 0}, {-kShift, 0, 0}, {0, kShift, 0},
+                                              {0, -kShift, 0}, {0, 0, kShift}, {0, 0, -kShift}};
+    Points sum = predictor_.Predict(image, ToDlib(box));
+    for (int k = 1; k < options_.box_samples; ++k) {
+      const FaceBox shifted{box.cx + kOffsets[k][0] * box.side, box.cy + kOffsets[k][1] * box.side,
+                            box.side * (1 + kOffsets[k][2]), box.score};
+      sum += predictor_.Predict(image, ToDlib(shifted));
+    }
+    return sum / options_.box_samples;
   }
 
   DlibTrackerOptions options_;
@@ -159,6 +172,8 @@ bool DlibTrackerOptions::Check(std::string* error) const {
   };
   if (model_path.empty()) return fail("model_path must not be empty");
   if (verify_interval < 1) return fail("verify_interval must be >= 1, got " + std::to_string(verify_interval));
+  if (box_samples != 1 && box_samples != 5 && box_samples != 7)
+    return fail("box_samples must be 1, 5 or 7, got " + std::to_string(box_samples));
   return DetectorOptions(*this).Check(error, "dlib");
 }
 

@@ -18,6 +18,7 @@
 //     size change <= 30% and centroid jump <= 1 face size from the previous frame). On loss
 //     the same frame is re-detected on the whole image; if no face is found the frame is
 //     reported success = 0.
+//   * Every prediction is the mean of `box_samples` predictions from boxes about the box.
 //   * confidence = 1 / (1 + exp(-s)), s = HOG score of the latest detection that confirmed
 //     this face (0.5 at the detector's threshold).
 
@@ -42,6 +43,14 @@ struct DlibTrackerOptions {
   double detect_threshold = 0.0;
   // Detect on every frame instead of tracking (slow; for comparison).
   bool detect_every_frame = false;
+  // Boxes the shape predictor runs from, landmarks averaged (a box ensemble): 1 = the box
+  // alone; 5 = also the box shifted by kBoxShift of its side left, right, up and down; 7 =
+  // also scaled by 1 +- kBoxShift. dlib's predictor samples single pixels at positions set by
+  // the box, so its landmarks jump with sub-pixel changes of the image or box; the average
+  // of boxes placed symmetrically about the box is steadier, at 5 or 7 times the predictor's
+  // cost (README, "Box ensemble").
+  int box_samples = 1;
+  static constexpr double kBoxShift = 0.02;
 
   bool Check(std::string* error) const;
 };

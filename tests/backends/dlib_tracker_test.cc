@@ -52,6 +52,10 @@ TEST_CASE("defaults pass Check; bad options name the field") {
   bad.verify_interval = 0;
   CHECK_FALSE(bad.Check(&error));
   CHECK(error.find("verify_interval") != std::string::npos);
+  bad = DlibTrackerOptions();
+  bad.box_samples = 3;
+  CHECK_FALSE(bad.Check(&error));
+  CHECK(error == "dlib: box_samples must be 1, 5 or 7, got 3");
 }
 
 TEST_CASE("a missing or corrupt model is a model error") {
@@ -135,6 +139,54 @@ TEST_CASE("tracking follows a moving face frame to frame") {
     if (previous_x >= 0) CHECK(x - previous_x == doctest::Approx(4.0).epsilon(0.5));
     previous_x = x;
   }
+}
+
+namespace {
+
+// RMS over frames and points of the landmarks' deviation from their mean, once each frame's
+// known shift is taken off: what the tracker adds to a face that only moves.
+double JitterOnSubpixelShifts(Tracker& tracker) {
+  const cv::Mat photo = cv::imread(testing::GraceHopperPhoto());
+  std::vector<Points> unshifted;
+  for (int step = 0; step < 30; ++step) {
+    const double dx = 0.13 * step, dy = 0.07 * step;
+    cv::Mat frame;
+    cv::warpAffine(photo, frame, cv::Matx23d(1, 0, dx, 0, 1, dy), photo.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    Frame f = Still(frame);
+    f.index = step;
+    f.starts_sequence = step == 0;
+    const TrackResult r = tracker.Track(f);
+    REQUIRE(r.success);
+    unshifted.push_back(r.landmarks.points.rowwise() - Eigen::RowVector2d(dx, dy));
+  }
+  Points mean = Points::Zero(68, 2);
+  for (const Points& p : unshifted) mean += p / static_cast<double>(unshifted.size());
+  double sum = 0;
+  for (const Points& p : unshifted) sum += (p - mean).rowwise().squaredNorm().sum();
+  return std::sqrt(sum / (68.0 * static_cast<double>(unshifted.size())));
+}
+
+}  // namespace
+
+TEST_CASE("the box ensemble: close to the single box's landmarks, and steadier as the face moves by sub-pixel steps") {
+  DlibTrackerOptions options;
+  options.box_samples = 7;
+  auto ensemble = CreateDlibTracker(options);
+  CHECK(ensemble->Describe()["box_samples"] == 7);
+  CHECK(SharedTracker().Describe()["box_samples"] == 1);
+  const cv::Mat photo = cv::imread(testing::GraceHopperPhoto());
+  const TrackResult one = SharedTracker().Track(Still(photo));
+  const TrackResult seven = ensemble->Track(Still(photo));
+  REQUIRE(one.success);
+  REQUIRE(seven.success);
+  const double apart = std::sqrt((one.landmarks.points - seven.landmarks.points).rowwise().squaredNorm().mean());
+  MESSAGE("7-box and single-box landmarks of the photo: " << apart << " px RMS apart");
+  CHECK(apart < 3.0);  // measured 2.2: about what one box moves with a sub-pixel shift (below)
+  CHECK(AlignProcrustes(seven.landmarks.points, testing::RealFace68()).rms < 2.0);
+  const double jitter_one = JitterOnSubpixelShifts(SharedTracker());
+  const double jitter_seven = JitterOnSubpixelShifts(*ensemble);
+  MESSAGE("landmark jitter on sub-pixel shifts: single box " << jitter_one << " px, 7 boxes " << jitter_seven << " px");
+  CHECK(jitter_seven < jitter_one);
 }
 
 TEST_CASE("the face leaves and comes back: frames without it are success = 0 at once") {
