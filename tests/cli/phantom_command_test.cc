@@ -64,10 +64,19 @@ const std::string& ReplayResults() {
   return dir;
 }
 
-// The dlib tracker over the phantom's video, every measure, the first (neutral) frame as neutral.
+// The dlib tracker over the phantom's video, with the 7-box ensemble (its steadiest
+// landmarks), every measure, the first (neutral) frame as neutral.
 const std::string& DlibResults() {
-  static const std::string dir = MeasurePhantom("cli_phantom_dlib", "--measure all --neutral-frame 0");
+  static const std::string dir = MeasurePhantom("cli_phantom_dlib", "--dlib-box-samples 7 --measure all --neutral-frame 0");
   return dir;
+}
+
+// The 51 inner landmarks: brows, eyes, nose and mouth, without the 17 jaw-contour points.
+constexpr const char* kInnerRegions = "brows,eyes,nose,mouth";
+
+// Procrustes asymmetry of the inner landmarks only, from the landmarks of `results` replayed.
+std::string InnerResults(const std::string& name, const std::string& landmarks) {
+  return MeasurePhantom(name, std::string("--tracker replay --landmarks '") + landmarks + "' --procrustes-regions " + kInnerRegions);
 }
 
 struct Agreement {
@@ -187,20 +196,35 @@ TEST_CASE("replaying the ground truth: the measured asymmetry follows the inject
   CHECK(measured[0] < 1e-6);  // the symmetrised neutral face
 }
 
-// Through dlib the issue's bar is Pearson >= 0.90; measured here it is 0.42-0.63 (it moves
-// with small changes of the tracker), so that bar is NOT met and the issue stays open (README
-// "Validation phantoms"). dlib's shape prior spreads a one-sided expression over both sides
-// (it sees about a fifth of the injected asymmetry) and its own frame-to-frame error
-// (0.011-0.020 on the symmetric neutral face) is as large as what it sees. What this test
-// holds: the tracker's asymmetry rises with the injected one (a floor, below every value
-// measured so far) and it pulls toward symmetry.
+// Through dlib the issue's bar is Pearson >= 0.90. With the 7-box ensemble this phantom
+// gives 0.68 on all 68 points and 0.93 on the 51 inner ones (0.37 and 0.77 with the default
+// single box), but the inner value is not robust: a phantom from photo landmarks about 2 px
+// different gives 0.86 and 0.89, and phantoms of three faces68 photos (from their annotated
+// landmarks) at most 0.43 (measured 2026-12-15). So the bar is NOT met and the issue stays
+// open (README "Validation phantoms"). dlib's shape prior spreads a one-sided expression
+// over both sides, unequally by expression (inner points, 7 boxes, slope against the
+// truth's: a brow raise 19%, a closing eye 27%, a right smile 29%, a left smile 42%), so no
+// single line fits all frames; and the 17 jaw-contour points, which dlib places along the
+// contour, carry much of its frame-to-frame noise. What this test holds: the tracker's
+// asymmetry rises with the injected one (floors below the values measured on this phantom)
+// and it pulls toward symmetry (slope below half the truth's).
 TEST_CASE("through the dlib tracker: measured asymmetry against injected") {
   const Agreement replay = Compare(ReplayResults());
   const Agreement dlib = Compare(DlibResults());
-  MESSAGE("dlib: Pearson " << dlib.pearson << ", slope " << dlib.slope << " (replayed ground truth: slope " << replay.slope
-                           << "); dlib sees " << dlib.slope / replay.slope << " of the injected asymmetry");
-  CHECK(dlib.pearson >= 0.3);
+  MESSAGE("dlib, all 68 points: Pearson " << dlib.pearson << ", slope " << dlib.slope << " (replayed ground truth: slope "
+                                          << replay.slope << "); dlib sees " << dlib.slope / replay.slope << " of the injected asymmetry");
+  CHECK(dlib.pearson >= 0.6);
   CHECK(dlib.slope < 0.5 * replay.slope);  // the tracker pulls landmarks towards symmetry
+
+  const Agreement replay_inner = Compare(InnerResults("cli_phantom_replay_inner", DefaultPhantom() + "/landmarks.csv"));
+  const Agreement dlib_inner = Compare(InnerResults("cli_phantom_dlib_inner", DlibResults() + "/frames.csv"));
+  MESSAGE("dlib, 51 inner points: Pearson " << dlib_inner.pearson << ", slope " << dlib_inner.slope
+                                           << " (replayed ground truth: Pearson " << replay_inner.pearson << ", slope "
+                                           << replay_inner.slope << "); dlib sees " << dlib_inner.slope / replay_inner.slope
+                                           << " of the injected asymmetry");
+  CHECK(replay_inner.pearson >= 0.98);
+  CHECK(dlib_inner.pearson >= 0.8);
+  CHECK(dlib_inner.slope < 0.5 * replay_inner.slope);
 }
 
 namespace {
