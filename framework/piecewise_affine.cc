@@ -16,9 +16,15 @@ std::vector<Triangle> DelaunayTriangles(const Points& points) {
   cv::Subdiv2D subdiv(cv::Rect(static_cast<int>(std::floor(min_x - margin)), static_cast<int>(std::floor(min_y - margin)),
                                static_cast<int>(std::ceil(max_x - min_x + 2 * margin)),
                                static_cast<int>(std::ceil(max_y - min_y + 2 * margin))));
-  // Subdiv2D numbers inserted points from 4 (0-3 are its virtual outer vertices).
-  for (Eigen::Index i = 0; i < points.rows(); ++i)
-    subdiv.insert(cv::Point2f(static_cast<float>(points(i, 0)), static_cast<float>(points(i, 1))));
+  // Subdiv2D returns, for each point inserted, its vertex (0-3 are its virtual outer
+  // vertices); a point at the position of an earlier one gets the earlier one's vertex and
+  // adds none, so vertices are mapped back to points by position, never counted.
+  std::map<std::pair<float, float>, int> point_at;
+  for (Eigen::Index i = 0; i < points.rows(); ++i) {
+    const cv::Point2f p(static_cast<float>(points(i, 0)), static_cast<float>(points(i, 1)));
+    subdiv.insert(p);
+    point_at.emplace(std::make_pair(p.x, p.y), static_cast<int>(i));  // keeps the first
+  }
   std::vector<cv::Vec6f> list;
   subdiv.getTriangleList(list);
   std::vector<Triangle> triangles;
@@ -26,9 +32,9 @@ std::vector<Triangle> DelaunayTriangles(const Points& points) {
     Triangle triangle;
     bool inside = true;
     for (int k = 0; k < 3 && inside; ++k) {
-      const int vertex = subdiv.findNearest(cv::Point2f(t[2 * k], t[2 * k + 1])) - 4;
-      inside = vertex >= 0 && vertex < points.rows();
-      triangle[static_cast<size_t>(k)] = vertex;
+      const auto found = point_at.find(std::make_pair(t[2 * k], t[2 * k + 1]));
+      inside = found != point_at.end();  // not a virtual outer vertex
+      if (inside) triangle[static_cast<size_t>(k)] = found->second;
     }
     if (inside) triangles.push_back(triangle);
   }

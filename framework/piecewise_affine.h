@@ -15,7 +15,9 @@ namespace hemiface {
 using Triangle = std::array<int, 3>;
 
 // Delaunay triangulation of `points` (indices into points). requires >= 3 points, not all
-// on one line. Deterministic for the same input.
+// on one line. Deterministic for the same input. Points at the same position (as float, e.g.
+// the inner lips of a closed mouth in a 300-W annotation) are triangulated once, as the
+// first of them; the others are in no triangle.
 std::vector<Triangle> DelaunayTriangles(const Points& points);
 
 // An output layout: `target` points in output pixel coordinates, triangles over them, and

@@ -19,6 +19,32 @@ TEST_CASE("Delaunay triangulation of a square and of a face") {
     for (int v : t) CHECK((v >= 0 && v < 68));
 }
 
+TEST_CASE("Delaunay triangulation with coincident points: the closed mouth of a 300-W annotation") {
+  // A real face, its mouth closed as 300-W annotates it (inner lower lip 65-67 on the inner
+  // upper lip 63-61), inside the corners and edge midpoints of a 320 x 320 image: the
+  // triangles must tile the image exactly once. (They overlapped by a third of the image
+  // while points were numbered by counting Subdiv2D's vertices, which skips a duplicate.)
+  Points face = testing::RealFace68();
+  face = ((face.rowwise() - face.colwise().mean()) * (150.0 / (face.col(0).maxCoeff() - face.col(0).minCoeff()))).rowwise() +
+         Eigen::RowVector2d(160, 170);
+  face.row(65) = face.row(63);
+  face.row(66) = face.row(62);
+  face.row(67) = face.row(61);
+  Points all(76, 2);
+  all << face, (Points(8, 2) << 0, 0, 159.5, 0, 319, 0, 319, 159.5, 319, 319, 159.5, 319, 0, 319, 0, 159.5).finished();
+  const std::vector<Triangle> triangles = DelaunayTriangles(all);
+  double area = 0;
+  for (const Triangle& t : triangles) {
+    for (int v : t) {
+      CHECK((v >= 0 && v < 76));
+      CHECK((v < 65 || v > 67));  // the later of each coincident pair is in no triangle
+    }
+    const Eigen::RowVector2d a = all.row(t[1]) - all.row(t[0]), b = all.row(t[2]) - all.row(t[0]);
+    area += std::abs(a.x() * b.y() - a.y() * b.x()) / 2;
+  }
+  CHECK(area == doctest::Approx(319.0 * 319.0));
+}
+
 TEST_CASE("the warp with an affine source reproduces the affine image map exactly") {
   Points target(4, 2);
   target << 10, 10, 90, 10, 90, 70, 10, 70;
