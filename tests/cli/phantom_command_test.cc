@@ -199,9 +199,10 @@ TEST_CASE("replaying the ground truth: the measured asymmetry follows the inject
 // Through dlib the issue's bar is Pearson >= 0.90. With the 7-box ensemble this phantom
 // gives 0.68 on all 68 points and 0.93 on the 51 inner ones (0.37 and 0.77 with the default
 // single box), but the inner value is not robust: a phantom from photo landmarks about 2 px
-// different gives 0.86 and 0.89, and phantoms of three faces68 photos (from their annotated
-// landmarks) at most 0.43 (measured 2026-12-15). So the bar is NOT met and the issue stays
-// open (README "Validation phantoms"). dlib's shape prior spreads a one-sided expression
+// different gives 0.86 and 0.89 (measured 2026-12-15; bench/phantom_validation.sh also
+// measures phantoms of faces68 photos, which dlib was trained on: 0.80-0.96 on all points).
+// So the bar is NOT met on the face dlib has not seen, and the issue stays open (README
+// "Validation phantoms"). dlib's shape prior spreads a one-sided expression
 // over both sides, unequally by expression (inner points, 7 boxes, slope against the
 // truth's: a brow raise 19%, a closing eye 27%, a right smile 29%, a left smile 42%), so no
 // single line fits all frames; and the 17 jaw-contour points, which dlib places along the
