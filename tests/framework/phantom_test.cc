@@ -336,12 +336,7 @@ TEST_CASE("rendering a closed mouth (inner lips on each other, as 300-W annotate
   // The face scaled into a 320 x 320 image, as the faces68 photos are; symmetrised (default),
   // every frame pixel must come from the photo, none left grey. Before the triangulation
   // handled coincident points, a third of such a frame was grey or folded.
-  Points face = testing::RealFace68();
-  face = ((face.rowwise() - face.colwise().mean()) * (150.0 / (face.col(0).maxCoeff() - face.col(0).minCoeff()))).rowwise() +
-         Eigen::RowVector2d(160, 170);
-  face.row(65) = face.row(63);
-  face.row(66) = face.row(62);
-  face.row(67) = face.row(61);
+  const Points face = testing::ClosedMouthFace68();
   const PhantomRenderer renderer(cv::Mat(320, 320, CV_8UC3, cv::Scalar(10, 200, 30)), face);
   PhantomState smile;
   smile.expression = PhantomExpression::kSmile;

@@ -24,12 +24,7 @@ TEST_CASE("Delaunay triangulation with coincident points: the closed mouth of a 
   // upper lip 63-61), inside the corners and edge midpoints of a 320 x 320 image: the
   // triangles must tile the image exactly once. (They overlapped by a third of the image
   // while points were numbered by counting Subdiv2D's vertices, which skips a duplicate.)
-  Points face = testing::RealFace68();
-  face = ((face.rowwise() - face.colwise().mean()) * (150.0 / (face.col(0).maxCoeff() - face.col(0).minCoeff()))).rowwise() +
-         Eigen::RowVector2d(160, 170);
-  face.row(65) = face.row(63);
-  face.row(66) = face.row(62);
-  face.row(67) = face.row(61);
+  const Points face = testing::ClosedMouthFace68();
   Points all(76, 2);
   all << face, (Points(8, 2) << 0, 0, 159.5, 0, 319, 0, 319, 159.5, 319, 319, 159.5, 319, 0, 319, 0, 159.5).finished();
   const std::vector<Triangle> triangles = DelaunayTriangles(all);

@@ -63,6 +63,16 @@ Points RealFace68() {
   return p;
 }
 
+Points ClosedMouthFace68() {
+  Points face = RealFace68();
+  face = ((face.rowwise() - face.colwise().mean()) * (150.0 / (face.col(0).maxCoeff() - face.col(0).minCoeff()))).rowwise() +
+         Eigen::RowVector2d(160, 170);
+  face.row(65) = face.row(63);
+  face.row(66) = face.row(62);
+  face.row(67) = face.row(61);
+  return face;
+}
+
 Points SimilarityTransformed(const Points& p, double angle, double scale, double tx, double ty) {
   const Eigen::Matrix2d r = Eigen::Rotation2Dd(angle).toRotationMatrix();
   return (scale * p * r.transpose()).rowwise() + Eigen::RowVector2d(tx, ty);

@@ -32,6 +32,11 @@ Points RealFace68();
 // scale * R(angle) * p + (tx, ty), row by row: a whole face moved, turned and resized.
 Points SimilarityTransformed(const Points& p, double angle, double scale, double tx, double ty);
 
+// RealFace68 scaled to 150 px wide, centred at (160, 170) as in a 320 x 320 photo, with its
+// mouth closed as 300-W annotates one: the inner lower lip (65-67) on the inner upper lip
+// (63-61), coincident points.
+Points ClosedMouthFace68();
+
 // RealFace68 made exactly mirror-symmetric about x = 0 (midline points on x = 0).
 Points SymmetricFace68();
 
