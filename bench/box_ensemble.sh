@@ -1,0 +1,63 @@
+#!/usr/bin/env bash
+# The dlib tracker's box ensemble (--dlib-box-samples 1, 5, 7): landmark accuracy on the
+# annotated photos of ../shared/data/faces68/train (hemiface eval), and on
+# ../shared/data/videos/talking_face.mp4 the frame-to-frame steadiness of the landmarks and
+# of procrustes_asym, the asymmetry's mean and sd over the video, and measure's fps.
+# Prints numbers only; the README's "Box ensemble" table comes from it.
+# usage: bench/box_ensemble.sh [OUT_DIR]
+# env:   BUILD_DIR      build folder with cli/hemiface (default: build in the project root)
+#        HEMIFACE_DATA  data folder (default: ../shared/data from the project root)
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+hemiface=${BUILD_DIR:-$root/build}/cli/hemiface
+data=${HEMIFACE_DATA:-$(dirname "$root")/shared/data}
+out=${1:-$(mktemp -d /tmp/hemiface_box_ensemble.XXXXXX)}
+[ -x "$hemiface" ] || { echo "box_ensemble: $hemiface not built (scripts/build.sh)" >&2; exit 2; }
+mkdir -p "$out"
+echo "box ensemble: $(date -u +%Y-%m-%dT%H:%MZ), commit $(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo unknown)," \
+  "$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(nproc) cpus; results in $out"
+
+faces=$data/faces68/train
+if [ -d "$faces" ]; then
+  for boxes in 1 5 7; do
+    echo "== faces68/train, $boxes box(es): $("$hemiface" eval --images "$faces" --dlib-box-samples "$boxes" --out "$out/eval$boxes" \
+      --overwrite | sed -n 2p)"
+  done
+else
+  echo "SKIPPED faces68: $faces is absent"
+fi
+
+# steadiness FRAMES_CSV: over the tracked frames, the RMS change of procrustes_asym from one
+# frame to the next, the RMS second difference of the landmarks (p[k+1] - 2 p[k] + p[k-1])
+# over the inter-ocular distance |p45 - p36|, and procrustes_asym's mean and sd.
+steadiness() {
+  awk -F, '
+    NR == 1 { for (i = 1; i <= NF; ++i) { col[$i] = i } next }
+    $col["success"] != 1 { n_prev = 0; next }
+    {
+      a = $col["procrustes_asym"]; n++; sa += a; saa += a * a
+      if (n_prev >= 1) { d = a - prev_a; sdd += d * d; nd++ }
+      dx = $col["x_45"] - $col["x_36"]; dy = $col["y_45"] - $col["y_36"]; iod = sqrt(dx * dx + dy * dy)
+      for (i = 0; i < 68; ++i) {
+        x = $col["x_" i]; y = $col["y_" i]
+        if (n_prev >= 2) { ax = x - 2 * px[i] + ppx[i]; ay = y - 2 * py[i] + ppy[i]; acc += (ax * ax + ay * ay) / (iod * iod); nacc++ }
+        ppx[i] = px[i]; ppy[i] = py[i]; px[i] = x; py[i] = y
+      }
+      prev_a = a; n_prev++
+    }
+    END {
+      m = sa / n
+      printf "RMS frame-to-frame change of procrustes_asym %.5f, RMS landmark second difference / IOD %.4f, procrustes_asym mean %.4f sd %.4f", sqrt(sdd / nd), sqrt(acc / nacc), m, sqrt(saa / n - m * m)
+    }' "$1"
+}
+
+video=$data/videos/talking_face.mp4
+if [ -f "$video" ]; then
+  for boxes in 1 7; do
+    fps=$("$hemiface" measure "$video" --dlib-box-samples "$boxes" --out "$out/talking_face$boxes" --overwrite --no-report --quiet |
+      sed -n 's/.*without a face), \([0-9.]*\) fps.*/\1/p')
+    echo "== talking_face.mp4, $boxes box(es): $(steadiness "$out/talking_face$boxes/frames.csv"); $fps fps"
+  done
+else
+  echo "SKIPPED talking_face: $video is absent"
+fi
