@@ -8,14 +8,8 @@
 # env:   BUILD_DIR      build folder with cli/hemiface (default: build in the project root)
 #        HEMIFACE_DATA  data folder (default: ../shared/data from the project root)
 set -euo pipefail
-root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-hemiface=${BUILD_DIR:-$root/build}/cli/hemiface
-data=${HEMIFACE_DATA:-$(dirname "$root")/shared/data}
-out=${1:-$(mktemp -d /tmp/hemiface_box_ensemble.XXXXXX)}
-[ -x "$hemiface" ] || { echo "box_ensemble: $hemiface not built (scripts/build.sh)" >&2; exit 2; }
-mkdir -p "$out"
-echo "box ensemble: $(date -u +%Y-%m-%dT%H:%MZ), commit $(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo unknown)," \
-  "$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(nproc) cpus; results in $out"
+source "$(dirname "${BASH_SOURCE[0]}")/cli_bench.sh"
+cli_bench_setup box_ensemble "${1:-}"
 
 faces=$data/faces68/train
 if [ -d "$faces" ]; then

@@ -11,11 +11,8 @@
 # env:   BUILD_DIR      build folder with cli/hemiface (default: build in the project root)
 #        HEMIFACE_DATA  data folder (default: ../shared/data from the project root)
 set -euo pipefail
-root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-hemiface=${BUILD_DIR:-$root/build}/cli/hemiface
-data=${HEMIFACE_DATA:-$(dirname "$root")/shared/data}
-out=${1:-$(mktemp -d /tmp/hemiface_phantom_validation.XXXXXX)}
-[ -x "$hemiface" ] || { echo "phantom_validation: $hemiface not built (scripts/build.sh)" >&2; exit 2; }
+source "$(dirname "${BASH_SOURCE[0]}")/cli_bench.sh"
+cli_bench_setup phantom_validation "${1:-}"
 inner=brows,eyes,nose,mouth
 # Near-frontal (nose within 3% of the IOD of the eyes' midpoint, roll < 0.1 rad), IOD >= 90 px,
 # inner lips within 5% of the IOD: every 26th of the 159 such faces68 photos.
@@ -52,10 +49,7 @@ row() {
   done
 }
 
-echo "phantom validation: $(date -u +%Y-%m-%dT%H:%MZ), commit $(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo unknown)," \
-  "$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(nproc) cpus; results in $out"
 printf '%-22s %-12s %-30s %s\n' "phantom" "landmarks" "all 68: pearson slope" "inner 51: pearson slope"
-mkdir -p "$out"
 "$hemiface" phantom --out "$out/grace_hopper" --overwrite >/dev/null
 row grace_hopper "$out/grace_hopper"
 if [ ! -d "$data/faces68/train" ]; then
