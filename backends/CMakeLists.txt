@@ -12,6 +12,7 @@ hemiface_add_library(
     common/face_detector.cc
     common/model_tracking.cc
     common/track_checks.cc
+    dlib/dlib_trainer.cc
     dlib/dlib_tracker.cc
     dlib/flat_shape_predictor.cc
     replay/replay_tracker.cc

@@ -12,8 +12,8 @@ void RegisterBuiltinTrackers(TrackerRegistry* registry) {
                 "search along the contour normals, from the previous frame, detected (dlib HOG) at the start and after loss",
                 [](const TrackerConfig& c) { return CreateAsmTracker(c.asm_); });
   registry->Add("dlib",
-                "dlib HOG face detector + pretrained 68-point shape predictor (libdlib-data), tracked from the "
-                "previous frame with periodic re-detection",
+                "dlib HOG face detector + 68-point shape predictor, pretrained (libdlib-data) or trained by the user "
+                "(hemiface train --tracker dlib; --model), tracked from the previous frame with periodic re-detection",
                 [](const TrackerConfig& c) { return CreateDlibTracker(c.dlib); });
   registry->Add("replay",
                 "reads landmarks from a frames.csv, an OpenFace CSV or a folder of .pts files (--landmarks)",

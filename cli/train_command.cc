@@ -1,15 +1,18 @@
-// `hemiface train --tracker aam|asm --images DIR --out MODEL`: a model from annotated images
-// (NAME.jpg/.png/... with NAME.pts beside it), generic or person-specific (the frames of
-// `hemiface select-frames --annotate dlib`).
+// `hemiface train --tracker aam|asm|dlib --images DIR --out MODEL`: a model from annotated
+// images (NAME.jpg/.png/... with NAME.pts beside it), generic or person-specific (the frames of
+// `hemiface select-frames --annotate dlib`). For dlib, a shape predictor in dlib's own format.
 
 #include <chrono>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 #include <opencv2/imgcodecs.hpp>
 
 #include "backends/aam/aam_model.h"
 #include "backends/asm/asm_model.h"
 #include "backends/common/face_detector.h"
+#include "backends/dlib/dlib_trainer.h"
 #include "cli/commands.h"
 #include "cli/json_file.h"
 #include "cli/option_parsing.h"
@@ -31,15 +34,17 @@ struct Settings {
   bool overwrite = false;
   AamTrainingOptions aam;
   AsmTrainingOptions asm_;
+  DlibTrainingOptions dlib;
 };
 
 // Options of one trainable tracker ("aam-..." for aam) given for another.
 void CheckTrackerOptions(const po::variables_map& vm, const std::string& tracker) {
   for (const auto& [name, value] : vm) {
     if (value.defaulted()) continue;
-    for (const char* prefix : {"aam-", "asm-"})
+    for (const char* prefix : {"aam-", "asm-", "dlib-"})
       if (name.rfind(prefix, 0) == 0 && tracker + "-" != prefix)
-        throw Error(ErrorKind::kUsage, "--" + name + " applies to tracker '" + std::string(prefix, 3) + "', not '" + tracker + "'");
+        throw Error(ErrorKind::kUsage, "--" + name + " applies to tracker '" + std::string(prefix, std::strlen(prefix) - 1) +
+                                            "', not '" + tracker + "'");
   }
 }
 
@@ -90,6 +95,34 @@ nlohmann::json TrainAsm(const std::vector<cv::Mat>& images, const std::vector<Po
           {"levels", levels}};
 }
 
+// The dlib tracker hands its predictor the box of its fixed 300-W relation (it has no other),
+// so the model is trained on the boxes of that relation.
+nlohmann::json TrainDlib(const std::vector<cv::Mat>& images, const std::vector<Points>& shapes, const Settings& s,
+                         std::string* line) {
+  const std::string partial = s.out + ".partial";
+  const DlibTrainingSummary summary = TrainDlibShapePredictor(images, shapes, FaceBoxRelation(), s.dlib, partial);
+  std::error_code ec;
+  fs::rename(partial, s.out, ec);
+  if (ec) throw Error(ErrorKind::kOutput, "cannot write model '" + s.out + "': " + ec.message());
+  std::ostringstream text;
+  text << summary.samples << " samples (" << s.dlib.boxes_per_image << " boxes per image), error on the training images "
+       << summary.training_error_px << " px";
+  *line = text.str();
+  return {{"format", "dlib shape_predictor"},
+          {"samples", summary.samples},
+          {"cascade_depth", s.dlib.cascade_depth},
+          {"trees_per_level", s.dlib.trees_per_level},
+          {"tree_depth", s.dlib.tree_depth},
+          {"oversampling", s.dlib.oversampling},
+          {"boxes_per_image", s.dlib.boxes_per_image},
+          {"box_jitter", s.dlib.box_jitter},
+          {"nu", s.dlib.nu},
+          {"feature_pool_size", s.dlib.feature_pool_size},
+          {"seed", s.dlib.seed},
+          {"training_error_px", summary.training_error_px},
+          {"training_error_note", "mean landmark error on the training images themselves (in-sample), sub-pixel, from the landmarks' box"}};
+}
+
 }  // namespace
 
 int RunTrain(const std::vector<std::string>& args) {
@@ -97,7 +130,7 @@ int RunTrain(const std::vector<std::string>& args) {
   po::options_description options("Options");
   options.add_options()
       ("help,h", "show this help")
-      ("tracker,t", po::value(&s.tracker), "the kind of model: aam or asm")
+      ("tracker,t", po::value(&s.tracker), "the kind of model: aam, asm or dlib")
       ("images,i", po::value(&s.images), "folder of images, each with a .pts file of the same name (300-W, 1-based; headerless accepted)")
       ("out,o", po::value(&s.out), "the model file to write (required)")
       ("overwrite", po::bool_switch(&s.overwrite), "replace an existing model file")
@@ -109,26 +142,34 @@ int RunTrain(const std::vector<std::string>& args) {
       ("aam-regression-images", po::value(&s.aam.regression_images)->default_value(s.aam.regression_images), "regression fitter: training faces displaced to learn it (0: no regression fitter)")
       ("asm-reference-size", po::value(&s.asm_.reference_size)->default_value(s.asm_.reference_size), "RMS size (px) of the model face at the finest level")
       ("asm-levels", po::value(&s.asm_.levels)->default_value(s.asm_.levels), "pyramid levels")
-      ("asm-profile", po::value(&s.asm_.profile_half_length)->default_value(s.asm_.profile_half_length), "profile half length k: profiles of 2k + 1 values");
+      ("asm-profile", po::value(&s.asm_.profile_half_length)->default_value(s.asm_.profile_half_length), "profile half length k: profiles of 2k + 1 values")
+      ("dlib-cascade-depth", po::value(&s.dlib.cascade_depth)->default_value(s.dlib.cascade_depth), "cascade levels")
+      ("dlib-trees", po::value(&s.dlib.trees_per_level)->default_value(s.dlib.trees_per_level), "regression trees per cascade level")
+      ("dlib-oversampling", po::value(&s.dlib.oversampling)->default_value(s.dlib.oversampling), "initial shapes per training sample")
+      ("dlib-boxes", po::value(&s.dlib.boxes_per_image)->default_value(s.dlib.boxes_per_image), "boxes per image: the landmarks' box and jittered copies")
+      ("dlib-box-jitter", po::value(&s.dlib.box_jitter)->default_value(s.dlib.box_jitter), "largest shift and scale change of a jittered box, share of its side");
   po::variables_map vm;
   ParseStrict("train", args, options, po::positional_options_description(), &vm);
   if (vm.count("help")) {
-    std::cout << "usage: hemiface train --tracker aam|asm --images DIR --out MODEL\n\n"
+    std::cout << "usage: hemiface train --tracker aam|asm|dlib --images DIR --out MODEL\n\n"
                  "Trains a model on every image in DIR that has a .pts file beside it (iBUG 68 points).\n"
                  "Images without one are skipped and counted. The face detector's box relation to the\n"
                  "landmarks is measured on the same images, so tracking starts where the detector puts faces.\n"
+                 "dlib: a shape predictor (dlib's trainer, dlib's file format) for --tracker dlib --model MODEL;\n"
+                 "about 8 s for 20 images with the defaults.\n"
               << options << "\n";
     return 0;
   }
-  if (s.tracker.empty()) throw Error(ErrorKind::kUsage, "missing --tracker (aam or asm)");
-  if (s.tracker != "aam" && s.tracker != "asm")
-    throw Error(ErrorKind::kUsage, "cannot train tracker '" + s.tracker + "'; trainable: aam, asm");
+  if (s.tracker.empty()) throw Error(ErrorKind::kUsage, "missing --tracker (aam, asm or dlib)");
+  if (s.tracker != "aam" && s.tracker != "asm" && s.tracker != "dlib")
+    throw Error(ErrorKind::kUsage, "cannot train tracker '" + s.tracker + "'; trainable: aam, asm, dlib");
   CheckTrackerOptions(vm, s.tracker);
   s.asm_.shape = s.aam.shape;
   if (s.images.empty()) throw Error(ErrorKind::kUsage, "missing --images DIR (see 'hemiface train --help')");
   if (s.out.empty()) throw Error(ErrorKind::kUsage, "missing --out MODEL (see 'hemiface train --help')");
   std::string error;
-  if (!(s.tracker == "aam" ? s.aam.Check(&error) : s.asm_.Check(&error))) throw Error(ErrorKind::kUsage, error);
+  const bool valid = s.tracker == "aam" ? s.aam.Check(&error) : s.tracker == "asm" ? s.asm_.Check(&error) : s.dlib.Check(&error);
+  if (!valid) throw Error(ErrorKind::kUsage, error);
   if (!fs::is_directory(s.images)) throw Error(ErrorKind::kInput, "--images '" + s.images + "' is not a folder");
   if (fs::exists(s.out) && !s.overwrite)
     throw Error(ErrorKind::kOutput, "model '" + s.out + "' already exists; pass --overwrite to replace it");
@@ -148,11 +189,17 @@ int RunTrain(const std::vector<std::string>& args) {
                                       " annotated images; a model needs at least 2 (NAME.jpg with NAME.pts)");
 
   const auto start = std::chrono::steady_clock::now();
-  FaceDetector detector{FaceDetectorOptions()};
-  const FaceBoxRelation relation = MeasureFaceBoxRelation(&detector, images, shapes);
+  FaceBoxRelation relation;
   std::string line;
-  nlohmann::json model = s.tracker == "aam" ? TrainAam(images, shapes, scheme, relation, s, &line)
-                                            : TrainAsm(images, shapes, scheme, relation, s, &line);
+  nlohmann::json model;
+  if (s.tracker == "dlib") {
+    model = TrainDlib(images, shapes, s, &line);
+  } else {
+    FaceDetector detector{FaceDetectorOptions()};
+    relation = MeasureFaceBoxRelation(&detector, images, shapes);
+    model = s.tracker == "aam" ? TrainAam(images, shapes, scheme, relation, s, &line)
+                               : TrainAsm(images, shapes, scheme, relation, s, &line);
+  }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   model["path"] = s.out;
   model["sha256"] = Sha256OfFile(s.out);
@@ -166,8 +213,9 @@ int RunTrain(const std::vector<std::string>& args) {
       {"options", OptionsToJson(options, vm)},
       {"model", model},
       {"box_relation", {{"faces", relation.faces}, {"dx", relation.dx}, {"dy", relation.dy}, {"side", relation.side},
-                        {"note", relation.faces == 0 ? "no training image had a detected face: dlib's 300-W relation used"
-                                                     : "measured on the training images"}}},
+                        {"note", s.tracker == "dlib"       ? "the dlib tracker's fixed 300-W relation (it uses no other)"
+                                 : relation.faces == 0 ? "no training image had a detected face: dlib's 300-W relation used"
+                                                       : "measured on the training images"}}},
       {"seconds", seconds}};
   WriteJsonFile(summary, s.out + ".json");
   std::cout << "trained " << s.tracker << " on " << images.size() << " images (" << without_pts << " without .pts skipped) in "
