@@ -55,4 +55,16 @@ KeyframeSelection SelectAboutKeyframes(const std::vector<cv::Mat>& thumbnails, i
   return best;
 }
 
+std::vector<int64_t> EvenlySpacedFrames(int64_t num_frames, int count) {
+  std::vector<int64_t> frames;
+  if (count >= num_frames) {
+    for (int64_t k = 0; k < num_frames; ++k) frames.push_back(k);
+    return frames;
+  }
+  if (count == 1) return {0};
+  for (int i = 0; i < count; ++i)
+    frames.push_back(static_cast<int64_t>(std::llround(static_cast<double>(i) * static_cast<double>(num_frames - 1) / (count - 1))));
+  return frames;
+}
+
 }  // namespace hemiface

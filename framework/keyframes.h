@@ -29,4 +29,10 @@ struct KeyframeSelection {
 // `count`, ties to the smaller tolerance. requires: count >= 1, thumbnails non-empty.
 KeyframeSelection SelectAboutKeyframes(const std::vector<cv::Mat>& thumbnails, int count);
 
+// `count` frames evenly spaced over `num_frames` (frame round(i (num_frames - 1) / (count - 1))
+// for i = 0..count-1: the first and the last included), or all of them when count >=
+// num_frames. For videos where the report's rule is led by head motion rather than by
+// expression (a pan changes every pixel, a smile few). requires: count >= 1, num_frames >= 1.
+std::vector<int64_t> EvenlySpacedFrames(int64_t num_frames, int count);
+
 }  // namespace hemiface

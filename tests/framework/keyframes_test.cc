@@ -46,3 +46,12 @@ TEST_CASE("the tolerance is found for about the requested count") {
   // Asking for more keyframes than there are distinct scenes gives every scene once.
   CHECK(SelectAboutKeyframes(thumbnails, 50).frames.size() == 20);
 }
+
+TEST_CASE("evenly spaced frames: the first and the last included, no repeats") {
+  CHECK(EvenlySpacedFrames(350, 20) == std::vector<int64_t>{0, 18, 37, 55, 73, 92, 110, 129, 147, 165, 184, 202, 220, 239, 257,
+                                                           276, 294, 312, 331, 349});
+  CHECK(EvenlySpacedFrames(10, 4) == std::vector<int64_t>{0, 3, 6, 9});
+  CHECK(EvenlySpacedFrames(5, 1) == std::vector<int64_t>{0});
+  CHECK(EvenlySpacedFrames(3, 3) == std::vector<int64_t>{0, 1, 2});
+  CHECK(EvenlySpacedFrames(3, 20) == std::vector<int64_t>{0, 1, 2});  // more than there are: every frame once
+}
