@@ -228,6 +228,55 @@ TEST_CASE("through the dlib tracker: measured asymmetry against injected") {
   CHECK(dlib_inner.slope < 0.5 * replay_inner.slope);
 }
 
+// The report's answer to a pretrained tracker's pull toward symmetry is a model of the one
+// subject, trained on ~20 hand-annotated frames of their video. Here the dlib tracker runs
+// with such a model: 20 evenly spaced frames of the phantom, annotated with their true
+// landmarks (what careful hand annotation gives), train a dlib shape predictor (`hemiface
+// train --tracker dlib`, defaults). The bar (Pearson >= 0.90) is held on all 68 points, on the
+// inner 51, and on the 330 frames that were not annotated. Measured 2026-12-15: Pearson
+// 0.993 (all) and 0.994 (inner), slope 1.55 against the truth's 1.76 (88%). Such a model
+// only knows the expressions it was shown: trained without the left smile's and the brow
+// raise's frames it misses the brow raise (README "Validation phantoms").
+TEST_CASE("through the dlib tracker with a person-specific model: measured asymmetry against injected") {
+  const std::string dir = testing::FreshDir("cli_phantom_personal");
+  auto r = RunHemiface("select-frames '" + DefaultPhantom() + "/video.avi' --rule even --count 20 --annotate replay --landmarks '" +
+                       DefaultPhantom() + "/landmarks.csv' --out '" + dir + "/keys'");
+  REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+  r = RunHemiface("train --tracker dlib --images '" + dir + "/keys' --out '" + dir + "/face.dat'");
+  REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+  const std::string results = MeasurePhantom("cli_phantom_personal_dlib", "--model '" + dir + "/face.dat'");
+  const Agreement replay = Compare(ReplayResults());
+  const Agreement personal = Compare(results);
+  MESSAGE("dlib with the person-specific model, all 68 points: Pearson " << personal.pearson << ", slope " << personal.slope
+                                                                          << " (replayed ground truth: slope " << replay.slope
+                                                                          << "); it sees " << personal.slope / replay.slope
+                                                                          << " of the injected asymmetry");
+  CHECK(personal.pearson >= 0.90);
+  CHECK(personal.slope > 0.7 * replay.slope);  // far less pull toward symmetry than the pretrained model's
+
+  const Agreement personal_inner = Compare(InnerResults("cli_phantom_personal_inner", results + "/frames.csv"));
+  MESSAGE("dlib with the person-specific model, 51 inner points: Pearson " << personal_inner.pearson << ", slope "
+                                                                            << personal_inner.slope);
+  CHECK(personal_inner.pearson >= 0.90);
+
+  // The frames nobody annotated.
+  std::vector<bool> trained(kFrames, false);
+  const nlohmann::json selection = ReadJson(dir + "/keys/selection.json");
+  for (const auto& f : selection["frames"]) trained[f["frame"].get<size_t>()] = true;
+  const std::vector<double> injected = testing::ReadCsvColumn(DefaultPhantom() + "/truth.csv", "injected_asym");
+  const std::vector<double> measured = testing::ReadCsvColumn(results + "/frames.csv", "procrustes_asym");
+  std::vector<double> unseen_injected, unseen_measured;
+  for (size_t k = 0; k < injected.size(); ++k) {
+    if (trained[k]) continue;
+    unseen_injected.push_back(injected[k]);
+    unseen_measured.push_back(measured[k]);
+  }
+  REQUIRE(unseen_injected.size() == kFrames - 20);
+  const double unseen = PearsonCorrelation(unseen_injected, unseen_measured);
+  MESSAGE("on the " << unseen_injected.size() << " frames not annotated: Pearson " << unseen);
+  CHECK(unseen >= 0.90);
+}
+
 namespace {
 
 // Frames of the default phantom where only one side shows an expression at >= `amount`.

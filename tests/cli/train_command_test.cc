@@ -1,5 +1,5 @@
 // Integration: the person-specific workflow on the demo video (select-frames --annotate dlib,
-// train --tracker aam|asm, measure --tracker aam|asm), and train's bad inputs.
+// train --tracker aam|asm|dlib, measure --tracker aam|asm|dlib --model), and train's bad inputs.
 
 #include <doctest/doctest.h>
 
@@ -128,11 +128,61 @@ TEST_CASE("a person-specific ASM from 10 dlib-annotated keyframes tracks every f
   CHECK(a.worst < 0.1);
 }
 
+TEST_CASE("a person-specific dlib shape predictor from 10 dlib-annotated keyframes tracks every frame of the demo video") {
+  const std::string dir = hemiface::testing::FreshDir("cli_train_dlib");
+  auto r = RunHemiface("select-frames " + Demo() + " --count 10 --annotate dlib --out '" + dir + "/keys'");
+  REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+  r = RunHemiface("train --tracker dlib --images '" + dir + "/keys' --out '" + dir + "/face.dat'");
+  REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+  CHECK(r.output.find("trained dlib on") != std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(dir + "/face.dat.partial"));
+  const nlohmann::json trained = ReadJson(dir + "/face.dat.json");
+  CHECK(trained["tracker"] == "dlib");
+  CHECK(trained["model"]["format"] == "dlib shape_predictor");
+  CHECK(trained["model"]["trees_per_level"] == 100);
+  const int images = trained["images"]["annotated"].get<int>();
+  CHECK(images >= 8);
+  CHECK(trained["model"]["samples"] == 10 * images);
+  // In-sample, but not zero: dlib's trainer takes whole-pixel annotations.
+  MESSAGE("error on the training images: " << trained["model"]["training_error_px"].get<double>() << " px");
+  CHECK(trained["model"]["training_error_px"].get<double>() > 0.05);
+  CHECK(trained["model"]["training_error_px"].get<double>() < 1.0);
+
+  // Same inputs, same model: the box jitter and dlib's trainer are seeded.
+  r = RunHemiface("train --tracker dlib --images '" + dir + "/keys' --out '" + dir + "/again.dat'");
+  REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+  CHECK(ReadJson(dir + "/again.dat.json")["model"]["sha256"] == trained["model"]["sha256"]);
+
+  r = RunHemiface("measure " + Demo() + " --model '" + dir + "/face.dat' --measure all -q --out '" + dir + "/ours'");
+  REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+  CheckAllMeasured(dir + "/ours");
+  const nlohmann::json summary = ReadJson(dir + "/ours/summary.json");
+  CHECK(summary["tracker"]["name"] == "dlib");
+  CHECK(summary["tracker"]["settings"]["model_sha256"] == trained["model"]["sha256"]);
+
+  r = RunHemiface("measure " + Demo() + " -q --out '" + dir + "/dlib'");
+  REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+  const Agreement a = AgreementOnUnseen(dir + "/keys", dir + "/ours/frames.csv", dir + "/dlib/frames.csv");
+  MESSAGE("person-specific dlib model vs the pretrained one on " << a.frames << " frames not in training: mean NME " << a.mean
+                                                                  << ", max " << a.worst);
+  CHECK(a.mean < 0.03);
+  CHECK(a.worst < 0.08);
+}
+
 TEST_CASE("train refuses bad input with one line and its exit code") {
   const std::string dir = hemiface::testing::FreshDir("cli_train_bad");
   ExpectOneLineError("train --images '" + dir + "' --out '" + dir + "/m.aam'", 2, "missing --tracker");
-  ExpectOneLineError("train --tracker dlib --images '" + dir + "' --out '" + dir + "/m.aam'", 2,
-                     "cannot train tracker 'dlib'; trainable: aam, asm");
+  ExpectOneLineError("train --tracker replay --images '" + dir + "' --out '" + dir + "/m.aam'", 2,
+                     "cannot train tracker 'replay'; trainable: aam, asm, dlib");
+  ExpectOneLineError("train --tracker dlib --images '" + dir + "' --dlib-trees 0 --out '" + dir + "/m.dat'", 2,
+                     "dlib training: trees_per_level must be in 1..5000, got 0");
+  ExpectOneLineError("train --tracker dlib --images '" + dir + "' --dlib-box-jitter 0.5 --out '" + dir + "/m.dat'", 2,
+                     "dlib training: box_jitter must be in [0, 0.2]");
+  ExpectOneLineError("train --tracker dlib --images '" + dir + "' --asm-levels 2 --out '" + dir + "/m.dat'", 2,
+                     "--asm-levels applies to tracker 'asm', not 'dlib'");
+  ExpectOneLineError("train --tracker aam --images '" + dir + "' --dlib-trees 50 --out '" + dir + "/m.aam'", 2,
+                     "--dlib-trees applies to tracker 'dlib', not 'aam'");
+  ExpectOneLineError("train --tracker dlib --images '" + dir + "' --out '" + dir + "/m.dat'", 6, "0 annotated images");
   ExpectOneLineError("train --tracker aam --out '" + dir + "/m.aam'", 2, "missing --images");
   ExpectOneLineError("train --tracker aam --images '" + dir + "/absent' --out '" + dir + "/m.aam'", 3, "is not a folder");
   ExpectOneLineError("train --tracker aam --images '" + dir + "' --out '" + dir + "/m.aam'", 6, "0 annotated images");
@@ -153,6 +203,8 @@ TEST_CASE("train refuses bad input with one line and its exit code") {
   }
   ExpectOneLineError("train --tracker aam --images '" + dir + "' --out '" + dir + "/m.aam'", 6, "a.pts");
   ExpectOneLineError("train --tracker asm --images '" + dir + "' --out '" + dir + "/m.asm'", 6, "a.pts");
+  ExpectOneLineError("train --tracker dlib --images '" + dir + "' --out '" + dir + "/m.dat'", 6, "a.pts");
   CHECK_FALSE(std::filesystem::exists(dir + "/m.aam"));
   CHECK_FALSE(std::filesystem::exists(dir + "/m.asm"));
+  CHECK_FALSE(std::filesystem::exists(dir + "/m.dat"));
 }
