@@ -2,11 +2,16 @@
 # The dlib tracker against phantoms with known asymmetry (issue 3's validation, beyond the
 # one phantom of the test suite): the default script on the Grace Hopper photo and on
 # near-frontal, closed-mouth photos of ../shared/data/faces68 (warped from their annotated
-# landmarks), each measured with 1 and 7 boxes. Prints, per phantom and box count, the
-# Pearson correlation and least-squares slope of procrustes_asym against injected_asym, on
-# all 68 points and on the 51 inner ones (--procrustes-regions brows,eyes,nose,mouth), and
-# the ground truth's. dlib was trained on the 300-W images faces68 holds, so its values on
-# those photos are optimistic.
+# landmarks), each measured with the pretrained model at 1 and 7 boxes, and with a
+# person-specific model ("personal"): `hemiface train --tracker dlib` on 20 evenly spaced
+# frames of that phantom annotated with their true landmarks (the report's protocol, ~20
+# hand-annotated frames of the subject). Prints, per phantom and tracker, the Pearson
+# correlation and least-squares slope of procrustes_asym against injected_asym, on all 68
+# points and on the 51 inner ones (--procrustes-regions brows,eyes,nose,mouth), and the
+# ground truth's. Then, on Grace Hopper, the person-specific model trained on 10 and 40
+# frames, and on the 20 frames less those of the left smile and the brow raise (an
+# expression the annotated frames do not show). dlib was trained on the 300-W images faces68
+# holds, so the pretrained model's values on those photos are optimistic.
 # usage: bench/phantom_validation.sh [OUT_DIR]
 # env:   BUILD_DIR      build folder with cli/hemiface (default: build in the project root)
 #        HEMIFACE_DATA  data folder (default: ../shared/data from the project root)
@@ -18,40 +23,75 @@ inner=brows,eyes,nose,mouth
 # inner lips within 5% of the IOD: every 26th of the 159 such faces68 photos.
 photos=(helen_107288942_1 helen_1422700214_1 helen_212409770_1 lfpw_image_0017 lfpw_image_0327 lfpw_image_0568)
 
-# pearson_slope TRUTH_CSV FRAMES_CSV: "pearson slope" of procrustes_asym on injected_asym,
-# or "- -" (with the count) when a frame has no value.
+# pearson_slope TRUTH_CSV FRAMES_CSV: "pearson slope" of procrustes_asym on injected_asym over
+# the frames with a value, followed by "(N without a face)" when some have none.
 pearson_slope() {
   paste -d, "$1" "$2" | awk -F, '
     NR == 1 { for (i = 1; i <= NF; ++i) { if ($i == "injected_asym" && !x) x = i; if ($i == "procrustes_asym") y = i } next }
     $y == "" { missing++; next }
     { n++; sx += $x; sy += $y; sxx += $x * $x; syy += $y * $y; sxy += $x * $y }
     END {
-      if (missing) { printf "- (%d frames without a face) -", missing; exit }
       cov = sxy - sx * sy / n; vx = sxx - sx * sx / n; vy = syy - sy * sy / n
       printf "%.3f %.3f", cov / sqrt(vx * vy), cov / vx
+      if (missing) printf " (%d without a face)", missing
     }'
+}
+
+# personal PHANTOM_DIR NAME COUNT [SEGMENTS_LEFT_OUT]: trains a dlib model on COUNT evenly
+# spaced frames of the phantom with their true landmarks, less the frames of the given
+# segments (comma-separated numbers of truth.csv's segment column), and measures the phantom
+# with it into PHANTOM_DIR/NAME (and NAME_inner).
+personal() {
+  local dir=$1 name=$2 count=$3 leave_out=${4:-}
+  "$hemiface" select-frames "$dir/video.avi" --rule even --count "$count" --annotate replay --landmarks "$dir/landmarks.csv" \
+    --out "$dir/${name}_keys" --overwrite >/dev/null
+  if [ -n "$leave_out" ]; then
+    awk -F, -v out="$leave_out" 'BEGIN { n = split(out, s, ","); for (i = 1; i <= n; ++i) skip[s[i]] = 1 }
+      NR > 1 && ($3 in skip) { printf "frame_%06d.pts\n", $1 }' "$dir/truth.csv" |
+      while read -r pts; do rm -f "$dir/${name}_keys/$pts"; done
+  fi
+  "$hemiface" train --tracker dlib --images "$dir/${name}_keys" --out "$dir/$name.dat" --overwrite >/dev/null
+  "$hemiface" measure "$dir/video.avi" --model "$dir/$name.dat" --out "$dir/$name" --quiet --no-report --overwrite >/dev/null || true
+  "$hemiface" measure "$dir/video.avi" --tracker replay --landmarks "$dir/$name/frames.csv" --procrustes-regions "$inner" \
+    --out "$dir/${name}_inner" --quiet --no-report --overwrite >/dev/null || true
+}
+
+# print_row NAME LABEL PHANTOM_DIR RESULTS: one row of the table.
+print_row() {
+  printf '%-22s %-16s %-30s %s\n' "$1" "$2" "$(pearson_slope "$3/truth.csv" "$3/$4/frames.csv")" \
+    "$(pearson_slope "$3/truth.csv" "$3/${4}_inner/frames.csv")"
 }
 
 # row NAME PHANTOM_DIR: measures the phantom and prints its rows.
 row() {
   local name=$1 dir=$2
-  "$hemiface" measure "$dir/video.avi" --tracker replay --landmarks "$dir/landmarks.csv" --out "$dir/truth_all" --quiet --no-report >/dev/null
+  "$hemiface" measure "$dir/video.avi" --tracker replay --landmarks "$dir/landmarks.csv" --out "$dir/truth" --quiet --no-report --overwrite >/dev/null
   "$hemiface" measure "$dir/video.avi" --tracker replay --landmarks "$dir/landmarks.csv" --procrustes-regions "$inner" \
-    --out "$dir/truth_inner" --quiet --no-report >/dev/null
-  printf '%-22s %-12s %-30s %s\n' "$name" "truth" "$(pearson_slope "$dir/truth.csv" "$dir/truth_all/frames.csv")" \
-    "$(pearson_slope "$dir/truth.csv" "$dir/truth_inner/frames.csv")"
+    --out "$dir/truth_inner" --quiet --no-report --overwrite >/dev/null
+  print_row "$name" "truth" "$dir" truth
   for boxes in 1 7; do
-    "$hemiface" measure "$dir/video.avi" --dlib-box-samples "$boxes" --out "$dir/dlib$boxes" --quiet --no-report >/dev/null || true
+    "$hemiface" measure "$dir/video.avi" --dlib-box-samples "$boxes" --out "$dir/dlib$boxes" --quiet --no-report --overwrite >/dev/null || true
     "$hemiface" measure "$dir/video.avi" --tracker replay --landmarks "$dir/dlib$boxes/frames.csv" --procrustes-regions "$inner" \
-      --out "$dir/dlib${boxes}_inner" --quiet --no-report >/dev/null || true
-    printf '%-22s %-12s %-30s %s\n' "$name" "dlib $boxes box" "$(pearson_slope "$dir/truth.csv" "$dir/dlib$boxes/frames.csv")" \
-      "$(pearson_slope "$dir/truth.csv" "$dir/dlib${boxes}_inner/frames.csv")"
+      --out "$dir/dlib${boxes}_inner" --quiet --no-report --overwrite >/dev/null || true
+    print_row "$name" "dlib $boxes box" "$dir" "dlib$boxes"
   done
+  personal "$dir" personal20 20
+  print_row "$name" "personal, 20" "$dir" personal20
 }
 
-printf '%-22s %-12s %-30s %s\n' "phantom" "landmarks" "all 68: pearson slope" "inner 51: pearson slope"
+printf '%-22s %-16s %-30s %s\n' "phantom" "landmarks" "all 68: pearson slope" "inner 51: pearson slope"
 "$hemiface" phantom --out "$out/grace_hopper" --overwrite >/dev/null
 row grace_hopper "$out/grace_hopper"
+# The person-specific model with fewer and more annotated frames, and without the frames of
+# the left smile (segment 2) and the brow raise (segment 4).
+gh="$out/grace_hopper"
+personal "$gh" personal10 10
+print_row grace_hopper "personal, 10" "$gh" personal10
+personal "$gh" personal40 40
+print_row grace_hopper "personal, 40" "$gh" personal40
+personal "$gh" personal20_out 20 2,4
+print_row grace_hopper "personal, 20-5" "$gh" personal20_out
+echo "(personal, 20-5: the 20 frames less the $(( 20 - $(ls "$gh/personal20_out_keys" | grep -c '\.pts$') )) of the left smile and the brow raise)"
 if [ ! -d "$data/faces68/train" ]; then
   echo "SKIPPED the faces68 phantoms: $data/faces68/train is absent"
   exit 0

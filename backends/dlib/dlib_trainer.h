@@ -31,7 +31,12 @@ struct DlibTrainingOptions {
   int tree_depth = 4;            // splits from root to leaf (dlib's default)
   int oversampling = 20;         // initial shapes per sample (dlib's default)
   int boxes_per_image = 10;      // the landmarks' box and jittered copies of it
-  double box_jitter = 0.03;      // largest shift and scale change of a copy, share of the box side
+  // Largest shift and scale change of a copy, share of the box side. The HOG detector's box
+  // strays from the landmarks' box by sd 3-4% of its side in position and 8.5% in size
+  // (FaceBoxRelation's sds), and a track starts from it: trained at 0.03, a model from 10
+  // frames of the Grace Hopper phantom converged 28 px off the face from its first detection;
+  // at 0.1 it is 0.4 px off (same accuracy on talking_face: NME 0.0134 against 0.0132).
+  double box_jitter = 0.1;
   double nu = 0.1;               // shrinkage (dlib's default)
   int feature_pool_size = 400;   // candidate pixels per level (dlib's default)
   int threads = 2;               // training threads

@@ -201,8 +201,9 @@ TEST_CASE("replaying the ground truth: the measured asymmetry follows the inject
 // single box), but the inner value is not robust: a phantom from photo landmarks about 2 px
 // different gives 0.86 and 0.89 (measured 2026-12-15; bench/phantom_validation.sh also
 // measures phantoms of faces68 photos, which dlib was trained on: 0.80-0.96 on all points).
-// So the bar is NOT met on the face dlib has not seen, and the issue stays open (README
-// "Validation phantoms"). dlib's shape prior spreads a one-sided expression
+// So with the pretrained model the bar is NOT met on the face dlib has not seen; it is met
+// with a person-specific model (the next test; README "Validation phantoms"). dlib's
+// pretrained shape prior spreads a one-sided expression
 // over both sides, unequally by expression (inner points, 7 boxes, slope against the
 // truth's: a brow raise 19%, a closing eye 27%, a right smile 29%, a left smile 42%), so no
 // single line fits all frames; and the 17 jaw-contour points, which dlib places along the
@@ -234,9 +235,9 @@ TEST_CASE("through the dlib tracker: measured asymmetry against injected") {
 // landmarks (what careful hand annotation gives), train a dlib shape predictor (`hemiface
 // train --tracker dlib`, defaults). The bar (Pearson >= 0.90) is held on all 68 points, on the
 // inner 51, and on the 330 frames that were not annotated. Measured 2026-12-15: Pearson
-// 0.993 (all) and 0.994 (inner), slope 1.55 against the truth's 1.76 (88%). Such a model
-// only knows the expressions it was shown: trained without the left smile's and the brow
-// raise's frames it misses the brow raise (README "Validation phantoms").
+// 0.996 on all points, on the inner ones and on the frames not annotated; slope 1.55
+// against the truth's 1.76 (88%). Such a model only knows the expressions it was shown
+// (README "Validation phantoms": trained without the frames of the brow raise, it misses it).
 TEST_CASE("through the dlib tracker with a person-specific model: measured asymmetry against injected") {
   const std::string dir = testing::FreshDir("cli_phantom_personal");
   auto r = RunHemiface("select-frames '" + DefaultPhantom() + "/video.avi' --rule even --count 20 --annotate replay --landmarks '" +

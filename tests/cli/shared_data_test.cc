@@ -46,7 +46,7 @@ TEST_CASE("talking_face.mp4: all 4,800 frames through the dlib tracker") {
   CHECK(rows == 4800);
 }
 
-TEST_CASE("talking_face.mp4: person-specific AAM and ASM from 20 dlib-annotated keyframes (issues 4 and 5 acceptance)") {
+TEST_CASE("talking_face.mp4: person-specific AAM, ASM and dlib models from 20 dlib-annotated keyframes (issues 4 and 5 acceptance)") {
   const std::string video = hemiface::testing::SharedDataOrSkip("videos/talking_face.mp4");
   const std::string dir = hemiface::testing::FreshDir("shared_talking_face_models");
   auto r = RunHemiface("select-frames '" + video + "' --count 20 --annotate dlib --out '" + dir + "/keys'");
@@ -64,18 +64,18 @@ TEST_CASE("talking_face.mp4: person-specific AAM and ASM from 20 dlib-annotated 
   for (size_t f = 0; f < 4800; ++f)
     if (!keyframe[f] && dlib[f].rows() == 68) candidates.push_back(f);
 
-  for (const std::string tracker : {"aam", "asm"}) {
+  for (const std::string tracker : {"aam", "asm", "dlib"}) {
     CAPTURE(tracker);
     const std::string model = dir + "/face." + tracker;
+    const std::string out = dir + "/" + tracker + "_model";  // dir/dlib holds the pretrained model's results
     r = RunHemiface("train --tracker " + tracker + " --images '" + dir + "/keys' --out '" + model + "'");
     REQUIRE_MESSAGE(r.exit_code == 0, r.output);
-    r = RunHemiface("measure '" + video + "' --tracker " + tracker + " --model '" + model + "' --measure all -q --out '" + dir +
-                    "/" + tracker + "'");
+    r = RunHemiface("measure '" + video + "' --tracker " + tracker + " --model '" + model + "' --measure all -q --out '" + out + "'");
     REQUIRE_MESSAGE(r.exit_code == 0, r.output);
-    const nlohmann::json s = Summary(dir + "/" + tracker);
+    const nlohmann::json s = Summary(out);
     CHECK(s["frames"]["total"] == 4800);
     CHECK(s["frames"]["success"] == 4800);
-    const std::vector<hemiface::Points> ours = hemiface::testing::ReadFrameLandmarks(dir + "/" + tracker + "/frames.csv");
+    const std::vector<hemiface::Points> ours = hemiface::testing::ReadFrameLandmarks(out + "/frames.csv");
     REQUIRE(ours.size() == 4800);
     double sum = 0, worst = 0;
     int compared = 0;
