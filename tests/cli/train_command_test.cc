@@ -60,14 +60,40 @@ void CheckAllMeasured(const std::string& out) {
   }
 }
 
+// The demo video's 10 keyframes annotated by dlib, selected once for the test cases below.
+const std::string& DemoKeys() {
+  static const std::string keys = [] {
+    const std::string dir = hemiface::testing::FreshDir("cli_train_keys");
+    const auto r = RunHemiface("select-frames " + Demo() + " --count 10 --annotate dlib --out '" + dir + "/keys'");
+    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+    return dir + "/keys";
+  }();
+  return keys;
+}
+
+// The pretrained dlib tracker's frames.csv over the demo video, measured once.
+const std::string& PretrainedDlibOnDemo() {
+  static const std::string frames = [] {
+    const std::string dir = hemiface::testing::FreshDir("cli_train_pretrained");
+    const auto r = RunHemiface("measure " + Demo() + " -q --no-report --out '" + dir + "'");
+    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+    return dir + "/frames.csv";
+  }();
+  return frames;
+}
+
+// `train --tracker TRACKER` on DemoKeys(), writing MODEL; it must succeed and say so.
+void TrainOnDemoKeys(const std::string& tracker, const std::string& model) {
+  const auto r = RunHemiface("train --tracker " + tracker + " --images '" + DemoKeys() + "' --out '" + model + "'");
+  REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+  CHECK(r.output.find("trained " + tracker + " on") != std::string::npos);
+}
+
 }  // namespace
 
 TEST_CASE("a person-specific AAM from 10 dlib-annotated keyframes tracks every frame of the demo video") {
   const std::string dir = hemiface::testing::FreshDir("cli_train_aam");
-  auto r = RunHemiface("select-frames " + Demo() + " --count 10 --annotate dlib --out '" + dir + "/keys'");
-  REQUIRE_MESSAGE(r.exit_code == 0, r.output);
-  r = RunHemiface("train --tracker aam --images '" + dir + "/keys' --out '" + dir + "/face.aam'");
-  REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+  TrainOnDemoKeys("aam", dir + "/face.aam");
   const nlohmann::json trained = ReadJson(dir + "/face.aam.json");
   CHECK(trained["images"]["annotated"].get<int>() >= 8);
   CHECK(trained["box_relation"]["faces"].get<int>() >= 8);  // the detector found the face in the keyframes
@@ -76,7 +102,7 @@ TEST_CASE("a person-specific AAM from 10 dlib-annotated keyframes tracks every f
   for (const std::string fitter : {"project-out", "regression"}) {
     CAPTURE(fitter);
     const std::string out = dir + "/aam_" + fitter;
-    r = RunHemiface("measure " + Demo() + " --tracker aam --model '" + dir + "/face.aam' --aam-fitter " + fitter +
+    const auto r = RunHemiface("measure " + Demo() + " --tracker aam --model '" + dir + "/face.aam' --aam-fitter " + fitter +
                     " --measure all -q --out '" + out + "'");
     REQUIRE_MESSAGE(r.exit_code == 0, r.output);
     CheckAllMeasured(out);
@@ -87,11 +113,9 @@ TEST_CASE("a person-specific AAM from 10 dlib-annotated keyframes tracks every f
 
   // Landmarks against the dlib tracker on the same video: the frames the model was not
   // trained on agree as well as those it was.
-  r = RunHemiface("measure " + Demo() + " -q --out '" + dir + "/dlib'");
-  REQUIRE_MESSAGE(r.exit_code == 0, r.output);
   for (const std::string fitter : {"project-out", "regression"}) {
     CAPTURE(fitter);
-    const Agreement a = AgreementOnUnseen(dir + "/keys", dir + "/aam_" + fitter + "/frames.csv", dir + "/dlib/frames.csv");
+    const Agreement a = AgreementOnUnseen(DemoKeys(), dir + "/aam_" + fitter + "/frames.csv", PretrainedDlibOnDemo());
     MESSAGE("AAM (" << fitter << ") vs dlib on " << a.frames << " frames not in training: mean NME " << a.mean << ", max "
                     << a.worst);
     CHECK(a.mean < 0.03);
@@ -101,18 +125,14 @@ TEST_CASE("a person-specific AAM from 10 dlib-annotated keyframes tracks every f
 
 TEST_CASE("a person-specific ASM from 10 dlib-annotated keyframes tracks every frame of the demo video") {
   const std::string dir = hemiface::testing::FreshDir("cli_train_asm");
-  auto r = RunHemiface("select-frames " + Demo() + " --count 10 --annotate dlib --out '" + dir + "/keys'");
-  REQUIRE_MESSAGE(r.exit_code == 0, r.output);
-  r = RunHemiface("train --tracker asm --images '" + dir + "/keys' --out '" + dir + "/face.asm'");
-  REQUIRE_MESSAGE(r.exit_code == 0, r.output);
-  CHECK(r.output.find("trained asm on") != std::string::npos);
+  TrainOnDemoKeys("asm", dir + "/face.asm");
   const nlohmann::json trained = ReadJson(dir + "/face.asm.json");
   CHECK(trained["tracker"] == "asm");
   CHECK(trained["model"]["levels"].size() == 3);
   CHECK(trained["model"]["profile_length"] == 17);
   CHECK(trained["box_relation"]["faces"].get<int>() >= 8);
 
-  r = RunHemiface("measure " + Demo() + " --tracker asm --model '" + dir + "/face.asm' --measure all -q --out '" + dir + "/asm'");
+  const auto r = RunHemiface("measure " + Demo() + " --tracker asm --model '" + dir + "/face.asm' --measure all -q --out '" + dir + "/asm'");
   REQUIRE_MESSAGE(r.exit_code == 0, r.output);
   CheckAllMeasured(dir + "/asm");
   const nlohmann::json summary = ReadJson(dir + "/asm/summary.json");
@@ -120,9 +140,7 @@ TEST_CASE("a person-specific ASM from 10 dlib-annotated keyframes tracks every f
   CHECK(summary["tracker"]["settings"]["model_sha256"] == trained["model"]["sha256"]);
   CHECK(summary["tracker"]["settings"]["run_counts"]["full_frame_detections"] == 1);
 
-  r = RunHemiface("measure " + Demo() + " -q --out '" + dir + "/dlib'");
-  REQUIRE_MESSAGE(r.exit_code == 0, r.output);
-  const Agreement a = AgreementOnUnseen(dir + "/keys", dir + "/asm/frames.csv", dir + "/dlib/frames.csv");
+  const Agreement a = AgreementOnUnseen(DemoKeys(), dir + "/asm/frames.csv", PretrainedDlibOnDemo());
   MESSAGE("ASM vs dlib on " << a.frames << " frames not in training: mean NME " << a.mean << ", max " << a.worst);
   CHECK(a.mean < 0.04);
   CHECK(a.worst < 0.1);
@@ -130,11 +148,7 @@ TEST_CASE("a person-specific ASM from 10 dlib-annotated keyframes tracks every f
 
 TEST_CASE("a person-specific dlib shape predictor from 10 dlib-annotated keyframes tracks every frame of the demo video") {
   const std::string dir = hemiface::testing::FreshDir("cli_train_dlib");
-  auto r = RunHemiface("select-frames " + Demo() + " --count 10 --annotate dlib --out '" + dir + "/keys'");
-  REQUIRE_MESSAGE(r.exit_code == 0, r.output);
-  r = RunHemiface("train --tracker dlib --images '" + dir + "/keys' --out '" + dir + "/face.dat'");
-  REQUIRE_MESSAGE(r.exit_code == 0, r.output);
-  CHECK(r.output.find("trained dlib on") != std::string::npos);
+  TrainOnDemoKeys("dlib", dir + "/face.dat");
   CHECK_FALSE(std::filesystem::exists(dir + "/face.dat.partial"));
   const nlohmann::json trained = ReadJson(dir + "/face.dat.json");
   CHECK(trained["tracker"] == "dlib");
@@ -149,20 +163,17 @@ TEST_CASE("a person-specific dlib shape predictor from 10 dlib-annotated keyfram
   CHECK(trained["model"]["training_error_px"].get<double>() < 1.0);
 
   // Same inputs, same model: the box jitter and dlib's trainer are seeded.
-  r = RunHemiface("train --tracker dlib --images '" + dir + "/keys' --out '" + dir + "/again.dat'");
-  REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+  TrainOnDemoKeys("dlib", dir + "/again.dat");
   CHECK(ReadJson(dir + "/again.dat.json")["model"]["sha256"] == trained["model"]["sha256"]);
 
-  r = RunHemiface("measure " + Demo() + " --model '" + dir + "/face.dat' --measure all -q --out '" + dir + "/ours'");
+  const auto r = RunHemiface("measure " + Demo() + " --model '" + dir + "/face.dat' --measure all -q --out '" + dir + "/ours'");
   REQUIRE_MESSAGE(r.exit_code == 0, r.output);
   CheckAllMeasured(dir + "/ours");
   const nlohmann::json summary = ReadJson(dir + "/ours/summary.json");
   CHECK(summary["tracker"]["name"] == "dlib");
   CHECK(summary["tracker"]["settings"]["model_sha256"] == trained["model"]["sha256"]);
 
-  r = RunHemiface("measure " + Demo() + " -q --out '" + dir + "/dlib'");
-  REQUIRE_MESSAGE(r.exit_code == 0, r.output);
-  const Agreement a = AgreementOnUnseen(dir + "/keys", dir + "/ours/frames.csv", dir + "/dlib/frames.csv");
+  const Agreement a = AgreementOnUnseen(DemoKeys(), dir + "/ours/frames.csv", PretrainedDlibOnDemo());
   MESSAGE("person-specific dlib model vs the pretrained one on " << a.frames << " frames not in training: mean NME " << a.mean
                                                                   << ", max " << a.worst);
   CHECK(a.mean < 0.03);
@@ -171,29 +182,31 @@ TEST_CASE("a person-specific dlib shape predictor from 10 dlib-annotated keyfram
 
 TEST_CASE("train refuses bad input with one line and its exit code") {
   const std::string dir = hemiface::testing::FreshDir("cli_train_bad");
+  // `train --tracker TRACKER --images DIR EXTRA --out DIR/m.TRACKER`
+  auto train = [&](const std::string& tracker, const std::string& extra) {
+    return "train --tracker " + tracker + " --images '" + dir + "' " + extra + " --out '" + dir + "/m." + tracker + "'";
+  };
   ExpectOneLineError("train --images '" + dir + "' --out '" + dir + "/m.aam'", 2, "missing --tracker");
-  ExpectOneLineError("train --tracker replay --images '" + dir + "' --out '" + dir + "/m.aam'", 2,
-                     "cannot train tracker 'replay'; trainable: aam, asm, dlib");
-  ExpectOneLineError("train --tracker dlib --images '" + dir + "' --dlib-trees 0 --out '" + dir + "/m.dat'", 2,
-                     "dlib training: trees_per_level must be in 1..5000, got 0");
-  ExpectOneLineError("train --tracker dlib --images '" + dir + "' --dlib-box-jitter 0.5 --out '" + dir + "/m.dat'", 2,
-                     "dlib training: box_jitter must be in [0, 0.2]");
-  ExpectOneLineError("train --tracker dlib --images '" + dir + "' --asm-levels 2 --out '" + dir + "/m.dat'", 2,
-                     "--asm-levels applies to tracker 'asm', not 'dlib'");
-  ExpectOneLineError("train --tracker aam --images '" + dir + "' --dlib-trees 50 --out '" + dir + "/m.aam'", 2,
-                     "--dlib-trees applies to tracker 'dlib', not 'aam'");
-  ExpectOneLineError("train --tracker dlib --images '" + dir + "' --out '" + dir + "/m.dat'", 6, "0 annotated images");
   ExpectOneLineError("train --tracker aam --out '" + dir + "/m.aam'", 2, "missing --images");
   ExpectOneLineError("train --tracker aam --images '" + dir + "/absent' --out '" + dir + "/m.aam'", 3, "is not a folder");
-  ExpectOneLineError("train --tracker aam --images '" + dir + "' --out '" + dir + "/m.aam'", 6, "0 annotated images");
-  ExpectOneLineError("train --tracker aam --images '" + dir + "' --aam-levels 9 --out '" + dir + "/m.aam'", 2,
-                     "levels must be in [1, 4]");
-  ExpectOneLineError("train --tracker asm --images '" + dir + "' --asm-levels 0 --out '" + dir + "/m.asm'", 2,
-                     "asm: levels must be in [1, 4]");
-  ExpectOneLineError("train --tracker asm --images '" + dir + "' --aam-levels 2 --out '" + dir + "/m.asm'", 2,
-                     "--aam-levels applies to tracker 'aam', not 'asm'");
-  ExpectOneLineError("train --tracker aam --images '" + dir + "' --asm-profile 3 --out '" + dir + "/m.aam'", 2,
-                     "--asm-profile applies to tracker 'asm', not 'aam'");
+  const struct {
+    const char *tracker, *extra;
+    int code;
+    const char* text;
+  } cases[] = {
+      {"replay", "", 2, "cannot train tracker 'replay'; trainable: aam, asm, dlib"},
+      {"aam", "", 6, "0 annotated images"},
+      {"dlib", "", 6, "0 annotated images"},
+      {"aam", "--aam-levels 9", 2, "levels must be in [1, 4]"},
+      {"asm", "--asm-levels 0", 2, "asm: levels must be in [1, 4]"},
+      {"dlib", "--dlib-trees 0", 2, "dlib training: trees_per_level must be in 1..5000, got 0"},
+      {"dlib", "--dlib-box-jitter 0.5", 2, "dlib training: box_jitter must be in [0, 0.2]"},
+      {"asm", "--aam-levels 2", 2, "--aam-levels applies to tracker 'aam', not 'asm'"},
+      {"aam", "--asm-profile 3", 2, "--asm-profile applies to tracker 'asm', not 'aam'"},
+      {"dlib", "--asm-levels 2", 2, "--asm-levels applies to tracker 'asm', not 'dlib'"},
+      {"aam", "--dlib-trees 50", 2, "--dlib-trees applies to tracker 'dlib', not 'aam'"},
+  };
+  for (const auto& c : cases) ExpectOneLineError(train(c.tracker, c.extra), c.code, c.text);
   // A .pts with a wrong point count names the file.
   std::filesystem::copy_file(hemiface::testing::GraceHopperPhoto(), dir + "/a.jpg");
   std::filesystem::copy_file(hemiface::testing::GraceHopperPhoto(), dir + "/b.jpg");
@@ -201,10 +214,8 @@ TEST_CASE("train refuses bad input with one line and its exit code") {
     std::ofstream pts(dir + "/a.pts");
     pts << "1 2\n3 4\n";
   }
-  ExpectOneLineError("train --tracker aam --images '" + dir + "' --out '" + dir + "/m.aam'", 6, "a.pts");
-  ExpectOneLineError("train --tracker asm --images '" + dir + "' --out '" + dir + "/m.asm'", 6, "a.pts");
-  ExpectOneLineError("train --tracker dlib --images '" + dir + "' --out '" + dir + "/m.dat'", 6, "a.pts");
-  CHECK_FALSE(std::filesystem::exists(dir + "/m.aam"));
-  CHECK_FALSE(std::filesystem::exists(dir + "/m.asm"));
-  CHECK_FALSE(std::filesystem::exists(dir + "/m.dat"));
+  for (const std::string tracker : {"aam", "asm", "dlib"}) {
+    ExpectOneLineError(train(tracker, ""), 6, "a.pts");
+    CHECK_FALSE(std::filesystem::exists(dir + "/m." + tracker));
+  }
 }
