@@ -153,10 +153,10 @@ int RunTrain(const std::vector<std::string>& args) {
   if (vm.count("help")) {
     std::cout << "usage: hemiface train --tracker aam|asm|dlib --images DIR --out MODEL\n\n"
                  "Trains a model on every image in DIR that has a .pts file beside it (iBUG 68 points).\n"
-                 "Images without one are skipped and counted. The face detector's box relation to the\n"
-                 "landmarks is measured on the same images, so tracking starts where the detector puts faces.\n"
-                 "dlib: a shape predictor (dlib's trainer, dlib's file format) for --tracker dlib --model MODEL;\n"
-                 "about 8 s for 20 images with the defaults.\n"
+                 "Images without one are skipped and counted. aam, asm: the face detector's box relation to\n"
+                 "the landmarks is measured on the same images, so tracking starts where the detector puts faces.\n"
+                 "dlib: a shape predictor (dlib's trainer, dlib's file format) for --tracker dlib --model MODEL,\n"
+                 "trained from the dlib tracker's own boxes; about 10 s for 20 images with the defaults.\n"
               << options << "\n";
     return 0;
   }
