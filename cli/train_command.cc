@@ -48,14 +48,25 @@ void CheckTrackerOptions(const po::variables_map& vm, const std::string& tracker
   }
 }
 
-// Writes the model through a .partial file, so a failed run leaves no half model.
-template <typename Model>
-void SaveModel(const Model& model, const std::string& out) {
+// Runs `write(partial)` and renames the .partial file to `out`, so a failed run leaves no half
+// model (a failed write's .partial is removed).
+template <typename Write>
+void WriteThroughPartial(const std::string& out, const Write& write) {
   const std::string partial = out + ".partial";
-  model.Save(partial);
   std::error_code ec;
+  try {
+    write(partial);
+  } catch (...) {
+    fs::remove(partial, ec);
+    throw;
+  }
   fs::rename(partial, out, ec);
   if (ec) throw Error(ErrorKind::kOutput, "cannot write model '" + out + "': " + ec.message());
+}
+
+template <typename Model>
+void SaveModel(const Model& model, const std::string& out) {
+  WriteThroughPartial(out, [&](const std::string& path) { model.Save(path); });
 }
 
 nlohmann::json TrainAam(const std::vector<cv::Mat>& images, const std::vector<Points>& shapes, const LandmarkScheme& scheme,
@@ -99,11 +110,10 @@ nlohmann::json TrainAsm(const std::vector<cv::Mat>& images, const std::vector<Po
 // so the model is trained on the boxes of that relation.
 nlohmann::json TrainDlib(const std::vector<cv::Mat>& images, const std::vector<Points>& shapes, const Settings& s,
                          std::string* line) {
-  const std::string partial = s.out + ".partial";
-  const DlibTrainingSummary summary = TrainDlibShapePredictor(images, shapes, FaceBoxRelation(), s.dlib, partial);
-  std::error_code ec;
-  fs::rename(partial, s.out, ec);
-  if (ec) throw Error(ErrorKind::kOutput, "cannot write model '" + s.out + "': " + ec.message());
+  DlibTrainingSummary summary;
+  WriteThroughPartial(s.out, [&](const std::string& path) {
+    summary = TrainDlibShapePredictor(images, shapes, FaceBoxRelation(), s.dlib, path);
+  });
   std::ostringstream text;
   text << summary.samples << " samples (" << s.dlib.boxes_per_image << " boxes per image), error on the training images "
        << summary.training_error_px << " px";

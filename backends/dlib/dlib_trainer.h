@@ -11,7 +11,6 @@
 // difference between a detection's box and a tracked one. dlib's trainer then starts every
 // sample from `oversampling` initial shapes drawn from the other training shapes.
 
-#include <memory>
 #include <string>
 #include <vector>
 

@@ -207,6 +207,14 @@ TEST_CASE("train refuses bad input with one line and its exit code") {
       {"aam", "--dlib-trees 50", 2, "--dlib-trees applies to tracker 'dlib', not 'aam'"},
   };
   for (const auto& c : cases) ExpectOneLineError(train(c.tracker, c.extra), c.code, c.text);
+  // A model that cannot be written: exit 5, and no .partial left behind.
+  for (const std::string tracker : {"aam", "dlib"}) {
+    const std::string fast = tracker == "dlib" ? " --dlib-trees 5" : "";
+    ExpectOneLineError("train --tracker " + tracker + " --images '" + DemoKeys() + "'" + fast + " --out '" + dir + "/absent/m." +
+                           tracker + "'",
+                       5, "cannot write");
+    CHECK_FALSE(std::filesystem::exists(dir + "/absent"));
+  }
   // A .pts with a wrong point count names the file.
   std::filesystem::copy_file(hemiface::testing::GraceHopperPhoto(), dir + "/a.jpg");
   std::filesystem::copy_file(hemiface::testing::GraceHopperPhoto(), dir + "/b.jpg");
