@@ -207,7 +207,7 @@ TEST_CASE("train refuses bad input with one line and its exit code") {
       {"aam", "--dlib-trees 50", 2, "--dlib-trees applies to tracker 'dlib', not 'aam'"},
   };
   for (const auto& c : cases) ExpectOneLineError(train(c.tracker, c.extra), c.code, c.text);
-  // A model that cannot be written: exit 5, and no .partial left behind.
+  // A model that cannot be written (its folder is absent): exit 5, nothing created.
   for (const std::string tracker : {"aam", "dlib"}) {
     const std::string fast = tracker == "dlib" ? " --dlib-trees 5" : "";
     ExpectOneLineError("train --tracker " + tracker + " --images '" + DemoKeys() + "'" + fast + " --out '" + dir + "/absent/m." +
