@@ -43,11 +43,9 @@ Relation Between(const dlib::rectangle& box, const Points& points) {
           0.5 * (box.width() + box.height()) / size};
 }
 
+// The box the dlib tracker would hand its predictor under relation `r`.
 dlib::rectangle Apply(const Relation& r, const Points& points) {
-  const Eigen::Vector2d c = hemiface::Centroid(points);
-  const double size = hemiface::RmsSize(points);
-  const double cx = c.x() + r.dx * size, cy = c.y() + r.dy * size, half = 0.5 * r.side * size;
-  return dlib::rectangle(std::lround(cx - half), std::lround(cy - half), std::lround(cx + half), std::lround(cy + half));
+  return hemiface::ToDlibRectangle(hemiface::FaceBoxRelation{r.dx, r.dy, r.side}.Apply(points));
 }
 
 double Nme(const Points& p, const Points& truth) {

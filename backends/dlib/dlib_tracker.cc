@@ -23,11 +23,6 @@ constexpr int kNumPoints = 68;
 // Passes through the landmark-derived box after a detection (it settles in 2-4 on 300-W faces).
 constexpr int kMaxRefinements = 5;
 
-dlib::rectangle ToDlib(const FaceBox& box) {
-  const double h = box.side / 2;
-  return dlib::rectangle(std::lround(box.cx - h), std::lround(box.cy - h), std::lround(box.cx + h), std::lround(box.cy + h));
-}
-
 // Predicting from the box of the measured relation instead of the raw detection box
 // lowered the mean NME on 533 faces of faces68 (not those it was measured on) from 0.0288 to
 // 0.0280 (also 0.0280 when refined until it settles), so detections are refined through it.
@@ -141,11 +136,11 @@ class DlibTrackerImpl final : public Tracker {
     static constexpr double kShift = DlibTrackerOptions::kBoxShift;
     static constexpr double kOffsets[7][3] = {{0, 0, 0},       {kShift, 0, 0}, {-kShift, 0, 0}, {0, kShift, 0},
                                               {0, -kShift, 0}, {0, 0, kShift}, {0, 0, -kShift}};
-    Points sum = predictor_.Predict(image, ToDlib(box));
+    Points sum = predictor_.Predict(image, ToDlibRectangle(box));
     for (int k = 1; k < options_.box_samples; ++k) {
       const FaceBox shifted{box.cx + kOffsets[k][0] * box.side, box.cy + kOffsets[k][1] * box.side,
                             box.side * (1 + kOffsets[k][2]), box.score};
-      sum += predictor_.Predict(image, ToDlib(shifted));
+      sum += predictor_.Predict(image, ToDlibRectangle(shifted));
     }
     return sum / options_.box_samples;
   }

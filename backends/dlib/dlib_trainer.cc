@@ -15,11 +15,6 @@ namespace {
 
 constexpr int kNumPoints = 68;
 
-dlib::rectangle Rect(double cx, double cy, double side) {
-  const double h = side / 2;
-  return dlib::rectangle(std::lround(cx - h), std::lround(cy - h), std::lround(cx + h), std::lround(cy + h));
-}
-
 }  // namespace
 
 bool DlibTrainingOptions::Check(std::string* error) const {
@@ -68,14 +63,14 @@ DlibTrainingSummary TrainDlibShapePredictor(const std::vector<cv::Mat>& images, 
     for (int p = 0; p < kNumPoints; ++p) parts.emplace_back(std::lround(shape(p, 0)), std::lround(shape(p, 1)));
     const FaceBox box = relation.Apply(shape);
     for (int k = 0; k < options.boxes_per_image; ++k) {
-      double cx = box.cx, cy = box.cy, side = box.side;
+      FaceBox jittered = box;
       if (k > 0) {
         const double j = options.box_jitter;
-        cx += j * box.side * (2 * random.get_random_double() - 1);
-        cy += j * box.side * (2 * random.get_random_double() - 1);
-        side *= 1 + j * (2 * random.get_random_double() - 1);
+        jittered.cx += j * box.side * (2 * random.get_random_double() - 1);
+        jittered.cy += j * box.side * (2 * random.get_random_double() - 1);
+        jittered.side *= 1 + j * (2 * random.get_random_double() - 1);
       }
-      samples[i].emplace_back(Rect(cx, cy, side), parts);
+      samples[i].emplace_back(ToDlibRectangle(jittered), parts);
     }
     summary.samples += options.boxes_per_image;
   }

@@ -13,12 +13,21 @@
 #include <dlib/image_processing/shape_predictor.h>
 #include <dlib/opencv/cv_image.h>
 
+#include <cmath>
 #include <istream>
 #include <vector>
 
+#include "backends/common/face_detector.h"
 #include "framework/landmarks.h"
 
 namespace hemiface {
+
+// The square dlib box of `box`, corners rounded to whole pixels: the one box the dlib tracker
+// hands its predictor and the dlib trainer trains on, so both round alike.
+inline dlib::rectangle ToDlibRectangle(const FaceBox& box) {
+  const double h = box.side / 2;
+  return dlib::rectangle(std::lround(box.cx - h), std::lround(box.cy - h), std::lround(box.cx + h), std::lround(box.cy + h));
+}
 
 class FlatShapePredictor {
  public:
