@@ -37,6 +37,18 @@ pearson_slope() {
     }'
 }
 
+# measured PHANTOM_DIR NAME MEASURE_ARGS...: measures the phantom's video with MEASURE_ARGS into
+# PHANTOM_DIR/NAME, and the 51 inner points of those landmarks, replayed, into NAME_inner. It
+# stops the script when a run fails; trackers are called as `measured ... || true`, since one
+# that finds no face on any frame exits 8 and print_row reports the frames without one.
+measured() {
+  local dir=$1 name=$2
+  shift 2
+  "$hemiface" measure "$dir/video.avi" "$@" --out "$dir/$name" --quiet --no-report --overwrite >/dev/null
+  "$hemiface" measure "$dir/video.avi" --tracker replay --landmarks "$dir/$name/frames.csv" --procrustes-regions "$inner" \
+    --out "$dir/${name}_inner" --quiet --no-report --overwrite >/dev/null
+}
+
 # personal PHANTOM_DIR NAME COUNT [SEGMENTS_LEFT_OUT]: trains a dlib model on COUNT evenly
 # spaced frames of the phantom with their true landmarks, less the frames of the given
 # segments (comma-separated numbers of truth.csv's segment column), and measures the phantom
@@ -51,9 +63,7 @@ personal() {
       while read -r pts; do rm -f "$dir/${name}_keys/$pts"; done
   fi
   "$hemiface" train --tracker dlib --images "$dir/${name}_keys" --out "$dir/$name.dat" --overwrite >/dev/null
-  "$hemiface" measure "$dir/video.avi" --model "$dir/$name.dat" --out "$dir/$name" --quiet --no-report --overwrite >/dev/null || true
-  "$hemiface" measure "$dir/video.avi" --tracker replay --landmarks "$dir/$name/frames.csv" --procrustes-regions "$inner" \
-    --out "$dir/${name}_inner" --quiet --no-report --overwrite >/dev/null || true
+  measured "$dir" "$name" --model "$dir/$name.dat" || true
 }
 
 # print_row NAME LABEL PHANTOM_DIR RESULTS: one row of the table.
@@ -65,14 +75,10 @@ print_row() {
 # row NAME PHANTOM_DIR: measures the phantom and prints its rows.
 row() {
   local name=$1 dir=$2
-  "$hemiface" measure "$dir/video.avi" --tracker replay --landmarks "$dir/landmarks.csv" --out "$dir/truth" --quiet --no-report --overwrite >/dev/null
-  "$hemiface" measure "$dir/video.avi" --tracker replay --landmarks "$dir/landmarks.csv" --procrustes-regions "$inner" \
-    --out "$dir/truth_inner" --quiet --no-report --overwrite >/dev/null
+  measured "$dir" truth --tracker replay --landmarks "$dir/landmarks.csv"
   print_row "$name" "truth" "$dir" truth
   for boxes in 1 7; do
-    "$hemiface" measure "$dir/video.avi" --dlib-box-samples "$boxes" --out "$dir/dlib$boxes" --quiet --no-report --overwrite >/dev/null || true
-    "$hemiface" measure "$dir/video.avi" --tracker replay --landmarks "$dir/dlib$boxes/frames.csv" --procrustes-regions "$inner" \
-      --out "$dir/dlib${boxes}_inner" --quiet --no-report --overwrite >/dev/null || true
+    measured "$dir" "dlib$boxes" --dlib-box-samples "$boxes" || true
     print_row "$name" "dlib $boxes box" "$dir" "dlib$boxes"
   done
   personal "$dir" personal20 20
