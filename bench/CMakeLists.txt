@@ -46,3 +46,9 @@ hemiface_add_executable(
 )
 target_compile_definitions(hemiface_long_input_memory_bench PRIVATE HEMIFACE_BINARY="$<TARGET_FILE:hemiface>")
 add_dependencies(hemiface_long_input_memory_bench hemiface)
+
+hemiface_add_executable(
+  NAME hemiface_pose_bench
+  SRCS machine.cc pose_bench.cc
+  LINK hemiface_measures
+)

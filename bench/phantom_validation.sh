@@ -44,9 +44,9 @@ pearson_slope() {
 measured() {
   local dir=$1 name=$2
   shift 2
-  "$hemiface" measure "$dir/video.avi" "$@" --out "$dir/$name" --quiet --no-report --overwrite >/dev/null
+  "$hemiface" measure "$dir/video.avi" "$@" --pose-correction none --out "$dir/$name" --quiet --no-report --overwrite >/dev/null
   "$hemiface" measure "$dir/video.avi" --tracker replay --landmarks "$dir/$name/frames.csv" --procrustes-regions "$inner" \
-    --out "$dir/${name}_inner" --quiet --no-report --overwrite >/dev/null
+    --pose-correction none --out "$dir/${name}_inner" --quiet --no-report --overwrite >/dev/null
 }
 
 # personal PHANTOM_DIR NAME COUNT [SEGMENTS_LEFT_OUT]: trains a dlib model on COUNT evenly

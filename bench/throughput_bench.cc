@@ -35,6 +35,7 @@
 #include "framework/statistics.h"
 #include "framework/time_format.h"
 #include "framework/video_source.h"
+#include "framework/head_pose_stage.h"
 #include "measures/builtin_measures.h"
 
 namespace hemiface::bench {
@@ -154,20 +155,25 @@ class TemporaryFolder {
   fs::path path_;
 };
 
-// The pipeline of `hemiface measure --tracker dlib --measure procrustes`, minus the
-// summary.json it writes before and after the frames (not per-frame work).
+// The pipeline of `hemiface measure --tracker dlib --measure procrustes` with its pose step
+// (frontal procrustes, the pose columns), minus what it does before and after the frames
+// (summary.json, and the pose step's identity from the first 3 s: no per-frame work).
 PipelineStats RunHemiface(std::unique_ptr<VideoSource> source, Tracker& tracker) {
   MeasureRegistry measures("measure");
   RegisterBuiltinMeasures(&measures);
   MeasureConfig measure_config;
   measure_config.scheme = tracker.scheme();
+  measure_config.procrustes.pose_corrected = true;
   const std::unique_ptr<Measure> procrustes = measures.Get("procrustes").create(measure_config);
-  const std::vector<std::vector<std::string>> columns = {procrustes->ColumnNames()};
+  const std::unique_ptr<Measure> pose_columns = CreatePoseColumns(false, tracker.scheme().num_points);
+  HeadPoseStage pose(BuiltinFaceModel3d(), HeadPoseStageOptions(), source->info().width, source->info().height);
+  const std::vector<std::vector<std::string>> columns = {pose_columns->ColumnNames(), procrustes->ColumnNames()};
 
   const TemporaryFolder out;
   FramesCsvWriter csv((out.path() / "frames.csv").string(), tracker.scheme().num_points, columns);
   StatisticsSink statistics(columns);
-  const PipelineStats stats = RunPipeline(*source, tracker, {procrustes.get()}, {&csv, &statistics});
+  const PipelineStats stats =
+      RunPipeline(*source, tracker, {pose_columns.get(), procrustes.get()}, {&csv, &statistics}, {}, &pose);
   csv.Close();
   return stats;
 }

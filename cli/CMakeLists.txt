@@ -8,6 +8,7 @@ hemiface_add_executable(
     main.cc
     measure_command.cc
     measure_run.cc
+    pose_step.cc
     option_parsing.cc
     overlay.cc
     phantom_command.cc

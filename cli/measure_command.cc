@@ -100,7 +100,7 @@ int RunMeasure(const std::vector<std::string>& args) {
   try {
     const StopOnInterrupt stop;
     callbacks.stop_requested = stop.flag();
-    const PipelineStats stats = RunPipeline(*source, *lane.tracker, lane.measures, lane.sinks, callbacks);
+    const PipelineStats stats = RunPipeline(*source, *lane.tracker, lane.measures, lane.sinks, callbacks, lane.pose);
     progress.Finish();
     summary = measure_run.Finish(stats);
     if (overlay) overlay->Close();

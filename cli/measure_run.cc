@@ -42,10 +42,11 @@ po::options_description ParseRunCommand(const std::string& command, const po::op
                                         MeasureSettings* s, bool model_option, const std::vector<std::string>& args,
                                         po::variables_map* vm) {
   po::options_description options;
-  options.add(general).add(RunOptions(s)).add(TrackerAndMeasureOptions(s, model_option));
+  options.add(general).add(RunOptions(s)).add(TrackerAndMeasureOptions(s, model_option)).add(PoseOptions(&s->pose));
   po::positional_options_description positional;
   positional.add("input", 1);
   ParseStrict(command, args, options, positional, vm);
+  CheckPoseOptions(*vm, s->pose);
   return options;
 }
 
@@ -196,11 +197,64 @@ std::string Number(double value) {
   return text.str();
 }
 
-// Tracks the first frames of the input with a fresh source and tracker to find the neutral
-// face before the main pass (the main pass streams, so it cannot look ahead).
-MovementOptions ResolveNeutral(const MeasureSettings& s, const LandmarkScheme& scheme,
-                               const std::function<std::unique_ptr<VideoSource>()>& open_source,
-                               const std::function<std::unique_ptr<Tracker>()>& create_tracker) {
+// One frame of the pre-pass.
+struct TrackedFrame {
+  int64_t index = -1;
+  double timestamp_s = 0;
+  TrackResult track;
+};
+
+// The identity of the pose step is fitted on the frames of the first kIdentityWindowS seconds.
+constexpr double kIdentityWindowS = 3.0;
+
+// What the pre-pass must see: the identity window, and for movement the neutral frame (or
+// the automatic neutral's window).
+struct PrePassNeeds {
+  bool identity = false;
+  bool movement = false;
+  bool automatic_neutral = false;
+  int64_t neutral_frame = -1;
+  double neutral_time = -1, neutral_window = 0;
+
+  // Whether tracking may stop before `frame`, given that `found_neutral` is set.
+  bool Done(const Frame& frame, bool found_neutral) const {
+    const bool identity_done = !identity || frame.timestamp_s >= kIdentityWindowS - 1e-9;
+    const bool neutral_done = !movement || (automatic_neutral ? frame.timestamp_s >= neutral_window - 1e-9 : found_neutral);
+    return identity_done && neutral_done;
+  }
+  bool IsNeutral(const Frame& frame) const {
+    return neutral_frame >= 0 ? frame.index == neutral_frame : frame.timestamp_s >= neutral_time - 1e-9;
+  }
+};
+
+// Tracks the first frames of the input with a fresh source and the given tracker, before the
+// main pass (the main pass streams, so it cannot look ahead): for the pose step's identity and
+// the movement measure's neutral face.
+std::vector<TrackedFrame> TrackFirstFrames(const PrePassNeeds& needs, const std::function<std::unique_ptr<VideoSource>()>& open_source,
+                                           Tracker& tracker) {
+  std::unique_ptr<VideoSource> source = open_source();
+  std::vector<TrackedFrame> frames;
+  bool found_neutral = false;
+  Frame frame;
+  while (source->Next(&frame)) {
+    if (needs.Done(frame, found_neutral)) break;
+    TrackedFrame tracked;
+    tracked.index = frame.index;
+    tracked.timestamp_s = frame.timestamp_s;
+    if (frame.decode_error.empty()) {
+      tracked.track = tracker.Track(frame);
+    } else {
+      tracked.track.message = frame.decode_error;
+    }
+    if (needs.movement && !needs.automatic_neutral && needs.IsNeutral(frame)) found_neutral = true;
+    frames.push_back(std::move(tracked));
+  }
+  return frames;
+}
+
+// The movement measure's neutral face: from a landmark file, or from the pre-pass's frames.
+MovementOptions ResolveNeutral(const MeasureSettings& s, const LandmarkScheme& scheme, const PrePassNeeds& needs,
+                               const std::vector<TrackedFrame>& frames) {
   MovementOptions m;
   m.allow_scale = s.movement_scale;
   m.include_midline = !s.movement_no_midline;
@@ -209,34 +263,10 @@ MovementOptions ResolveNeutral(const MeasureSettings& s, const LandmarkScheme& s
     m.neutral_origin = {{"rule", "landmark file"}, {"path", s.neutral_landmarks}, {"sha256", Sha256OfFile(s.neutral_landmarks)}};
     return m;
   }
-  if (s.neutral_frame < -1 || (s.neutral_time < 0 && s.neutral_time != -1))
-    throw Error(ErrorKind::kUsage, "--neutral-frame and --neutral-time must be >= 0");
-  if (!(s.neutral_window > 0)) throw Error(ErrorKind::kUsage, "--neutral-window must be > 0");
-  const bool automatic = s.neutral_frame < 0 && s.neutral_time < 0;
-  std::unique_ptr<VideoSource> source = open_source();
-  std::unique_ptr<Tracker> tracker = create_tracker();
-  std::vector<NeutralCandidate> candidates;
-  Frame frame;
-  TrackResult wanted;
-  int64_t wanted_frame = -1;
-  while (source->Next(&frame)) {
-    const bool is_wanted = s.neutral_frame >= 0 ? frame.index == s.neutral_frame : frame.timestamp_s >= s.neutral_time - 1e-9;
-    if (automatic && frame.timestamp_s >= s.neutral_window) break;
-    TrackResult track;
-    if (frame.decode_error.empty()) {
-      track = tracker->Track(frame);
-    } else {
-      track.message = frame.decode_error;
-    }
-    if (automatic) {
-      candidates.push_back({frame.index, track.success, track.landmarks.points});
-    } else if (is_wanted) {
-      wanted = track;
-      wanted_frame = frame.index;
-      break;
-    }
-  }
-  if (automatic) {
+  if (needs.automatic_neutral) {
+    std::vector<NeutralCandidate> candidates;
+    for (const TrackedFrame& f : frames)
+      if (f.timestamp_s < s.neutral_window - 1e-9) candidates.push_back({f.index, f.track.success, f.track.landmarks.points});
     const int chosen = ChooseNeutralFrame(candidates);
     if (chosen < 0)
       throw Error(ErrorKind::kData, "no face in the first " + Number(s.neutral_window) +
@@ -251,12 +281,15 @@ MovementOptions ResolveNeutral(const MeasureSettings& s, const LandmarkScheme& s
   }
   const std::string which = s.neutral_frame >= 0 ? "frame " + std::to_string(s.neutral_frame)
                                                   : "time " + Number(s.neutral_time) + " s";
-  if (wanted_frame < 0) throw Error(ErrorKind::kUsage, "neutral " + which + " is past the end of the input");
-  if (!wanted.success)
-    throw Error(ErrorKind::kData, "neutral " + which + " (frame " + std::to_string(wanted_frame) + ") has no face (" +
-                                      wanted.message + "); choose another");
-  m.neutral = wanted.landmarks.points;
-  m.neutral_origin = {{"rule", s.neutral_frame >= 0 ? "--neutral-frame" : "--neutral-time"}, {"frame", wanted_frame}};
+  const TrackedFrame* wanted = nullptr;
+  for (const TrackedFrame& f : frames)
+    if (!wanted && (s.neutral_frame >= 0 ? f.index == s.neutral_frame : f.timestamp_s >= s.neutral_time - 1e-9)) wanted = &f;
+  if (!wanted) throw Error(ErrorKind::kUsage, "neutral " + which + " is past the end of the input");
+  if (!wanted->track.success)
+    throw Error(ErrorKind::kData, "neutral " + which + " (frame " + std::to_string(wanted->index) + ") has no face (" +
+                                      wanted->track.message + "); choose another");
+  m.neutral = wanted->track.landmarks.points;
+  m.neutral_origin = {{"rule", s.neutral_frame >= 0 ? "--neutral-frame" : "--neutral-time"}, {"frame", wanted->index}};
   return m;
 }
 
@@ -399,13 +432,39 @@ MeasureRun::MeasureRun(const MeasureSettings& s, const std::string& tracker_name
   measure_config.procrustes = ProcrustesFromSettings(s);
   measure_config.texture.pixels_per_iod = s.texture_pixels_per_iod;
   measure_config.texture.equalise_halves = !s.texture_no_equalise;
+  pose_ = CreatePoseStage(s.pose, measure_config.scheme, info, s.input);
+  measure_config.procrustes.pose_corrected = pose_ != nullptr;
+  PrePassNeeds needs;
+  needs.identity = pose_ != nullptr;
+  needs.movement = std::find(measure_names.begin(), measure_names.end(), "movement") != measure_names.end() &&
+                   s.neutral_landmarks.empty();
+  if (needs.movement) {
+    if (s.neutral_frame < -1 || (s.neutral_time < 0 && s.neutral_time != -1))
+      throw Error(ErrorKind::kUsage, "--neutral-frame and --neutral-time must be >= 0");
+    if (!(s.neutral_window > 0)) throw Error(ErrorKind::kUsage, "--neutral-window must be > 0");
+    needs.automatic_neutral = s.neutral_frame < 0 && s.neutral_time < 0;
+    needs.neutral_frame = s.neutral_frame;
+    needs.neutral_time = s.neutral_time;
+    needs.neutral_window = s.neutral_window;
+  }
+  std::vector<TrackedFrame> first_frames;
+  if (needs.identity || needs.movement) {
+    // The first frames are tracked with this tracker, which is then replaced by a fresh one
+    // for the main pass (dlib trackers share one loaded model).
+    first_frames = TrackFirstFrames(needs, open_source, *tracker_);
+    tracker_ = tracker_entry.create(s.tracker_config);
+  }
+  if (pose_) {
+    std::vector<Landmarks> identity_frames;
+    for (const TrackedFrame& f : first_frames)
+      if (f.track.success && f.timestamp_s < kIdentityWindowS - 1e-9) identity_frames.push_back(f.track.landmarks);
+    pose_->FitIdentity(identity_frames);
+    pose_columns_ = CreatePoseColumns(s.pose.write_3d, measure_config.scheme.num_points);
+    columns_.push_back(pose_columns_->ColumnNames());
+  }
   if (std::find(measure_names.begin(), measure_names.end(), "movement") != measure_names.end()) {
-    // The neutral frame is tracked with this tracker, handed over and destroyed, and the run
-    // gets a fresh one: two dlib predictors (about 70 MB each) are never resident at once.
-    measure_config.movement =
-        ResolveNeutral(s, measure_config.scheme, open_source, [&] { return std::move(tracker_); });
+    measure_config.movement = ResolveNeutral(s, measure_config.scheme, needs, first_frames);
     neutral_origin_ = measure_config.movement.neutral_origin;
-    if (!tracker_) tracker_ = tracker_entry.create(s.tracker_config);
   }
   for (const std::string& name : measure_names) {
     measures_.push_back(measures.Get(name).create(measure_config));
@@ -423,9 +482,11 @@ MeasureRun::MeasureRun(const MeasureSettings& s, const std::string& tracker_name
   if (fs::is_regular_file(s.input)) summary_["input"]["sha256"] = Sha256OfFile(s.input);
   summary_["tracker"] = {{"name", tracker_name}, {"description", tracker_entry.description}, {"settings", tracker_->Describe()},
                          {"scheme", tracker_->scheme().name}};
+  summary_["pose"] = pose_ ? pose_->Describe() : nlohmann::json({{"correction", "none"}});
+  if (pose_) summary_["pose"]["columns"] = pose_columns_->ColumnNames();
   summary_["measures"] = nlohmann::json::array();
   for (size_t k = 0; k < measure_names.size(); ++k)
-    summary_["measures"].push_back({{"name", measure_names[k]}, {"columns", columns_[k]}, {"settings", measures_[k]->Describe()}});
+    summary_["measures"].push_back({{"name", measure_names[k]}, {"columns", measures_[k]->ColumnNames()}, {"settings", measures_[k]->Describe()}});
   summary_["options"] = options;
   summary_["versions"] = {{"hemiface", kVersion}, {"opencv", CV_VERSION},
                           {"eigen", std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) + "." +
@@ -502,6 +563,9 @@ int64_t MeasureRun::Resume() {
   if (earlier["tracker"]["name"] != summary_["tracker"]["name"]) throw differ("the tracker");
   if (earlier["measures"] != summary_["measures"])
     throw differ("the measures' settings (for movement, the neutral face)");
+  nlohmann::json earlier_pose = earlier.value("pose", nlohmann::json());
+  if (earlier_pose.is_object()) earlier_pose.erase("run_counts");
+  if (earlier_pose != summary_["pose"]) throw differ("the pose step (its settings or the identity fitted)");
 
   DropIncompleteLastRow(csv_path_);
   const FramesTable done = ReadFramesCsv(csv_path_);
@@ -554,8 +618,11 @@ std::unique_ptr<VideoSource> MeasureRun::SkipDone(std::unique_ptr<VideoSource> s
   const int64_t warm_up = std::min(done_frames_, kResumeWarmUpFrames);
   source = SkipFrames(std::move(source), done_frames_ - warm_up);
   Frame frame;
-  for (int64_t i = 0; i < warm_up && source->Next(&frame); ++i)
-    if (frame.decode_error.empty()) tracker_->Track(frame);
+  for (int64_t i = 0; i < warm_up && source->Next(&frame); ++i) {
+    if (!frame.decode_error.empty()) continue;
+    TrackResult track = tracker_->Track(frame);
+    if (pose_) pose_->Process(frame, &track);
+  }
   return source;
 }
 
@@ -574,6 +641,8 @@ MeasureRun::~MeasureRun() = default;
 PipelineLane MeasureRun::Lane() {
   PipelineLane lane;
   lane.tracker = tracker_.get();
+  lane.pose = pose_.get();
+  if (pose_columns_) lane.measures.push_back(pose_columns_.get());
   for (const auto& m : measures_) lane.measures.push_back(m.get());
   lane.sinks = {csv_.get(), statistics_.get()};
   return lane;
@@ -597,6 +666,7 @@ nlohmann::json MeasureRun::Finish(const PipelineStats& stats) {
     summary_["frames"]["note"] = "the container announced " + std::to_string(expected) + " frames; " +
                                  std::to_string(frames) + " could be decoded";
   summary_["tracker"]["settings"] = tracker_->Describe();  // now with the run's counts
+  if (pose_) summary_["pose"]["run_counts"] = pose_->RunCounts();
   summary_["statistics"] = statistics_->ToJson();
   summary_["relations"] = nlohmann::json::object();
   for (const ColumnRelation& r : BuiltinRelations()) {

@@ -13,6 +13,7 @@
 
 #include "backends/builtin_trackers.h"
 #include "cli/option_parsing.h"
+#include "cli/pose_step.h"
 #include "framework/frames_csv.h"
 #include "framework/pipeline.h"
 #include "framework/statistics.h"
@@ -36,14 +37,15 @@ struct MeasureSettings {
   std::string neutral_landmarks;
   double neutral_window = 3.0;
   bool movement_scale = false, movement_no_midline = false;
+  PoseSettings pose;
 };
 
 // The options of measure and compare about the run: --measure, --stills, --fps,
 // --overwrite, --quiet.
 po::options_description RunOptions(MeasureSettings* s);
 
-// Parses a run command's args: its own `general` options, RunOptions and
-// TrackerAndMeasureOptions; INPUT positional. Returns all the options (for --help and
+// Parses a run command's args: its own `general` options, RunOptions,
+// TrackerAndMeasureOptions and PoseOptions (checked); INPUT positional. Returns all the options (for --help and
 // summary.json).
 po::options_description ParseRunCommand(const std::string& command, const po::options_description& general,
                                         MeasureSettings* s, bool model_option, const std::vector<std::string>& args,
@@ -79,8 +81,9 @@ class ProgressPrinter {
   double last_line_s_ = -1e9;
 };
 
-// One tracker measuring an input into a folder: its tracker (from the registry), the
-// measures (the movement measure's neutral face resolved with this tracker), frames.csv and
+// One tracker measuring an input into a folder: its tracker (from the registry), the pose
+// step (its identity fitted on the first frames, tracked with this tracker), the measures
+// (the movement measure's neutral face resolved with this tracker), frames.csv and
 // summary.json ("running" until Finish). The constructor validates everything (models
 // loaded, options checked) without touching the folder; Start creates it and its files.
 class MeasureRun {
@@ -131,6 +134,8 @@ class MeasureRun {
   std::vector<std::vector<std::string>> columns_;
   std::unique_ptr<Tracker> tracker_;
   std::vector<std::unique_ptr<Measure>> measures_;
+  std::unique_ptr<HeadPoseStage> pose_;    // null with --pose-correction none
+  std::unique_ptr<Measure> pose_columns_;  // the pose's frames.csv columns, first group of columns_
   std::unique_ptr<FramesCsvWriter> csv_;
   std::unique_ptr<StatisticsSink> statistics_;
   nlohmann::json summary_;

@@ -145,6 +145,8 @@ nlohmann::json CompareTrackers(const FramesTable& a, const FramesTable& b, const
 
   nlohmann::json measures = nlohmann::json::object();
   for (size_t ca = 0; ca < a.value_columns.size(); ++ca) {
+    // A status flag (1 when the pose was fitted), not a value to agree on.
+    if (a.value_columns[ca] == "pose_success") continue;
     const auto found = std::find(b.value_columns.begin(), b.value_columns.end(), a.value_columns[ca]);
     if (found == b.value_columns.end()) continue;
     const size_t cb = static_cast<size_t>(found - b.value_columns.begin());

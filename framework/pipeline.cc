@@ -26,6 +26,7 @@ void ProcessFrame(const Frame& frame, const PipelineLane& lane, std::vector<Meas
     track.message = frame.decode_error;
   } else {
     track = lane.tracker->Track(frame);
+    if (lane.pose) lane.pose->Process(frame, &track);
   }
   for (size_t k = 0; k < lane.measures.size(); ++k) (*results)[k] = lane.measures[k]->Compute(frame, track);
   for (FrameSink* sink : lane.sinks) sink->Consume(frame, track, *results);
@@ -107,10 +108,11 @@ class LaneWorker {
 }  // namespace
 
 PipelineStats RunPipeline(VideoSource& source, Tracker& tracker, const std::vector<Measure*>& measures,
-                          const std::vector<FrameSink*>& sinks, const PipelineCallbacks& callbacks) {
+                          const std::vector<FrameSink*>& sinks, const PipelineCallbacks& callbacks,
+                          HeadPoseStage* pose) {
   const Clock::time_point start = Clock::now();
   Clock::time_point last_report = start;
-  const PipelineLane lane{&tracker, measures, sinks};
+  const PipelineLane lane{&tracker, measures, sinks, pose};
   PipelineStats stats;
   PipelineProgress progress;
   progress.frames_expected = source.info().expected_frames;

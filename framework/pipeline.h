@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "framework/head_pose_stage.h"
 #include "framework/measure.h"
 #include "framework/tracker.h"
 #include "framework/video_source.h"
@@ -55,13 +56,15 @@ struct PipelineCallbacks {
 // Runs the pipeline over every frame of `source`. Frames with a decode_error are given to
 // sinks as unsuccessful frames with that message (the tracker does not see them).
 PipelineStats RunPipeline(VideoSource& source, Tracker& tracker, const std::vector<Measure*>& measures,
-                          const std::vector<FrameSink*>& sinks, const PipelineCallbacks& callbacks = {});
+                          const std::vector<FrameSink*>& sinks, const PipelineCallbacks& callbacks = {},
+                          HeadPoseStage* pose = nullptr);
 
 // One tracker with its measures and sinks, fed by RunPipelines.
 struct PipelineLane {
   Tracker* tracker = nullptr;
   std::vector<Measure*> measures;
   std::vector<FrameSink*> sinks;
+  HeadPoseStage* pose = nullptr;  // the pose step after the tracker; none when null
 };
 
 // Decodes `source` once and runs every lane on every frame, each lane in its own thread

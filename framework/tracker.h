@@ -3,9 +3,11 @@
 
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "framework/frame.h"
+#include "framework/head_pose.h"
 #include "framework/landmark_scheme.h"
 #include "framework/landmarks.h"
 
@@ -17,6 +19,9 @@ struct TrackResult {
   double confidence = 0.0;   // in [0, 1]; meaning is backend-specific, stated in its description
   std::string message;       // why success is false ("no face detected", "lost track: ...")
   Landmarks landmarks;       // scheme().num_points rows when success, else empty
+  // Set by the pipeline's pose stage (HeadPoseStage) after tracking, never by a tracker;
+  // empty when the run has no pose step or the frame has no landmarks.
+  std::optional<HeadPose> pose;
 };
 
 class Tracker {

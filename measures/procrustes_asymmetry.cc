@@ -63,6 +63,7 @@ class ProcrustesAsymmetryImpl final : public Measure {
   std::vector<std::string> ColumnNames() const override {
     std::vector<std::string> names = {"procrustes_asym_px", "procrustes_asym"};
     for (const std::string& r : region_names_) names.push_back("procrustes_asym_" + r);
+    if (options_.pose_corrected) names.push_back("procrustes_asym_image");
     return names;
   }
 
@@ -73,43 +74,23 @@ class ProcrustesAsymmetryImpl final : public Measure {
       return result;
     }
     const Landmarks& lm = track.landmarks;
-    auto visible = [&](int i) { return lm.visible.empty() || lm.visible[static_cast<size_t>(i)]; };
-    used_.clear();
-    for (size_t r = 0; r < rows_.size(); ++r)
-      if (visible(rows_[r].left) && visible(rows_[r].right)) used_.push_back(r);
-    if (used_.size() < 2) {
+    const Points* points = &lm.points;
+    if (options_.pose_corrected) {
+      if (!track.pose || !track.pose->success || track.pose->excluded) {
+        result.message = track.pose ? track.pose->message : "no head pose";
+        return result;
+      }
+      points = &track.pose->frontal;
+    }
+    if (!Evaluate(*points, lm.visible, &result.values)) {
       result.message = "fewer than 2 visible mirror pairs";
       return result;
     }
-    const Eigen::Index n = static_cast<Eigen::Index>(used_.size());
-    Points reflected_right(n, 2), left(n, 2);
-    Eigen::VectorXd weights(n);
-    for (Eigen::Index k = 0; k < n; ++k) {
-      const Row& row = rows_[used_[static_cast<size_t>(k)]];
-      left.row(k) = lm.points.row(row.left);
-      reflected_right.row(k) = lm.points.row(row.right);
-      weights(k) = row.weight;
+    if (options_.pose_corrected) {
+      std::vector<double> image;
+      Evaluate(lm.points, lm.visible, &image);
+      result.values.push_back(image[1]);
     }
-    reflected_right = ReflectX(reflected_right);
-    const ProcrustesResult fit = AlignProcrustes(reflected_right, left, weights, ProcrustesOptions());
-
-    const int a = scheme_.normalisation_a, b = scheme_.normalisation_b;
-    const double scale = visible(a) && visible(b) ? (lm.points.row(a) - lm.points.row(b)).norm() : kNaN;
-    const double inv_scale = scale > 0 ? 1.0 / scale : kNaN;
-
-    result.values.assign(2 + region_names_.size(), 0.0);
-    result.values[0] = fit.rms;
-    result.values[1] = fit.rms * inv_scale;
-    std::vector<double> region_ss(region_names_.size(), 0.0), region_w(region_names_.size(), 0.0);
-    for (Eigen::Index k = 0; k < n; ++k) {
-      const Row& row = rows_[used_[static_cast<size_t>(k)]];
-      for (size_t r : row.regions) {
-        region_ss[r] += row.weight * fit.residuals(k) * fit.residuals(k);
-        region_w[r] += row.weight;
-      }
-    }
-    for (size_t r = 0; r < region_names_.size(); ++r)
-      result.values[2 + r] = region_w[r] > 0 ? std::sqrt(region_ss[r] / region_w[r]) * inv_scale : kNaN;
     result.valid = true;
     return result;
   }
@@ -119,12 +100,53 @@ class ProcrustesAsymmetryImpl final : public Measure {
             {"points", options_.points},
             {"region_weights", options_.region_weights},
             {"include_midline", options_.include_midline},
+            {"pose_corrected", options_.pose_corrected},
             {"rows_aligned", rows_.size()},
             {"normalisation_points", {scheme_.normalisation_a, scheme_.normalisation_b}},
             {"alignment", "reflect right side, translation + proper rotation (det +1), no scale"}};
   }
 
  private:
+  // procrustes_asym_px, procrustes_asym and the regions' values of `points` into *values;
+  // false when fewer than 2 mirror pairs are visible.
+  bool Evaluate(const Points& points, const std::vector<bool>& visible_flags, std::vector<double>* values) {
+    auto visible = [&](int i) { return visible_flags.empty() || visible_flags[static_cast<size_t>(i)]; };
+    used_.clear();
+    for (size_t r = 0; r < rows_.size(); ++r)
+      if (visible(rows_[r].left) && visible(rows_[r].right)) used_.push_back(r);
+    if (used_.size() < 2) return false;
+    const Eigen::Index n = static_cast<Eigen::Index>(used_.size());
+    Points reflected_right(n, 2), left(n, 2);
+    Eigen::VectorXd weights(n);
+    for (Eigen::Index k = 0; k < n; ++k) {
+      const Row& row = rows_[used_[static_cast<size_t>(k)]];
+      left.row(k) = points.row(row.left);
+      reflected_right.row(k) = points.row(row.right);
+      weights(k) = row.weight;
+    }
+    reflected_right = ReflectX(reflected_right);
+    const ProcrustesResult fit = AlignProcrustes(reflected_right, left, weights, ProcrustesOptions());
+
+    const int a = scheme_.normalisation_a, b = scheme_.normalisation_b;
+    const double scale = visible(a) && visible(b) ? (points.row(a) - points.row(b)).norm() : kNaN;
+    const double inv_scale = scale > 0 ? 1.0 / scale : kNaN;
+
+    values->assign(2 + region_names_.size(), 0.0);
+    (*values)[0] = fit.rms;
+    (*values)[1] = fit.rms * inv_scale;
+    std::vector<double> region_ss(region_names_.size(), 0.0), region_w(region_names_.size(), 0.0);
+    for (Eigen::Index k = 0; k < n; ++k) {
+      const Row& row = rows_[used_[static_cast<size_t>(k)]];
+      for (size_t r : row.regions) {
+        region_ss[r] += row.weight * fit.residuals(k) * fit.residuals(k);
+        region_w[r] += row.weight;
+      }
+    }
+    for (size_t r = 0; r < region_names_.size(); ++r)
+      (*values)[2 + r] = region_w[r] > 0 ? std::sqrt(region_ss[r] / region_w[r]) * inv_scale : kNaN;
+    return true;
+  }
+
   ProcrustesAsymmetryOptions options_;
   LandmarkScheme scheme_;
   std::vector<Row> rows_;

@@ -15,6 +15,9 @@
 //   procrustes_asym_<r>    per region r: RMS residual of the rows of region r under the
 //                          whole-face alignment, normalised. Regions decompose the total;
 //                          they are not aligned separately.
+//   procrustes_asym_image  with pose_corrected: procrustes_asym of the image's landmarks.
+// With pose_corrected every other column is of the face seen from the front (pixels at the
+// face's distance for procrustes_asym_px).
 
 #include <map>
 #include <memory>
@@ -35,6 +38,11 @@ struct ProcrustesAsymmetryOptions {
   std::map<std::string, double> region_weights;
   // Pair midline points with themselves.
   bool include_midline = true;
+  // Measure the face as seen from the front (HeadPose::frontal, from the pipeline's pose
+  // step) instead of the image; the image-plane procrustes_asym is kept as the extra column
+  // procrustes_asym_image. A frame without a pose, or one the pose stage excluded (turned
+  // beyond the yaw limit), gets no values, with the pose's reason.
+  bool pose_corrected = false;
 
   // Checks bounds and names against the scheme.
   bool Check(const LandmarkScheme& scheme, std::string* error) const;

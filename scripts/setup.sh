@@ -15,6 +15,7 @@ PACKAGES=(
   ffmpeg
   python-matplotlib-data
   gnuplot-nox
+  python3
   "$@"
 )
 

@@ -7,6 +7,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <opencv2/imgproc.hpp>
 
 #include "backends/common/face_detector.h"
@@ -28,6 +31,43 @@ constexpr int kMaxRefinements = 5;
 // 0.0280 (also 0.0280 when refined until it settles), so detections are refined through it.
 const FaceBoxRelation kDetectorBox;
 
+// A model file loaded once per process and shared by every dlib tracker that runs it (a run's
+// pre-pass tracker and its main one, compare's lanes): loading and hashing the 100 MB
+// pretrained model takes about 2 s. FlatShapePredictor::Predict is const and thread safe.
+std::string FirstLine(const std::string& s) { return s.substr(0, s.find('\n')); }
+
+struct LoadedModel {
+  std::shared_ptr<const FlatShapePredictor> predictor;
+  std::string sha256;
+};
+
+LoadedModel LoadModel(const std::string& path) {
+  namespace fs = std::filesystem;
+  if (!fs::exists(path))
+    throw Error(ErrorKind::kModel, "dlib model '" + path + "' does not exist (install libdlib-data or pass --model)");
+  std::error_code ec;
+  const std::string key = fs::weakly_canonical(path, ec).string() + "|" + std::to_string(fs::file_size(path, ec)) + "|" +
+                          std::to_string(fs::last_write_time(path, ec).time_since_epoch().count());
+  static std::mutex mutex;
+  static std::map<std::string, LoadedModel> loaded;
+  std::lock_guard<std::mutex> lock(mutex);
+  if (auto it = loaded.find(key); it != loaded.end()) return it->second;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(ErrorKind::kModel, "cannot read dlib model '" + path + "'");
+  auto predictor = std::make_shared<FlatShapePredictor>();
+  try {
+    predictor->Load(in);
+  } catch (const std::exception& e) {
+    throw Error(ErrorKind::kModel, "'" + path + "' is not a dlib shape predictor model (" + FirstLine(e.what()) + ")");
+  }
+  if (predictor->num_parts() != kNumPoints)
+    throw Error(ErrorKind::kModel, "dlib model '" + path + "' predicts " + std::to_string(predictor->num_parts()) +
+                                       " points; the dlib tracker needs the 68-point iBUG model");
+  LoadedModel model{std::move(predictor), Sha256OfFile(path)};
+  loaded[key] = model;
+  return model;
+}
+
 FaceDetectorOptions DetectorOptions(const DlibTrackerOptions& options) {
   FaceDetectorOptions detector;
   detector.face = options.face;
@@ -41,20 +81,9 @@ class DlibTrackerImpl final : public Tracker {
   explicit DlibTrackerImpl(const DlibTrackerOptions& options)
       : options_(options), scheme_(LandmarkScheme::IBug68()), detector_(DetectorOptions(options)),
         confirmation_(options.verify_interval, scheme_.normalisation_a, scheme_.normalisation_b) {
-    const std::string& path = options.model_path;
-    if (!std::filesystem::exists(path))
-      throw Error(ErrorKind::kModel, "dlib model '" + path + "' does not exist (install libdlib-data or pass --model)");
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw Error(ErrorKind::kModel, "cannot read dlib model '" + path + "'");
-    try {
-      predictor_.Load(in);
-    } catch (const std::exception& e) {
-      throw Error(ErrorKind::kModel, "'" + path + "' is not a dlib shape predictor model (" + FirstLine(e.what()) + ")");
-    }
-    if (predictor_.num_parts() != kNumPoints)
-      throw Error(ErrorKind::kModel, "dlib model '" + path + "' predicts " + std::to_string(predictor_.num_parts()) +
-                                         " points; the dlib tracker needs the 68-point iBUG model");
-    model_sha256_ = Sha256OfFile(path);
+    const LoadedModel loaded = LoadModel(options.model_path);
+    predictor_ = loaded.predictor;
+    model_sha256_ = loaded.sha256;
   }
 
   TrackResult Track(const Frame& frame) override {
@@ -118,8 +147,6 @@ class DlibTrackerImpl final : public Tracker {
   }
 
  private:
-  static std::string FirstLine(const std::string& s) { return s.substr(0, s.find('\n')); }
-
   TrackResult Succeed(Points points) {
     TrackResult result;
     result.success = true;
@@ -136,11 +163,11 @@ class DlibTrackerImpl final : public Tracker {
     static constexpr double kShift = DlibTrackerOptions::kBoxShift;
     static constexpr double kOffsets[7][3] = {{0, 0, 0},       {kShift, 0, 0}, {-kShift, 0, 0}, {0, kShift, 0},
                                               {0, -kShift, 0}, {0, 0, kShift}, {0, 0, -kShift}};
-    Points sum = predictor_.Predict(image, ToDlibRectangle(box));
+    Points sum = predictor_->Predict(image, ToDlibRectangle(box));
     for (int k = 1; k < options_.box_samples; ++k) {
       const FaceBox shifted{box.cx + kOffsets[k][0] * box.side, box.cy + kOffsets[k][1] * box.side,
                             box.side * (1 + kOffsets[k][2]), box.score};
-      sum += predictor_.Predict(image, ToDlibRectangle(shifted));
+      sum += predictor_->Predict(image, ToDlibRectangle(shifted));
     }
     return sum / options_.box_samples;
   }
@@ -148,7 +175,7 @@ class DlibTrackerImpl final : public Tracker {
   DlibTrackerOptions options_;
   LandmarkScheme scheme_;
   FaceDetector detector_;
-  FlatShapePredictor predictor_;
+  std::shared_ptr<const FlatShapePredictor> predictor_;
   std::string model_sha256_;
 
   bool tracking_ = false;

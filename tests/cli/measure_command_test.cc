@@ -70,9 +70,14 @@ TEST_CASE("list prints every tracker and measure with a description") {
 TEST_CASE("demo video through dlib: every frame tracked, landmarks on the face, asymmetry stable") {
   const Table t = ReadTable(DemoRun() + "/frames.csv");
   REQUIRE(t.rows.size() == 250);
-  CHECK(t.header.size() == 4 + 136 + 7);
+  // frame, timestamp, success, confidence, landmarks, the pose step's 8 columns, procrustes'
+  // 7 (pose-corrected) and procrustes_asym_image.
+  CHECK(t.header.size() == 4 + 136 + 8 + 7 + 1);
   CHECK(t.header[4] == "x_0");
   CHECK(t.header[4 + 68] == "y_0");
+  CHECK(t.header[4 + 136] == "pose_success");
+  CHECK(t.header[4 + 136 + 5] == "pose_Ry");
+  CHECK(t.header.back() == "procrustes_asym_image");
   std::vector<double> asym;
   for (size_t i = 0; i < t.rows.size(); ++i) {
     CAPTURE(i);
@@ -170,8 +175,10 @@ TEST_CASE("procrustes options reach the measure") {
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   const Table t = ReadTable(dir + "/frames.csv");
-  CHECK(t.header.back() == "procrustes_asym_mouth");
-  CHECK(t.header.size() == 4 + 136 + 4);
+  // The pose step's 8 columns, then procrustes: px, normalised, eyes, mouth, image plane.
+  CHECK(t.header.back() == "procrustes_asym_image");
+  CHECK(t.header[t.header.size() - 2] == "procrustes_asym_mouth");
+  CHECK(t.header.size() == 4 + 136 + 8 + 5);
   const nlohmann::json s = ReadJson(dir + "/summary.json");
   CHECK(s["measures"][0]["settings"]["region_weights"]["mouth"] == 2.0);
 }

@@ -47,10 +47,14 @@ const std::string& DefaultPhantom() {
   return out;
 }
 
-// `hemiface measure` over the phantom's video with extra arguments; the folder of results.
+// `hemiface measure` over the phantom's video with extra arguments; the folder of results. In
+// the image plane (--pose-correction none): the phantom warps a flat photo, which has no 3-D
+// pose to correct (frontalising it as a head would, e.g. undoing the perspective of a head
+// moved sideways, adds asymmetry the photo does not have: up to 0.025 during the pan).
 std::string MeasurePhantom(const std::string& name, const std::string& arguments) {
   const std::string dir = testing::FreshDir(name);
-  const auto r = RunHemiface("measure '" + DefaultPhantom() + "/video.avi' " + arguments + " --out '" + dir + "' --quiet");
+  const auto r = RunHemiface("measure '" + DefaultPhantom() + "/video.avi' " + arguments + " --pose-correction none --out '" +
+                             dir + "' --quiet");
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   return dir;

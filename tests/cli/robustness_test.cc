@@ -248,14 +248,19 @@ TEST_CASE("bad .pts and replay files given on the command line are data errors n
   const std::string frames = dir + "/frames.csv";
   REQUIRE(RunHemiface(Measure(demo, dir + "/run")).exit_code == 0);
   const std::string text = ReadTextFile(dir + "/run/frames.csv");
-  const size_t row1 = text.find('\n') + 1, row2 = text.find('\n', row1) + 1, row3 = text.find('\n', row2) + 1;
+  // Frames 100 and 101 (4 s in, after the first 3 s that the pose step's identity is fitted on)
+  // swapped.
+  size_t row1 = 0;
+  for (int line = 0; line <= 100; ++line) row1 = text.find('\n', row1) + 1;
+  const size_t row2 = text.find('\n', row1) + 1, row3 = text.find('\n', row2) + 1;
   std::ofstream(dir + "/swapped.csv") << text.substr(0, row1) << text.substr(row2, row3 - row2) << text.substr(row1, row2 - row1)
                                       << text.substr(row3);
   ExpectOneLineError("measure " + Quote(demo) + " --tracker replay --landmarks " + Quote(dir + "/swapped.csv") +
                          " --out " + Quote(dir + "/o"),
-                     kData, "line 3: frame 0 follows frame 1; rows must be in order");
+                     kData, "line 102: frame 101 follows frame 99; rows must be in order");
   // The replay file is read as the run goes: the rows before the bad one are written, and the
-  // summary says the run failed.
+  // summary says the run failed. (A bad row in the first 3 s is found before the run starts,
+  // by the pose step's first pass, and nothing is written.)
   const nlohmann::json failed = ReadJsonFile(dir + "/o/summary.json");
   CHECK(failed["status"] == "failed");
   CHECK(failed["error"].get<std::string>().find("rows must be in order") != std::string::npos);

@@ -105,7 +105,12 @@ TEST_CASE("faces68: ground-truth .pts replayed over the annotated photos as stil
   MESSAGE("faces68 ground-truth asymmetry: " << s["statistics"]["procrustes_asym"].dump());
   CHECK(s["frames"]["total"] == 1675);
   CHECK(s["frames"]["success"] == 1675);
-  CHECK(s["statistics"]["procrustes_asym"]["count"] == 1675);
+  // Photos whose head is turned beyond the yaw limit (35 deg) have no value.
+  MESSAGE("faces68 pose-corrected asymmetry: " << s["statistics"]["procrustes_asym"].dump() << "; pose step: " << s["pose"]["run_counts"].dump());
+  CHECK(s["statistics"]["procrustes_asym"]["count"].get<int>() + s["pose"]["run_counts"]["excluded"].get<int>() +
+            s["pose"]["run_counts"]["failed"].get<int>() == 1675);
+  CHECK(s["statistics"]["procrustes_asym"]["count"] >= 1500);
+  CHECK(s["statistics"]["procrustes_asym"]["median"].get<double>() < s["statistics"]["procrustes_asym_image"]["median"].get<double>());
 }
 
 TEST_CASE("faces68: a shape model from 300-W ground truth keeps 98% of the variance in a few modes") {

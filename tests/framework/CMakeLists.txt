@@ -1,3 +1,8 @@
 foreach(unit agreement csv frames_csv keyframes landmark_scheme phantom piecewise_affine pipeline procrustes pts_io registry shape_model statistics video_source)
   hemiface_add_test(FOLDER framework UNIT ${unit} LINK hemiface_framework)
 endforeach()
+hemiface_add_test(FOLDER framework UNIT head_pose LINK hemiface_framework hemiface_measures)
+
+# The shipped 3-D face model is what its script derives from ../shared/data/face3d.
+add_test(NAME framework/face_model_derivation COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_face_model.sh)
+set_tests_properties(framework/face_model_derivation PROPERTIES SKIP_RETURN_CODE 77 LABELS shared-data)

@@ -1,0 +1,37 @@
+#pragma once
+// The pose step's options (--pose-correction, --max-yaw, --focal-length, --image-size,
+// --write-3d) and its construction for a run.
+
+#include <memory>
+#include <string>
+
+#include "cli/option_parsing.h"
+#include "framework/head_pose_stage.h"
+#include "framework/landmark_scheme.h"
+#include "framework/video_source.h"
+
+namespace hemiface::cli {
+
+struct PoseSettings {
+  std::string correction = "frontal";  // frontal | none
+  double max_yaw_deg = HeadPoseStageOptions().max_yaw_deg;
+  double focal_length_px = 0;
+  std::string image_size;  // WIDTHxHEIGHT, for inputs without images
+  bool write_3d = false;
+
+  bool enabled() const { return correction != "none"; }
+};
+
+po::options_description PoseOptions(PoseSettings* s);
+
+// --pose-correction other than frontal or none, or pose options given with none: Error(kUsage).
+void CheckPoseOptions(const po::variables_map& vm, const PoseSettings& s);
+
+// The pose stage for a run on `scheme` (null when the correction is off). The image size is
+// the input's, else --image-size, else (hemiface's own frames.csv replayed without video) the
+// one in the summary.json beside `input`. Error(kUsage) when the scheme has no 3-D model or
+// the image size is unknown.
+std::unique_ptr<HeadPoseStage> CreatePoseStage(const PoseSettings& s, const LandmarkScheme& scheme, const VideoInfo& info,
+                                               const std::string& input);
+
+}  // namespace hemiface::cli

@@ -1,0 +1,140 @@
+#include "framework/face_model_3d.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "framework/errors.h"
+
+namespace hemiface {
+
+// The embedded framework/data/face3d_ibug68.txt (generated at build time by cmake/embed_file.cmake).
+extern const unsigned char kFace3dIbug68[];
+extern const unsigned long kFace3dIbug68Size;
+
+namespace {
+
+constexpr double kMmPerCm = 10.0;
+
+// ICT (x left, y up, z toward the viewer, cm) to the head frame (x left, y down, z into the head, mm).
+Eigen::Vector3d HeadFromIct(double x, double y, double z) { return kMmPerCm * Eigen::Vector3d(x, -y, -z); }
+
+[[noreturn]] void Fail(const std::string& name, int line, const std::string& what) {
+  throw Error(ErrorKind::kModel, name + ":" + std::to_string(line) + ": " + what);
+}
+
+}  // namespace
+
+Points3 FaceModel3d::Shape(const Eigen::VectorXd& identity_weights, const Eigen::VectorXd& expression_weights) const {
+  Eigen::VectorXd flat = mean;
+  if (identity_weights.size() > 0) flat += identity.leftCols(identity_weights.size()) * identity_weights;
+  if (expression_weights.size() > 0) flat += expression.leftCols(expression_weights.size()) * expression_weights;
+  Points3 points(num_points, 3);
+  for (int i = 0; i < num_points; ++i) points.row(i) = flat.segment<3>(3 * i).transpose();
+  return points;
+}
+
+int FaceModel3d::ExpressionIndex(const std::string& wanted) const {
+  for (size_t k = 0; k < expression_names.size(); ++k)
+    if (expression_names[k] == wanted) return static_cast<int>(k);
+  return -1;
+}
+
+FaceModel3d ReadFaceModel3d(std::istream& in, const std::string& name) {
+  FaceModel3d model;
+  std::string text;
+  int line_no = 0;
+  auto next_line = [&](std::string* out) {
+    while (std::getline(in, *out)) {
+      ++line_no;
+      if (!out->empty() && (*out)[0] != '#') return true;
+    }
+    return false;
+  };
+  if (!next_line(&text) || text != "hemiface-face3d 1")
+    Fail(name, line_no, "not a hemiface 3-D face model (expected 'hemiface-face3d 1')");
+  struct Contour {
+    int point;
+    double tx, ty, ox, oy, cx, cy, cz, radius;
+  };
+  std::vector<Contour> contours;
+  std::vector<Eigen::VectorXd> identity, expression;
+  bool have_neutral = false;
+  while (next_line(&text)) {
+    std::istringstream fields(text);
+    std::string key;
+    fields >> key;
+    if (key == "rows") {
+      if (!(fields >> model.num_points) || model.num_points < 1 || model.num_points > 10000)
+        Fail(name, line_no, "bad row count");
+    } else if (key == "contour") {
+      Contour c{};
+      if (!(fields >> c.point >> c.tx >> c.ty >> c.ox >> c.oy >> c.cx >> c.cy >> c.cz >> c.radius) ||
+          c.point < 0 || c.point >= model.num_points || !(c.radius > 0 && c.radius < 1000))
+        Fail(name, line_no, "bad contour line");
+      contours.push_back(c);
+    } else if (key == "shape") {
+      std::string shape, kind;
+      if (!(fields >> shape >> kind) || model.num_points < 1) Fail(name, line_no, "bad shape line (or no 'rows' before it)");
+      Eigen::VectorXd values(3 * model.num_points);
+      for (int i = 0; i < model.num_points; ++i) {
+        if (!next_line(&text)) Fail(name, line_no, "shape '" + shape + "' ends after " + std::to_string(i) + " rows");
+        std::istringstream xyz(text);
+        double x, y, z;
+        if (!(xyz >> x >> y >> z) || !std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z) ||
+            std::abs(x) > 1000 || std::abs(y) > 1000 || std::abs(z) > 1000)
+          Fail(name, line_no, "expected three coordinates");
+        values.segment<3>(3 * i) = HeadFromIct(x, y, z);
+      }
+      if (kind == "neutral") {
+        model.mean = values;
+        have_neutral = true;
+      } else if (kind == "identity") {
+        identity.push_back(values);
+        model.identity_names.push_back(shape);
+      } else if (kind == "expression") {
+        expression.push_back(values);
+        model.expression_names.push_back(shape);
+      } else {
+        Fail(name, line_no, "unknown shape kind '" + kind + "'");
+      }
+    } else {
+      Fail(name, line_no, "unknown line '" + key + "'");
+    }
+  }
+  if (!have_neutral) Fail(name, line_no, "no neutral shape");
+  auto stack = [&](const std::vector<Eigen::VectorXd>& columns) {
+    Eigen::MatrixXd m(3 * model.num_points, static_cast<Eigen::Index>(columns.size()));
+    for (size_t k = 0; k < columns.size(); ++k) m.col(static_cast<Eigen::Index>(k)) = columns[k];
+    return m;
+  };
+  model.identity = stack(identity);
+  model.expression = stack(expression);
+  for (const Contour& c : contours) {
+    ContourCircle circle;
+    circle.point = c.point;
+    circle.outward = Eigen::Vector3d(c.ox, -c.oy, 0).normalized();
+    circle.centre_offset = HeadFromIct(c.cx, c.cy, c.cz) - model.mean.segment<3>(3 * c.point);
+    circle.radius = kMmPerCm * c.radius;
+    model.contour.push_back(circle);
+  }
+  return model;
+}
+
+const FaceModel3d& BuiltinFaceModel3d() {
+  static const FaceModel3d model = [] {
+    std::istringstream in(std::string(reinterpret_cast<const char*>(kFace3dIbug68), kFace3dIbug68Size));
+    FaceModel3d m = ReadFaceModel3d(in, "face3d_ibug68.txt");
+    m.name = "ict-facekit-ibug68";
+    m.normalisation_a = 36;
+    m.normalisation_b = 45;
+    return m;
+  }();
+  return model;
+}
+
+const FaceModel3d* FaceModelForScheme(const std::string& scheme_name) {
+  if (scheme_name == "ibug68") return &BuiltinFaceModel3d();
+  return nullptr;
+}
+
+}  // namespace hemiface

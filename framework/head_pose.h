@@ -1,0 +1,64 @@
+#pragma once
+// HeadPose: the 3-D pose of the head in one frame, fitted to the tracker's landmarks after
+// tracking and before the measures (framework/head_pose_fitter.h). Carried with the frame's
+// TrackResult; a measure that wants the face as seen from the front reads `frontal` and never
+// refits.
+//
+// Conventions (as OpenFace's): camera frame x right, y down, z forward (mm); head frame as in
+// face_model_3d.h (x toward the subject's left, y down, z into the head). Angles in radians,
+// R = Rx(pose_Rx) * Ry(pose_Ry) * Rz(pose_Rz), taken RELATIVE TO THE CAMERA RAY through the
+// face (0, 0, 0 = the face looks straight at the camera, wherever it is in the image).
+// pose_Ry (yaw) is positive when the subject turns to their own right, pose_Rx (pitch)
+// positive when they look down, pose_Rz (roll) positive when the head tilts toward their own
+// left shoulder (clockwise in the image).
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <string>
+
+#include "framework/face_model_3d.h"
+#include "framework/landmarks.h"
+
+namespace hemiface {
+
+// A pinhole camera (pixels).
+struct Camera {
+  double fx = 0, fy = 0, cx = 0, cy = 0;
+
+  // OpenFace's default for a camera of unknown focal length: fx = fy = 500 * width / 640,
+  // principal point at the image centre; `focal_length_px` > 0 overrides fx = fy.
+  static Camera ForImage(int width, int height, double focal_length_px = 0);
+};
+
+struct HeadPose {
+  bool success = false;   // the fit converged; the values below are set
+  std::string message;    // why not ("pose fit did not converge: ..."), or why `excluded`
+  // Set when the fit succeeded but the frame is beyond a limit of the pose stage (e.g. "head
+  // turned 38 deg, limit 35 deg"): the pose is written, measures give no values.
+  bool excluded = false;
+
+  Eigen::Matrix3d camera_from_head = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d translation_mm = Eigen::Vector3d::Zero();  // camera frame: the model's landmark centroid
+  Eigen::Vector3d euler = Eigen::Vector3d::Zero();           // pose_Rx, pose_Ry, pose_Rz (see above)
+  double residual_px = 0;       // RMS distance between the landmarks and the fitted model's projection
+  double residual = 0;          // the same over the landmarks' inter-ocular distance
+  int iterations = 0;
+  Eigen::VectorXd expression;   // the fitted expression weights (model's order)
+  Points3 points_mm;            // the fitted model's points, camera frame (jaw: on the outline)
+  // The observed landmarks as seen from the front: the fitted model in the head frame, viewed
+  // along its z axis (orthographic), plus each landmark's 2-D residual lifted to the model
+  // point's depth and rotated into the head frame (jaw points: their residual from the
+  // outline, added to the outline seen from the front). x, y in pixels at the face's distance
+  // (head-frame mm * fx / pose_Tz); x toward the subject's left, y down, so for a frontal face
+  // it matches the image up to translation.
+  Points frontal;
+};
+
+// Euler angles (Rx, Ry, Rz) of R = Rx * Ry * Rz, and back.
+Eigen::Vector3d EulerXYZ(const Eigen::Matrix3d& rotation);
+Eigen::Matrix3d RotationXYZ(const Eigen::Vector3d& euler);
+
+// The rotation that takes the camera's optical axis (0, 0, 1) onto the ray toward `point`.
+Eigen::Matrix3d RayFromCamera(const Eigen::Vector3d& point);
+
+}  // namespace hemiface

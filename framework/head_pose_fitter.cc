@@ -1,0 +1,479 @@
+#include "framework/head_pose_fitter.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
+#include <cmath>
+
+#include "framework/errors.h"
+#include "framework/procrustes.h"
+
+namespace hemiface {
+namespace {
+
+constexpr int kPoseParams = 6;  // rotation (axis-angle increment, camera frame), translation
+
+Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d s;
+  s << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return s;
+}
+
+Eigen::Matrix3d ExpSO3(const Eigen::Vector3d& w) {
+  const double angle = w.norm();
+  if (angle < 1e-12) return Eigen::Matrix3d::Identity() + Skew(w);
+  return Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
+}
+
+// The landmarks a fit uses: indices, image positions, weights.
+struct Observations {
+  std::vector<int> index;
+  std::vector<Eigen::Vector2d> xy;
+  std::vector<double> weight;
+};
+
+// The fit's residuals and Jacobian at one state. Residuals are 2-D errors in mm at the face
+// (pixels * Z_face / fx) over the noise sd, times sqrt(weight); columns: rotation (3),
+// translation (3), expression (K), identity (when asked).
+struct Linearisation {
+  Eigen::VectorXd residuals;
+  Eigen::MatrixXd jacobian;
+  double data_cost = 0;
+};
+
+// The model points of a face (3N flat, head frame) and, for jaw points, their outline as
+// seen from `camera_in_head`; `frontal` gives the outline seen along the head's z axis.
+class ModelGeometry {
+ public:
+  ModelGeometry(const FaceModel3d& model) : model_(model), contour_of_(static_cast<size_t>(model.num_points), -1) {
+    for (size_t k = 0; k < model.contour.size(); ++k) contour_of_[static_cast<size_t>(model.contour[k].point)] = static_cast<int>(k);
+  }
+
+  // Point i of `shape` (3N), moved onto its outline when it is a contour point.
+  Eigen::Vector3d Point(const Eigen::VectorXd& shape, int i, const Eigen::Vector3d* camera_in_head) const {
+    Eigen::Vector3d p = shape.segment<3>(3 * i);
+    const int c = contour_of_[static_cast<size_t>(i)];
+    if (c < 0) return p;
+    const ContourCircle& circle = model_.contour[static_cast<size_t>(c)];
+    const Eigen::Vector3d u1 = circle.outward, u2 = Eigen::Vector3d::UnitZ();
+    Eigen::Vector3d normal = u1;  // seen from the front
+    if (camera_in_head) {
+      const Eigen::Vector3d ray = p - *camera_in_head;
+      double a = ray.dot(u1), b = ray.dot(u2);
+      const double n = std::hypot(a, b);
+      if (n > 0) {
+        a /= n;
+        b /= n;
+        // The in-plane normal perpendicular to the ray, on the outward side.
+        normal = -b > 0 ? Eigen::Vector3d(-b * u1 + a * u2) : Eigen::Vector3d(b * u1 - a * u2);
+      }
+    }
+    return p + circle.centre_offset + circle.radius * normal;
+  }
+
+ private:
+  const FaceModel3d& model_;
+  std::vector<int> contour_of_;
+};
+
+}  // namespace
+
+std::vector<std::string> DefaultPoseExpressions() {
+  return {"mouthSmile_L",  "mouthSmile_R",    "mouthStretch_L",   "mouthStretch_R", "browInnerUp_L", "browInnerUp_R",
+          "browOuterUp_L", "browOuterUp_R",   "eyeBlink_L",       "eyeBlink_R",     "jawOpen"};
+}
+
+bool HeadPoseFitOptions::Check(const FaceModel3d& model, std::string* error) const {
+  auto fail = [&](const std::string& what) {
+    if (error) *error = "pose: " + what;
+    return false;
+  };
+  if (identity_rounds < 1 || identity_rounds > 100) return fail("identity_rounds must be in [1, 100]");
+  if (!(identity_prior_per_frame > 0 && std::isfinite(identity_prior_per_frame)))
+    return fail("identity_prior_per_frame must be > 0");
+  if (identity_modes < 0 || identity_modes > model.identity.cols())
+    return fail("identity_modes must be in [0, " + std::to_string(model.identity.cols()) + "]");
+  if (!(noise_mm > 0 && std::isfinite(noise_mm))) return fail("noise_mm must be > 0");
+  if (!(expression_sd >= 0 && std::isfinite(expression_sd))) return fail("expression_sd must be >= 0");
+  if (!(contour_weight >= 0 && std::isfinite(contour_weight))) return fail("contour_weight must be >= 0");
+  if (!(identity_contour_weight >= 0 && std::isfinite(identity_contour_weight)))
+    return fail("identity_contour_weight must be >= 0");
+  if (max_iterations < 1 || max_iterations > 1000) return fail("max_iterations must be in [1, 1000]");
+  if (!(max_residual > 0)) return fail("max_residual must be > 0");
+  if (model.normalisation_a < 0 || model.normalisation_b < 0) return fail("the model has no normalisation points");
+  for (const std::string& name : expressions)
+    if (model.ExpressionIndex(name) < 0) return fail("the 3-D model has no expression '" + name + "'");
+  return true;
+}
+
+namespace {
+
+// Everything one fit needs besides the state.
+struct FitContext {
+  const FaceModel3d& model;
+  const Eigen::MatrixXd& expression;     // 3N x K: the fitted expressions' displacements
+  const ModelGeometry& geometry;
+  const Eigen::VectorXd& identity_mean;  // 3N
+  const Camera& camera;
+  const Observations& obs;
+  double sd = 1;             // noise, mm
+  double expression_sd = 0;  // 0: no expression
+  int expression_count = 0;
+  int identity_count = 0;    // identity columns in the Jacobian (FitIdentity)
+};
+
+Eigen::VectorXd ShapeOf(const FitContext& ctx, const PoseFitState& s) {
+  Eigen::VectorXd shape = ctx.identity_mean;
+  if (ctx.expression_count > 0) shape.noalias() += ctx.expression * s.expression;
+  return shape;
+}
+
+// Residuals (and the Jacobian if `jacobian`) at state `s`.
+Linearisation Linearise(const FitContext& ctx, const PoseFitState& s, bool jacobian) {
+  const int n = static_cast<int>(ctx.obs.index.size());
+  const int k_exp = ctx.expression_count, k_id = ctx.identity_count;
+  const int params = kPoseParams + k_exp + k_id;
+  Linearisation lin;
+  lin.residuals.resize(2 * n);
+  if (jacobian) lin.jacobian.resize(2 * n, params);
+  const Eigen::VectorXd shape = ShapeOf(ctx, s);
+  const Eigen::Matrix3d& r = s.camera_from_head;
+  const Eigen::Vector3d camera_in_head = -r.transpose() * s.translation;
+  const double face_z = s.translation.z();
+  const double mm_per_px = face_z / ctx.camera.fx;
+  for (int k = 0; k < n; ++k) {
+    const int i = ctx.obs.index[static_cast<size_t>(k)];
+    const double scale = std::sqrt(ctx.obs.weight[static_cast<size_t>(k)]) * mm_per_px / ctx.sd;
+    const Eigen::Vector3d rotated = r * ctx.geometry.Point(shape, i, &camera_in_head);
+    const Eigen::Vector3d x = rotated + s.translation;
+    const double inv_z = 1.0 / x.z();
+    const Eigen::Vector2d projected(ctx.camera.fx * x.x() * inv_z + ctx.camera.cx, ctx.camera.fy * x.y() * inv_z + ctx.camera.cy);
+    lin.residuals.segment<2>(2 * k) = scale * (projected - ctx.obs.xy[static_cast<size_t>(k)]);
+    if (!jacobian) continue;
+    Eigen::Matrix<double, 2, 3> jp;
+    jp << ctx.camera.fx * inv_z, 0, -ctx.camera.fx * x.x() * inv_z * inv_z, 0, ctx.camera.fy * inv_z,
+        -ctx.camera.fy * x.y() * inv_z * inv_z;
+    jp *= scale;
+    lin.jacobian.block<2, 3>(2 * k, 0) = -jp * Skew(rotated);
+    lin.jacobian.block<2, 3>(2 * k, 3) = jp;
+    const Eigen::Matrix<double, 2, 3> jr = jp * r;
+    if (k_exp > 0) lin.jacobian.block(2 * k, kPoseParams, 2, k_exp).noalias() = jr * ctx.expression.middleRows<3>(3 * i);
+    if (k_id > 0)
+      lin.jacobian.block(2 * k, kPoseParams + k_exp, 2, k_id).noalias() =
+          jr * ctx.model.identity.block(3 * i, 0, 3, k_id);
+  }
+  lin.data_cost = lin.residuals.squaredNorm();
+  return lin;
+}
+
+double Cost(const FitContext& ctx, const PoseFitState& s, double data_cost) {
+  double cost = data_cost;
+  if (ctx.expression_count > 0) cost += s.expression.squaredNorm() / (ctx.expression_sd * ctx.expression_sd);
+  return cost;
+}
+
+// A frontal start: the mean face seen from the front, similarity-aligned to the landmarks.
+PoseFitState FrontalStart(const FitContext& ctx) {
+  const int n = static_cast<int>(ctx.obs.index.size());
+  Points model_xy(n, 2), image_xy(n, 2);
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (int k = 0; k < n; ++k) {
+    const int i = ctx.obs.index[static_cast<size_t>(k)];
+    const Eigen::Vector3d p = ctx.identity_mean.segment<3>(3 * i);
+    model_xy.row(k) = p.head<2>().transpose();
+    image_xy.row(k) = ctx.obs.xy[static_cast<size_t>(k)].transpose();
+    centroid += p / n;
+  }
+  const ProcrustesResult fit = AlignProcrustes(model_xy, image_xy, {}, SimilarityOptions());
+  PoseFitState s;
+  const double roll = std::atan2(fit.rotation(1, 0), fit.rotation(0, 0));
+  s.camera_from_head = Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const double z = ctx.camera.fx / fit.scale;  // depth of the face centroid
+  const Eigen::Vector2d image_centroid = Centroid(image_xy);
+  const Eigen::Vector3d rotated = s.camera_from_head * centroid;
+  s.translation = Eigen::Vector3d((image_centroid.x() - ctx.camera.cx) * z / ctx.camera.fx - rotated.x(),
+                                  (image_centroid.y() - ctx.camera.cy) * z / ctx.camera.fy - rotated.y(), z - rotated.z());
+  s.expression = Eigen::VectorXd::Zero(ctx.expression_count);
+  s.valid = true;
+  return s;
+}
+
+// Levenberg-Marquardt over pose and expression from `s`. Returns whether it converged.
+bool Minimise(const FitContext& ctx, int max_iterations, PoseFitState* s, int* iterations) {
+  const int k_exp = ctx.expression_count;
+  const int params = kPoseParams + k_exp;
+  const double prior = k_exp > 0 ? 1.0 / (ctx.expression_sd * ctx.expression_sd) : 0;
+  double lambda = 1e-3;
+  Linearisation lin = Linearise(ctx, *s, true);
+  double cost = Cost(ctx, *s, lin.data_cost);
+  bool converged = false;
+  double last_gain = 1;  // relative
+  int it = 0;
+  for (; it < max_iterations && !converged; ++it) {
+    Eigen::MatrixXd a = Eigen::MatrixXd::Zero(params, params);
+    a.selfadjointView<Eigen::Lower>().rankUpdate(lin.jacobian.transpose());
+    a = a.selfadjointView<Eigen::Lower>();
+    Eigen::VectorXd g = lin.jacobian.transpose() * lin.residuals;
+    for (int j = 0; j < k_exp; ++j) {
+      const int p = kPoseParams + j;
+      a(p, p) += prior;
+      g(p) += prior * s->expression(j);
+      // A weight at a bound that the gradient pushes further out stays there this step
+      // (projected Gauss-Newton; clamping a free step instead stalls the damping).
+      const double e = s->expression(j);
+      if ((e <= 0 && g(p) > 0) || (e >= 1 && g(p) < 0)) {
+        a.row(p).setZero();
+        a.col(p).setZero();
+        a(p, p) = 1;
+        g(p) = 0;
+      }
+    }
+    while (true) {
+      Eigen::MatrixXd damped = a;
+      damped.diagonal() += lambda * (a.diagonal().array() + 1e-9).matrix();
+      const Eigen::VectorXd step = -damped.ldlt().solve(g);
+      if (!step.allFinite()) return false;
+      PoseFitState trial = *s;
+      trial.camera_from_head = ExpSO3(step.head<3>()) * s->camera_from_head;
+      trial.translation += step.segment<3>(3);
+      if (k_exp > 0) trial.expression = (s->expression + step.tail(k_exp)).cwiseMax(0.0).cwiseMin(1.0);
+      if (!(trial.translation.z() > 0)) {
+        lambda *= 10;
+        if (lambda > 1e10) return false;
+        continue;
+      }
+      Linearisation trial_lin = Linearise(ctx, trial, true);
+      const double trial_cost = Cost(ctx, trial, trial_lin.data_cost);
+      if (std::isfinite(trial_cost) && trial_cost <= cost) {
+        last_gain = (cost - trial_cost) / (cost + 1e-12);
+        *s = trial;
+        lin = std::move(trial_lin);
+        cost = trial_cost;
+        lambda = std::max(lambda * 0.3, 1e-9);
+        if (last_gain <= 1e-6 || step.norm() < 1e-6) converged = true;
+        break;
+      }
+      lambda *= 10;
+      if (lambda > 1e10) {
+        converged = true;  // no step lowers the cost: a minimum
+        break;
+      }
+    }
+  }
+  *iterations = it;
+  // Out of iterations while the cost still fell by less than 0.1% a step: close enough.
+  return converged || last_gain < 1e-3;
+}
+
+}  // namespace
+
+HeadPoseFitter::HeadPoseFitter(const FaceModel3d& model, const HeadPoseFitOptions& options)
+    : model_(model), options_(options) {
+  std::string error;
+  if (!options.Check(model, &error)) throw Error(ErrorKind::kUsage, error);
+  if (options.expressions.empty()) {
+    expression_ = model.expression;
+    expression_names_ = model.expression_names;
+  } else {
+    expression_.resize(model.expression.rows(), static_cast<Eigen::Index>(options.expressions.size()));
+    for (size_t k = 0; k < options.expressions.size(); ++k)
+      expression_.col(static_cast<Eigen::Index>(k)) = model.expression.col(model.ExpressionIndex(options.expressions[k]));
+    expression_names_ = options.expressions;
+  }
+  set_identity(Eigen::VectorXd());
+}
+
+void HeadPoseFitter::set_identity(const Eigen::VectorXd& weights) {
+  identity_ = weights;
+  identity_mean_ = model_.mean;
+  if (weights.size() > 0) identity_mean_.noalias() += model_.identity.leftCols(weights.size()) * weights;
+}
+
+namespace {
+
+// The usable landmarks, or a reason why there are too few.
+bool Gather(const Landmarks& landmarks, const FaceModel3d& model, double contour_weight, Observations* obs,
+            double* iod, std::string* why) {
+  if (landmarks.size() != model.num_points) {
+    *why = "pose: " + std::to_string(landmarks.size()) + " landmarks, the 3-D model has " + std::to_string(model.num_points);
+    return false;
+  }
+  std::vector<bool> contour(static_cast<size_t>(model.num_points), false);
+  for (const ContourCircle& c : model.contour) contour[static_cast<size_t>(c.point)] = true;
+  auto usable = [&](int i) {
+    return (landmarks.visible.empty() || landmarks.visible[static_cast<size_t>(i)]) && landmarks.points.row(i).allFinite();
+  };
+  for (int i = 0; i < model.num_points; ++i) {
+    if (!usable(i)) continue;
+    const double w = contour[static_cast<size_t>(i)] ? contour_weight : 1.0;
+    if (w <= 0) continue;
+    obs->index.push_back(i);
+    obs->xy.emplace_back(landmarks.points(i, 0), landmarks.points(i, 1));
+    obs->weight.push_back(w);
+  }
+  if (obs->index.size() < 6) {
+    *why = "pose: fewer than 6 usable landmarks";
+    return false;
+  }
+  const int a = model.normalisation_a, b = model.normalisation_b;
+  *iod = usable(a) && usable(b) ? (landmarks.points.row(a) - landmarks.points.row(b)).norm() : 0;
+  if (!(*iod > 1e-3)) {
+    *why = "pose: collapsed landmarks (inter-ocular distance " + std::to_string(*iod) + " px)";
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+HeadPose HeadPoseFitter::Fit(const Landmarks& landmarks, const Camera& camera, PoseFitState* state) const {
+  HeadPose pose;
+  Observations obs;
+  double iod = 0;
+  if (!Gather(landmarks, model_, options_.contour_weight, &obs, &iod, &pose.message)) {
+    state->valid = false;
+    return pose;
+  }
+  const ModelGeometry geometry(model_);
+  FitContext ctx{model_, expression_, geometry, identity_mean_, camera, obs, options_.noise_mm, options_.expression_sd,
+                 options_.expression_sd > 0 ? static_cast<int>(expression_.cols()) : 0, 0};
+  PoseFitState s = state->valid && state->expression.size() == ctx.expression_count ? *state : FrontalStart(ctx);
+  const bool converged = Minimise(ctx, options_.max_iterations, &s, &pose.iterations);
+
+  // Residual in pixels over the points used, and the frontal view.
+  const Eigen::VectorXd shape = ShapeOf(ctx, s);
+  const Eigen::Matrix3d& r = s.camera_from_head;
+  const Eigen::Vector3d camera_in_head = -r.transpose() * s.translation;
+  pose.points_mm.resize(model_.num_points, 3);
+  for (int i = 0; i < model_.num_points; ++i)
+    pose.points_mm.row(i) = (r * geometry.Point(shape, i, &camera_in_head) + s.translation).transpose();
+  double ss = 0, wsum = 0;
+  std::vector<Eigen::Vector3d> lifted(static_cast<size_t>(model_.num_points), Eigen::Vector3d::Zero());
+  for (size_t k = 0; k < obs.index.size(); ++k) {
+    const int i = obs.index[k];
+    const Eigen::Vector3d x = pose.points_mm.row(i).transpose();
+    const Eigen::Vector2d projected(camera.fx * x.x() / x.z() + camera.cx, camera.fy * x.y() / x.z() + camera.cy);
+    ss += obs.weight[k] * (projected - obs.xy[k]).squaredNorm();
+    wsum += obs.weight[k];
+    // The landmark's ray met at the model point's depth, less the model point, in the head frame.
+    const Eigen::Vector3d on_ray((obs.xy[k].x() - camera.cx) / camera.fx * x.z(), (obs.xy[k].y() - camera.cy) / camera.fy * x.z(), x.z());
+    lifted[static_cast<size_t>(i)] = r.transpose() * (on_ray - x);
+  }
+  pose.residual_px = std::sqrt(ss / wsum);
+  pose.residual = pose.residual_px / iod;
+  if (!converged || !s.translation.allFinite() || !(pose.residual <= options_.max_residual)) {
+    pose.message = "pose fit did not converge (residual " + std::to_string(pose.residual) + " of the inter-ocular distance)";
+    state->valid = false;
+    return pose;
+  }
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (int i = 0; i < model_.num_points; ++i) centroid += identity_mean_.segment<3>(3 * i) / model_.num_points;
+  pose.camera_from_head = r;
+  pose.translation_mm = r * centroid + s.translation;
+  pose.euler = EulerXYZ(RayFromCamera(pose.translation_mm).transpose() * r);
+  pose.expression = s.expression;
+  const double px_per_mm = camera.fx / pose.translation_mm.z();
+  pose.frontal.resize(model_.num_points, 2);
+  for (int i = 0; i < model_.num_points; ++i) {
+    const Eigen::Vector3d front = geometry.Point(shape, i, nullptr) + lifted[static_cast<size_t>(i)];
+    pose.frontal.row(i) = px_per_mm * front.head<2>().transpose();
+  }
+  pose.success = true;
+  *state = s;
+  return pose;
+}
+
+int HeadPoseFitter::FitIdentity(const std::vector<Landmarks>& frames, const Camera& camera) {
+  const int k_id = std::min<int>(options_.identity_modes, static_cast<int>(model_.identity.cols()));
+  if (k_id == 0 || frames.empty()) return 0;
+  const ModelGeometry geometry(model_);
+  // Start: each frame's pose with the mean face, no expression.
+  HeadPoseFitter rigid(model_, options_);
+  rigid.options_.expression_sd = 0;
+  rigid.options_.contour_weight = options_.identity_contour_weight;
+  std::vector<PoseFitState> states(frames.size());
+  std::vector<Observations> observations(frames.size());
+  for (size_t f = 0; f < frames.size(); ++f) {
+    rigid.Fit(frames[f], camera, &states[f]);
+    double iod = 0;
+    std::string why;
+    if (states[f].valid) Gather(frames[f], model_, options_.identity_contour_weight, &observations[f], &iod, &why);
+  }
+  // Gauss-Newton on every frame's pose and the shared identity together (prior N(0, 1) on
+  // each identity weight), the poses eliminated frame by frame (Schur complement).
+  Eigen::VectorXd weights = Eigen::VectorXd::Zero(k_id);
+  int valid_frames = 0;
+  for (const PoseFitState& st : states) valid_frames += st.valid ? 1 : 0;
+  const double prior = valid_frames * options_.identity_prior_per_frame;
+  auto total_cost = [&](const Eigen::VectorXd& w, const std::vector<PoseFitState>& st) {
+    rigid.set_identity(w);
+    double cost = prior * w.squaredNorm();
+    for (size_t f = 0; f < frames.size(); ++f) {
+      if (!st[f].valid) continue;
+      FitContext ctx{model_, expression_, geometry, rigid.identity_mean_, camera, observations[f], options_.noise_mm, 0, 0, 0};
+      cost += Linearise(ctx, st[f], false).data_cost;
+    }
+    return cost;
+  };
+  double cost = total_cost(weights, states);
+  for (int round = 0; round < options_.identity_rounds; ++round) {
+    rigid.set_identity(weights);
+    Eigen::MatrixXd schur = prior * Eigen::MatrixXd::Identity(k_id, k_id);
+    Eigen::VectorXd rhs = prior * weights;
+    struct Block {
+      Eigen::Matrix<double, 6, 6> pose_inverse;
+      Eigen::Matrix<double, 6, Eigen::Dynamic> pose_identity;
+      Eigen::Matrix<double, 6, 1> pose_gradient;
+    };
+    std::vector<Block> blocks(frames.size());
+    for (size_t f = 0; f < frames.size(); ++f) {
+      if (!states[f].valid) continue;
+      FitContext ctx{model_, expression_, geometry, rigid.identity_mean_, camera, observations[f], options_.noise_mm, 0, 0, k_id};
+      const Linearisation lin = Linearise(ctx, states[f], true);
+      const auto jp = lin.jacobian.leftCols<kPoseParams>();
+      const auto ja = lin.jacobian.rightCols(k_id);
+      Eigen::Matrix<double, 6, 6> app = jp.transpose() * jp;
+      app.diagonal() *= 1.0 + 1e-6;
+      Block& b = blocks[f];
+      b.pose_inverse = app.inverse();
+      b.pose_identity = jp.transpose() * ja;
+      b.pose_gradient = jp.transpose() * lin.residuals;
+      schur.noalias() += ja.transpose() * ja - b.pose_identity.transpose() * b.pose_inverse * b.pose_identity;
+      rhs.noalias() += ja.transpose() * lin.residuals - b.pose_identity.transpose() * b.pose_inverse * b.pose_gradient;
+    }
+    const Eigen::VectorXd step = -schur.ldlt().solve(rhs);
+    // Halve the step until the cost falls.
+    bool improved = false;
+    for (double scale = 1; scale > 1e-3 && !improved; scale *= 0.5) {
+      std::vector<PoseFitState> trial = states;
+      for (size_t f = 0; f < frames.size(); ++f) {
+        if (!trial[f].valid) continue;
+        const Eigen::Matrix<double, 6, 1> dp =
+            -blocks[f].pose_inverse * (blocks[f].pose_gradient + blocks[f].pose_identity * (scale * step));
+        trial[f].camera_from_head = ExpSO3(scale * dp.head<3>()) * trial[f].camera_from_head;
+        trial[f].translation += scale * dp.tail<3>();
+      }
+      const Eigen::VectorXd trial_weights = weights + scale * step;
+      const double trial_cost = total_cost(trial_weights, trial);
+      if (std::isfinite(trial_cost) && trial_cost < cost) {
+        improved = true;
+        const double gain = (cost - trial_cost) / cost;
+        cost = trial_cost;
+        weights = trial_weights;
+        states = std::move(trial);
+        if (gain < 1e-7) round = options_.identity_rounds;
+      }
+    }
+    if (!improved) break;
+  }
+  // The frames whose fit succeeds with this identity.
+  set_identity(weights);
+  int used = 0;
+  for (size_t f = 0; f < frames.size(); ++f) {
+    PoseFitState state;
+    if (Fit(frames[f], camera, &state).success) ++used;
+  }
+  if (used == 0) set_identity(Eigen::VectorXd());
+  return used;
+}
+
+}  // namespace hemiface

@@ -1,0 +1,99 @@
+#pragma once
+// HeadPoseFitter: fits a FaceModel3d to one frame's 2-D landmarks with a perspective camera:
+// rotation, translation and expression weights per frame (Levenberg-Marquardt in Eigen, a
+// Gaussian prior on the expression weights, which are kept in [0, 1]), with identity weights
+// fixed per video (FitIdentity, over several frames). Jaw points are matched to the model's
+// outline as seen along each point's ray (ContourCircle), re-chosen at every iteration.
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "framework/face_model_3d.h"
+#include "framework/head_pose.h"
+#include "framework/landmarks.h"
+
+namespace hemiface {
+
+// The expressions HeadPoseFitOptions fits by default (see there).
+std::vector<std::string> DefaultPoseExpressions();
+
+struct HeadPoseFitOptions {
+  // Identity modes fitted by FitIdentity (the model's first ones, by variance).
+  int identity_modes = 60;
+  // Gauss-Newton iterations of FitIdentity (every frame's pose and the identity together).
+  int identity_rounds = 20;
+  // Weight of the identity prior N(0, 1) per identity frame, against one frame's landmarks.
+  // A tracker's landmarks differ from the model's points in the same way in every frame of
+  // one face (where it puts a brow, the jaw), so many frames are not many observations; with
+  // a weak prior (0.1) the identity explains those differences with weights of 5-20 SD and
+  // the asymmetry follows the head's turn again (hemiface_pose_bench on talking_face: r 0.05
+  // at 10, 0.58 at 0.1 for the inner points). 0.1 suits landmarks the model can produce
+  // exactly (synthetic faces).
+  double identity_prior_per_frame = 10;
+  // Expected sd of a landmark's 2-D error, in mm at the face (weighs the priors).
+  double noise_mm = 1.0;
+  // Prior sd of an expression weight (weights in [0, 1]); 0 = no expression fit.
+  double expression_sd = 0.5;
+  // The model's expressions fitted, by name; empty: all of them. The default: the one-sided
+  // smile, mouth stretch, inner and outer brow raise and blink, and the jaw opening. With all
+  // 55 the fit took 0.84 ms a frame and the asymmetry followed the turn more (expressions such
+  // as jawLeft or cheekPuff absorb the tracker's pose-dependent errors).
+  std::vector<std::string> expressions = DefaultPoseExpressions();
+  // Weight of each jaw-contour point against the other points.
+  double contour_weight = 1.0;
+  // The same while the identity is fitted.
+  double identity_contour_weight = 1.0;
+  int max_iterations = 30;
+  // A fit whose RMS residual exceeds this fraction of the inter-ocular distance has failed.
+  double max_residual = 0.15;
+
+  bool Check(const FaceModel3d& model, std::string* error) const;
+};
+
+// The state a fit starts from (the previous frame's) and ends in.
+struct PoseFitState {
+  Eigen::Matrix3d camera_from_head = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();  // of the head frame's origin, mm
+  Eigen::VectorXd expression;
+  bool valid = false;
+};
+
+class HeadPoseFitter {
+ public:
+  // `model` must outlive the fitter. Throws Error(kUsage) when options.Check fails.
+  HeadPoseFitter(const FaceModel3d& model, const HeadPoseFitOptions& options);
+
+  // Identity weights used by Fit (size <= options.identity_modes); default none (the mean face).
+  void set_identity(const Eigen::VectorXd& weights);
+  const Eigen::VectorXd& identity() const { return identity_; }
+
+  // Fits and sets the identity from several frames of one person, taken to be near neutral
+  // (no expression is fitted meanwhile, so expressions cannot absorb the face's own shape):
+  // Gauss-Newton over every frame's pose and the identity together, prior N(0, 1) on each
+  // identity weight. Returns the number of frames whose fit then succeeds (0: the identity
+  // is reset to the mean face).
+  int FitIdentity(const std::vector<Landmarks>& frames, const Camera& camera);
+
+  // Fits one frame. `state`: in, where to start (the previous frame's, if valid; else a
+  // closed-form frontal start); out, the fitted state (valid = false when the fit failed).
+  // Landmarks with visible = false or non-finite coordinates are left out; fewer than 6
+  // points, collapsed points or a fit that does not converge give success = false with a
+  // message. Thread safety: const, but not to be shared across threads with set_identity.
+  HeadPose Fit(const Landmarks& landmarks, const Camera& camera, PoseFitState* state) const;
+
+  const FaceModel3d& model() const { return model_; }
+  // The fitted expressions, in the order of HeadPose::expression.
+  const std::vector<std::string>& expression_names() const { return expression_names_; }
+  const HeadPoseFitOptions& options() const { return options_; }
+
+ private:
+  const FaceModel3d& model_;
+  HeadPoseFitOptions options_;
+  Eigen::MatrixXd expression_;  // 3N x K, the fitted expressions' columns
+  std::vector<std::string> expression_names_;
+  Eigen::VectorXd identity_;
+  Eigen::VectorXd identity_mean_;  // mean + identity terms, 3N
+};
+
+}  // namespace hemiface

@@ -1,0 +1,147 @@
+#include "framework/head_pose_stage.h"
+
+#include <cmath>
+#include <cstdio>
+
+#include "framework/errors.h"
+
+namespace hemiface {
+namespace {
+
+constexpr double kDegPerRad = 180.0 / 3.14159265358979323846;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+class PoseColumnsImpl final : public Measure {
+ public:
+  PoseColumnsImpl(bool write_3d, int num_points) : write_3d_(write_3d), num_points_(num_points) {}
+
+  std::vector<std::string> ColumnNames() const override {
+    std::vector<std::string> names = {"pose_success", "pose_Tx", "pose_Ty", "pose_Tz", "pose_Rx", "pose_Ry", "pose_Rz", "pose_residual"};
+    if (write_3d_)
+      for (const char* axis : {"X_", "Y_", "Z_"})
+        for (int i = 0; i < num_points_; ++i) names.push_back(axis + std::to_string(i));
+    return names;
+  }
+
+  MeasureResult Compute(const Frame&, const TrackResult& track) override {
+    MeasureResult result;
+    if (!track.success || !track.pose) {
+      result.message = track.success ? "no pose" : "no landmarks";
+      return result;
+    }
+    const HeadPose& pose = *track.pose;
+    result.valid = true;
+    result.values.assign(ColumnNames().size(), kNaN);
+    result.values[0] = pose.success ? 1 : 0;
+    if (!pose.success) return result;
+    for (int k = 0; k < 3; ++k) {
+      result.values[1 + static_cast<size_t>(k)] = pose.translation_mm(k);
+      result.values[4 + static_cast<size_t>(k)] = pose.euler(k);
+    }
+    result.values[7] = pose.residual;
+    if (write_3d_)
+      for (int axis = 0; axis < 3; ++axis)
+        for (int i = 0; i < num_points_; ++i)
+          result.values[8 + static_cast<size_t>(axis * num_points_ + i)] = pose.points_mm(i, axis);
+    return result;
+  }
+
+  nlohmann::json Describe() const override { return {{"write_3d", write_3d_}}; }
+
+ private:
+  bool write_3d_;
+  int num_points_;
+};
+
+}  // namespace
+
+bool HeadPoseStageOptions::Check(const FaceModel3d& model, std::string* error) const {
+  if (!fit.Check(model, error)) return false;
+  auto fail = [&](const std::string& what) {
+    if (error) *error = "pose: " + what;
+    return false;
+  };
+  if (!(focal_length_px >= 0 && std::isfinite(focal_length_px))) return fail("the focal length must be > 0 pixels");
+  if (!(max_yaw_deg > 0 && max_yaw_deg <= 90)) return fail("the yaw limit must be in (0, 90] degrees");
+  if (identity_frames < 1 || identity_frames > 1000) return fail("identity_frames must be in [1, 1000]");
+  return true;
+}
+
+HeadPoseStage::HeadPoseStage(const FaceModel3d& model, const HeadPoseStageOptions& options, int width, int height)
+    : model_(model), options_(options), fitter_(model, options.fit) {
+  std::string error;
+  if (!options.Check(model, &error)) throw Error(ErrorKind::kUsage, error);
+  if (width <= 0 || height <= 0)
+    throw Error(ErrorKind::kUsage,
+                "the pose step needs the image size, and this input has no images: give --image-size WIDTHxHEIGHT, or "
+                "--pose-correction none");
+  camera_ = Camera::ForImage(width, height, options.focal_length_px);
+}
+
+int HeadPoseStage::FitIdentity(const std::vector<Landmarks>& frames) {
+  std::vector<Landmarks> chosen;
+  const size_t n = frames.size(), wanted = static_cast<size_t>(options_.identity_frames);
+  if (n <= wanted) {
+    chosen = frames;
+  } else {
+    for (size_t k = 0; k < wanted; ++k) chosen.push_back(frames[k * (n - 1) / (wanted - 1 > 0 ? wanted - 1 : 1)]);
+  }
+  identity_frames_given_ = static_cast<int>(chosen.size());
+  identity_frames_used_ = fitter_.FitIdentity(chosen, camera_);
+  return identity_frames_used_;
+}
+
+void HeadPoseStage::Process(const Frame& frame, TrackResult* track) {
+  track->pose.reset();
+  if (!track->success) {
+    state_.valid = false;
+    return;
+  }
+  if (frame.starts_sequence) state_.valid = false;
+  const Camera camera =
+      frame.image.empty() ? camera_ : Camera::ForImage(frame.image.cols, frame.image.rows, options_.focal_length_px);
+  HeadPose pose = fitter_.Fit(track->landmarks, camera, &state_);
+  if (!pose.success) {
+    ++failed_;
+    ++failure_reasons_[pose.message];
+  } else {
+    ++fitted_;
+    const double yaw = std::abs(pose.euler.y()) * kDegPerRad;
+    if (yaw > options_.max_yaw_deg) {
+      char text[96];
+      std::snprintf(text, sizeof(text), "head turned %.0f deg, limit %g deg", yaw, options_.max_yaw_deg);
+      pose.excluded = true;
+      pose.message = text;
+      ++excluded_;
+    }
+  }
+  track->pose = std::move(pose);
+}
+
+nlohmann::json HeadPoseStage::Describe() const {
+  std::vector<double> identity(fitter_.identity().data(), fitter_.identity().data() + fitter_.identity().size());
+  const HeadPoseFitOptions& f = options_.fit;
+  return {{"model", model_.name},
+          {"camera", {{"fx", camera_.fx}, {"fy", camera_.fy}, {"cx", camera_.cx}, {"cy", camera_.cy},
+                      {"focal_length", options_.focal_length_px > 0 ? "--focal-length" : "default: 500 * width / 640"}}},
+          {"max_yaw_deg", options_.max_yaw_deg},
+          {"identity", {{"weights", identity}, {"frames_given", identity_frames_given_}, {"frames_used", identity_frames_used_}}},
+          {"fit", {{"identity_modes", f.identity_modes}, {"noise_mm", f.noise_mm}, {"expression_sd", f.expression_sd},
+                   {"expressions", model_.expression_names.size()}, {"contour_weight", f.contour_weight},
+                   {"max_iterations", f.max_iterations}, {"max_residual", f.max_residual}}},
+          {"angles", "pose_Rx, pose_Ry, pose_Rz: R = Rx Ry Rz relative to the camera ray through the face; Ry > 0: the "
+                     "subject turns to their own right"}};
+}
+
+nlohmann::json HeadPoseStage::RunCounts() const {
+  char reason[80];
+  std::snprintf(reason, sizeof(reason), "head turned beyond the yaw limit (%g deg)", options_.max_yaw_deg);
+  return {{"fitted", fitted_}, {"excluded", excluded_}, {"failed", failed_}, {"failure_reasons", failure_reasons_},
+          {"excluded_reason", reason}};
+}
+
+std::unique_ptr<Measure> CreatePoseColumns(bool write_3d, int num_points) {
+  return std::make_unique<PoseColumnsImpl>(write_3d, num_points);
+}
+
+}  // namespace hemiface

@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Checks that the shipped 3-D face model (framework/data/face3d_ibug68.txt) is exactly what
+# scripts/derive_face_model.py derives from ../shared/data/face3d (or $HEMIFACE_DATA/face3d),
+# and that ICT-FaceKit's licence beside it is the data's. Exit 77 (CTest: skipped) when the
+# data are absent.
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+data=${HEMIFACE_DATA:-$root/../shared/data}
+if [ ! -f "$data/face3d/landmarks68.csv" ]; then
+  echo "SKIPPED: $data/face3d is absent (set HEMIFACE_DATA); the shipped face model was not checked"
+  exit 77
+fi
+derived=$(mktemp)
+trap 'rm -f "$derived"' EXIT
+python3 "$root/scripts/derive_face_model.py" --face3d "$data/face3d" --out "$derived" 2>/dev/null
+cmp "$derived" "$root/framework/data/face3d_ibug68.txt"
+cmp "$data/face3d/LICENSE" "$root/framework/data/LICENSE.face3d"
+echo "face model: framework/data/face3d_ibug68.txt is what scripts/derive_face_model.py derives from $data/face3d"

@@ -1,0 +1,157 @@
+// The pose step through the command line: synthetic faces of the 3-D model at known poses,
+// replayed as landmarks; the pose columns; the options and their bad values.
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <random>
+
+#include "framework/frames_csv.h"
+#include "framework/landmark_scheme.h"
+#include "framework/synthetic_face_3d.h"
+#include "tests/support/test_support.h"
+
+namespace hemiface {
+namespace {
+
+using testing::ExpectOneLineError;
+using testing::RunHemiface;
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr int kUsage = 2;
+
+struct SyntheticFrame {
+  Landmarks landmarks;
+  double yaw_deg = 0;
+  bool smile = false;
+};
+
+// A landmarks-only frames.csv: 3 s of the face at poses within +-15 deg (the identity frames),
+// then a symmetric face and a left smile at yaw -30..30 in steps of 10, pitch 5, roll -5,
+// 0.3 px of noise; frame `collapsed_frame` has all its points on one spot.
+std::vector<SyntheticFrame> WriteSyntheticCsv(const std::string& path, int collapsed_frame) {
+  const FaceModel3d& model = BuiltinFaceModel3d();
+  const Camera camera = Camera::ForImage(640, 480);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> normal(0, 1);
+  SyntheticFace3d face;
+  face.identity = Eigen::VectorXd(100);
+  for (int k = 0; k < 100; ++k) face.identity(k) = normal(rng);
+  face.offset_mm = SymmetrisingOffset(model, face.identity, LandmarkScheme::IBug68().MirrorPartners());
+  face.position_mm = Eigen::Vector3d(30, -20, 650);
+  std::vector<SyntheticFrame> frames;
+  std::uniform_real_distribution<double> turn(-15, 15);
+  for (int f = 0; f < 75; ++f) {
+    face.euler = Eigen::Vector3d(0.3 * turn(rng), turn(rng), 0.3 * turn(rng)) * kDeg;
+    frames.push_back({ProjectSyntheticFace3d(model, face, camera, 0.3, &rng), face.euler.y() / kDeg, false});
+  }
+  for (int smile = 0; smile < 2; ++smile) {
+    face.expression = Eigen::VectorXd::Zero(model.expression.cols());
+    if (smile) face.expression(model.ExpressionIndex("mouthSmile_L")) = 0.8;
+    for (int yaw = -30; yaw <= 30; yaw += 10)
+      for (int repeat = 0; repeat < 4; ++repeat) {
+        face.euler = Eigen::Vector3d(5, yaw, -5) * kDeg;
+        frames.push_back({ProjectSyntheticFace3d(model, face, camera, 0.3, &rng), static_cast<double>(yaw), smile == 1});
+      }
+  }
+  frames[static_cast<size_t>(collapsed_frame)].landmarks.points.rowwise() = frames[0].landmarks.points.row(30);
+  std::ofstream out(path);
+  for (const std::string& name : FramesCsvHeader(68, {})) out << (name == "frame" ? "" : ",") << name;
+  out << "\n";
+  for (size_t f = 0; f < frames.size(); ++f) {
+    char line[64];
+    std::snprintf(line, sizeof(line), "%zu,%.6f,1,1", f, f / 25.0);
+    out << line;
+    for (int axis = 0; axis < 2; ++axis)
+      for (int i = 0; i < 68; ++i) out << "," << frames[f].landmarks.points(i, axis);
+    out << "\n";
+  }
+  return frames;
+}
+
+TEST_CASE("synthetic faces through the replay tracker: pose_Ry, and procrustes_asym seen from the front") {
+  const std::string dir = testing::FreshDir("cli_pose_synthetic");
+  const int collapsed = 80;
+  const std::vector<SyntheticFrame> truth = WriteSyntheticCsv(dir + "/faces.csv", collapsed);
+  const auto r = RunHemiface("measure '" + dir + "/faces.csv' --tracker replay --image-size 640x480 --write-3d --out '" + dir +
+                             "/out' --quiet --no-report");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const FramesTable t = ReadFramesCsv(dir + "/out/frames.csv");
+  auto column = [&](const std::string& name) -> const std::vector<double>& {
+    const auto it = std::find(t.value_columns.begin(), t.value_columns.end(), name);
+    REQUIRE(it != t.value_columns.end());
+    return t.values[static_cast<size_t>(it - t.value_columns.begin())];
+  };
+  const std::vector<double>&ry = column("pose_Ry"), &asym = column("procrustes_asym"), &image = column("procrustes_asym_image");
+  CHECK(column("Z_67").size() == truth.size());  // --write-3d
+  // The collapsed frame: landmarks, but no pose and no measure value.
+  CHECK(column("pose_success")[collapsed] == 0);
+  CHECK(std::isnan(ry[collapsed]));
+  CHECK(std::isnan(asym[collapsed]));
+  const nlohmann::json summary = testing::ReadJsonFile(dir + "/out/summary.json");
+  CHECK(summary["pose"]["run_counts"]["failed"] == 1);
+  CHECK(summary["pose"]["run_counts"]["failure_reasons"].dump().find("collapsed landmarks") != std::string::npos);
+  CHECK(summary["pose"]["identity"]["frames_used"].get<int>() >= 29);
+
+  double yaw_error = 0, worst_symmetric = 0, frontal_smile = 0, worst_smile = 0, image_at_30 = 0;
+  int n = 0;
+  for (int pass = 0; pass < 2; ++pass) {
+    for (size_t f = 75; f < truth.size(); ++f) {
+      if (static_cast<int>(f) == collapsed) continue;
+      REQUIRE(std::isfinite(asym[f]));
+      if (pass == 0) {
+        yaw_error += std::abs(ry[f] / kDeg - truth[f].yaw_deg);
+        ++n;
+        if (!truth[f].smile) worst_symmetric = std::max(worst_symmetric, asym[f]);
+        if (!truth[f].smile && std::abs(truth[f].yaw_deg) == 30) image_at_30 = std::max(image_at_30, image[f]);
+        if (truth[f].smile && truth[f].yaw_deg == 0) frontal_smile += asym[f] / 4;
+      } else if (truth[f].smile) {
+        worst_smile = std::max(worst_smile, std::abs(asym[f] / frontal_smile - 1));
+      }
+    }
+  }
+  MESSAGE("replayed synthetic faces: yaw MAE " << yaw_error / n << " deg; symmetric face at most " << worst_symmetric
+                                              << " (image plane at 30 deg: " << image_at_30 << "); left smile within "
+                                              << 100 * worst_smile << "% of its frontal value " << frontal_smile);
+  CHECK(yaw_error / n <= 2.0);
+  CHECK(image_at_30 > 0.15);
+  CHECK(worst_symmetric <= 0.03);
+  CHECK(worst_smile <= 0.25);
+}
+
+TEST_CASE("pose options: bad values, options of a step that is off, a scheme without a 3-D model") {
+  const std::string dir = testing::FreshDir("cli_pose_bad");
+  const std::string demo = "'" + testing::DemoVideo() + "'";
+  const std::string out = " --out '" + dir + "/o'";
+  ExpectOneLineError("measure " + demo + " --pose-correction sideways" + out, kUsage, "--pose-correction: expected frontal or none");
+  ExpectOneLineError("measure " + demo + " --max-yaw 0" + out, kUsage, "--max-yaw must be in (0, 90] degrees");
+  ExpectOneLineError("measure " + demo + " --focal-length -5" + out, kUsage, "--focal-length must be > 0 pixels");
+  ExpectOneLineError("measure " + demo + " --pose-correction none --max-yaw 20" + out, kUsage,
+                     "--max-yaw applies to the pose step, which --pose-correction none turns off");
+  ExpectOneLineError("measure " + demo + " --pose-correction none --write-3d" + out, kUsage, "--write-3d applies to the pose step");
+  ExpectOneLineError("measure " + demo + " --image-size 640x480" + out, kUsage, "--image-size is for inputs without images");
+  // Landmarks without images and without a size to place them in.
+  const std::string csv = dir + "/faces.csv";
+  WriteSyntheticCsv(csv, 80);
+  ExpectOneLineError("measure '" + csv + "' --tracker replay" + out, kUsage, "give --image-size WIDTHxHEIGHT, or --pose-correction none");
+  ExpectOneLineError("measure '" + csv + "' --tracker replay --image-size 640by480" + out, kUsage, "--image-size: expected WIDTHxHEIGHT");
+  // A custom scheme has no 3-D model: one line, and --pose-correction none still works.
+  LandmarkScheme scheme = LandmarkScheme::IBug68();
+  scheme.name = "my68";
+  SaveLandmarkScheme(scheme, dir + "/my68.json");
+  const std::string custom = "measure '" + csv + "' --tracker replay --scheme '" + dir + "/my68.json'";
+  ExpectOneLineError(custom + " --image-size 640x480" + out, kUsage,
+                     "landmark scheme 'my68' has no 3-D face model for the pose step; give --pose-correction none");
+  const auto r = RunHemiface(custom + " --pose-correction none" + out + " --quiet --no-report");
+  INFO(r.output);
+  CHECK(r.exit_code == 0);
+  const FramesTable t = ReadFramesCsv(dir + "/o/frames.csv");
+  CHECK(std::find(t.value_columns.begin(), t.value_columns.end(), "pose_Ry") == t.value_columns.end());
+  CHECK(std::find(t.value_columns.begin(), t.value_columns.end(), "procrustes_asym_image") == t.value_columns.end());
+}
+
+}  // namespace
+}  // namespace hemiface

@@ -1,0 +1,260 @@
+// The 3-D face model and the head-pose fit, on synthetic faces with known pose (the model's
+// faces at random identities, with one-sided expressions, projected with perspective).
+#include "framework/head_pose_fitter.h"
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "framework/errors.h"
+#include "framework/landmark_scheme.h"
+#include "framework/synthetic_face_3d.h"
+#include "measures/procrustes_asymmetry.h"
+
+namespace hemiface {
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+// procrustes_asym of a set of 68 points (the measure hemiface reports).
+double Asymmetry(const Points& points) {
+  static const LandmarkScheme scheme = LandmarkScheme::IBug68();
+  static const auto measure = CreateProcrustesAsymmetry({}, scheme);
+  TrackResult track;
+  track.success = true;
+  track.landmarks = Landmarks::AllVisible(points);
+  const MeasureResult result = measure->Compute(Frame(), track);
+  REQUIRE(result.valid);
+  return result.values[1];
+}
+
+// Random identity over all 100 modes of the model (the fit uses 60), N(0, sd).
+Eigen::VectorXd RandomIdentity(std::mt19937* rng, double sd) {
+  std::normal_distribution<double> normal(0.0, sd);
+  Eigen::VectorXd w(BuiltinFaceModel3d().identity.cols());
+  for (Eigen::Index k = 0; k < w.size(); ++k) w(k) = normal(*rng);
+  return w;
+}
+
+Eigen::VectorXd Expression(const std::string& name, double weight) {
+  const FaceModel3d& model = BuiltinFaceModel3d();
+  Eigen::VectorXd e = Eigen::VectorXd::Zero(model.expression.cols());
+  const int k = model.ExpressionIndex(name);
+  REQUIRE(k >= 0);
+  e(k) = weight;
+  return e;
+}
+
+// A "video" of one face: frames for the identity fit, at poses within +-20 deg.
+std::vector<Landmarks> IdentityFrames(const SyntheticFace3d& face, const Camera& camera, double noise, std::mt19937* rng) {
+  std::vector<Landmarks> frames;
+  std::uniform_real_distribution<double> angle(-20 * kDeg, 20 * kDeg);
+  for (int f = 0; f < 12; ++f) {
+    SyntheticFace3d at = face;
+    at.expression = Eigen::VectorXd();
+    at.euler = Eigen::Vector3d(0.5 * angle(*rng), angle(*rng), 0.5 * angle(*rng));
+    frames.push_back(ProjectSyntheticFace3d(BuiltinFaceModel3d(), at, camera, noise, rng));
+  }
+  return frames;
+}
+
+TEST_CASE("the built-in 3-D model: 68 points, mirror-symmetric neutral face, subject's sides, contour circles") {
+  const FaceModel3d& model = BuiltinFaceModel3d();
+  CHECK(model.num_points == 68);
+  CHECK(model.identity.cols() == 100);
+  CHECK(model.expression.cols() == 55);
+  CHECK(model.contour.size() == 16);
+  CHECK(model.ExpressionIndex("mouthSmile_L") >= 0);
+  const Points3 neutral = model.Shape(Eigen::VectorXd(), Eigen::VectorXd());
+  const std::vector<int> partner = LandmarkScheme::IBug68().MirrorPartners();
+  double worst = 0;
+  for (int i = 0; i < 68; ++i) {
+    const int j = partner[static_cast<size_t>(i)];
+    worst = std::max({worst, std::abs(neutral(i, 0) + neutral(j, 0)), std::abs(neutral(i, 1) - neutral(j, 1)),
+                      std::abs(neutral(i, 2) - neutral(j, 2))});
+  }
+  CHECK(worst < 0.01);  // the file's 0.1 mm rounding
+  // Head frame: x toward the subject's left (point 36 is the right eye's outer corner), y down,
+  // z into the head (the nose tip is nearest a viewer the face looks at); mm.
+  CHECK(neutral(36, 0) == doctest::Approx(-44.6).epsilon(0.01));
+  CHECK(neutral(45, 0) == doctest::Approx(44.6).epsilon(0.01));
+  CHECK(neutral(8, 1) > neutral(27, 1));
+  for (int i = 0; i < 68; ++i) CHECK(neutral(30, 2) <= neutral(i, 2));
+  // mouthSmile_L moves the subject's left mouth corner (54), not the right one (48).
+  const Points3 smile = model.Shape(Eigen::VectorXd(), Expression("mouthSmile_L", 1));
+  CHECK((smile.row(54) - neutral.row(54)).norm() > 5 * (smile.row(48) - neutral.row(48)).norm());
+}
+
+TEST_CASE("a corrupt model file is refused with the line") {
+  auto read = [](const std::string& text) {
+    std::istringstream in(text);
+    return ReadFaceModel3d(in, "m.txt");
+  };
+  CHECK_THROWS_WITH_AS(read("nonsense\n"), doctest::Contains("not a hemiface 3-D face model"), Error);
+  CHECK_THROWS_WITH_AS(read("hemiface-face3d 1\nrows 2\nshape neutral neutral\n0 0 0\n"), doctest::Contains("ends after 1 rows"), Error);
+  CHECK_THROWS_WITH_AS(read("hemiface-face3d 1\nrows 1\nshape neutral neutral\n0 nan 0\n"), doctest::Contains("m.txt:4"), Error);
+  CHECK_THROWS_WITH_AS(read("hemiface-face3d 1\nrows 1\n"), doctest::Contains("no neutral"), Error);
+}
+
+TEST_CASE("Euler angles: R = Rx Ry Rz round trip, and the signs of HeadPose") {
+  const Eigen::Vector3d e(0.3, -0.5, 0.2);
+  CHECK((EulerXYZ(RotationXYZ(e)) - e).norm() < 1e-12);
+  // Turning to the subject's own right (positive yaw) moves the nose tip toward the image's left.
+  const FaceModel3d& model = BuiltinFaceModel3d();
+  const Camera camera = Camera::ForImage(640, 480);
+  SyntheticFace3d face;
+  const double nose_frontal = ProjectSyntheticFace3d(model, face, camera).points(30, 0);
+  face.euler.y() = 20 * kDeg;
+  CHECK(ProjectSyntheticFace3d(model, face, camera).points(30, 0) < nose_frontal - 5);
+  // Looking down (positive pitch) moves the nose tip down in the image.
+  face.euler = Eigen::Vector3d(20 * kDeg, 0, 0);
+  CHECK(ProjectSyntheticFace3d(model, face, camera).points(30, 1) > ProjectSyntheticFace3d(model, SyntheticFace3d(), camera).points(30, 1) + 5);
+  // A face off-centre that looks at the camera has zero angles relative to the ray.
+  HeadPoseFitter fitter(model, HeadPoseFitOptions());
+  face.euler.setZero();
+  face.position_mm = Eigen::Vector3d(250, -120, 800);
+  PoseFitState state;
+  const HeadPose pose = fitter.Fit(ProjectSyntheticFace3d(model, face, camera), camera, &state);
+  REQUIRE(pose.success);
+  CHECK(pose.euler.norm() < 0.5 * kDeg);
+  CHECK((pose.translation_mm - face.position_mm).norm() < 10);
+}
+
+TEST_CASE("bad landmarks: NaN, collapsed, too few, wrong count fail the frame with a reason") {
+  const FaceModel3d& model = BuiltinFaceModel3d();
+  const Camera camera = Camera::ForImage(640, 480);
+  HeadPoseFitter fitter(model, HeadPoseFitOptions());
+  PoseFitState state;
+  Landmarks good = ProjectSyntheticFace3d(model, SyntheticFace3d(), camera);
+  Landmarks nan = good;
+  nan.points.col(0).setConstant(std::nan(""));
+  HeadPose pose = fitter.Fit(nan, camera, &state);
+  CHECK_FALSE(pose.success);
+  CHECK(pose.message.find("fewer than 6 usable landmarks") != std::string::npos);
+  Landmarks collapsed = good;
+  collapsed.points.rowwise() = good.points.row(0);
+  pose = fitter.Fit(collapsed, camera, &state);
+  CHECK_FALSE(pose.success);
+  CHECK(pose.message.find("collapsed") != std::string::npos);
+  pose = fitter.Fit(Landmarks::AllVisible(good.points.topRows(10)), camera, &state);
+  CHECK_FALSE(pose.success);
+  CHECK(pose.message.find("the 3-D model has 68") != std::string::npos);
+  // A shape no head makes (the landmarks scrambled) does not converge to a small residual.
+  Landmarks scrambled = good;
+  std::mt19937 rng(5);
+  for (int i = 0; i < 68; ++i) scrambled.points.row(i) = good.points.row(static_cast<int>(rng() % 68));
+  scrambled.points.row(36) = good.points.row(36);
+  scrambled.points.row(45) = good.points.row(45);
+  pose = fitter.Fit(scrambled, camera, &state);
+  CHECK_FALSE(pose.success);
+  CHECK(pose.message.find("did not converge") != std::string::npos);
+  CHECK_FALSE(state.valid);
+  // The options' bounds.
+  HeadPoseFitOptions bad;
+  bad.identity_modes = 101;
+  std::string error;
+  CHECK_FALSE(bad.Check(model, &error));
+  CHECK(error.find("identity_modes") != std::string::npos);
+  CHECK(HeadPoseFitOptions().Check(model, &error));
+}
+
+struct SweepResult {
+  double yaw_mae = 0, pitch_mae = 0, roll_mae = 0;  // degrees, all yaws
+  double worst_symmetric = 0;  // corrected procrustes_asym of the symmetric faces, |yaw| <= 30
+  double worst_smile = 0;      // largest |corrected / frontal - 1| of the smiles, |yaw| <= 30
+};
+
+// The acceptance sweep: faces of 4 people (identity over all 100 modes; the fit uses 60; one
+// person at 1.5 SD), each symmetric and with a one-sided smile, at yaw -40..40 (pitch and roll
+// within +-20 deg, 50-120 cm, 640 x 480 camera: inter-ocular distance 37-89 px), with `noise`
+// px of noise. The frontal value is the same face at the same place measured the same way at
+// yaw, pitch and roll 0; with noise, each value is the mean over 12 draws (a held expression
+// over 12 frames).
+SweepResult Sweep(const HeadPoseFitOptions& options, double noise, const char* label) {
+  const FaceModel3d& model = BuiltinFaceModel3d();
+  const Camera camera = Camera::ForImage(640, 480);
+  const std::vector<int> partner = LandmarkScheme::IBug68().MirrorPartners();
+  std::mt19937 rng(20261216);
+  std::uniform_real_distribution<double> tilt(-20 * kDeg, 20 * kDeg), distance(500, 1200), shift(-60, 60);
+  const int draws = noise > 0 ? 12 : 1;
+  SweepResult result;
+  int fits = 0;
+  for (int person = 0; person < 4; ++person) {
+    SyntheticFace3d base;
+    base.identity = RandomIdentity(&rng, person == 3 ? 1.5 : 1.0);
+    base.position_mm = Eigen::Vector3d(shift(rng), shift(rng), distance(rng));
+    HeadPoseFitter fitter(model, options);
+    REQUIRE(fitter.FitIdentity(IdentityFrames(base, camera, noise, &rng), camera) == 12);
+    for (int kind = 0; kind < 2; ++kind) {  // 0: symmetric face, 1: one-sided smile
+      SyntheticFace3d face = base;
+      face.offset_mm = SymmetrisingOffset(model, base.identity, partner);
+      if (kind == 1) face.expression = Expression(person % 2 ? "mouthSmile_R" : "mouthSmile_L", 0.8);
+      // Mean over the draws of the image and corrected asymmetry, and of the pose errors.
+      auto measure = [&](const Eigen::Vector3d& euler, const Eigen::Vector3d& position, Eigen::Vector3d* err) {
+        face.euler = euler;
+        face.position_mm = position;
+        Eigen::Vector2d asym = Eigen::Vector2d::Zero();
+        if (err) err->setZero();
+        for (int d = 0; d < draws; ++d) {
+          const Landmarks observed = ProjectSyntheticFace3d(model, face, camera, noise, &rng);
+          PoseFitState state;
+          const HeadPose pose = fitter.Fit(observed, camera, &state);
+          REQUIRE_MESSAGE(pose.success, pose.message);
+          asym += Eigen::Vector2d(Asymmetry(observed.points), Asymmetry(pose.frontal)) / draws;
+          if (err) *err += (pose.euler - euler).cwiseAbs() / kDeg / draws;
+        }
+        return asym;
+      };
+      const Eigen::Vector3d position(shift(rng), shift(rng), distance(rng));
+      const double frontal = measure(Eigen::Vector3d::Zero(), position, nullptr)(1);
+      for (int yaw = -40; yaw <= 40; yaw += 10) {
+        Eigen::Vector3d err;
+        const Eigen::Vector3d euler(tilt(rng), yaw * kDeg, tilt(rng));
+        const Eigen::Vector2d asym = measure(euler, position, &err);
+        std::printf("%s noise %.1f person %d %-9s yaw %+3d | error yaw %.2f pitch %.2f roll %.2f deg | asym image %.4f corrected %.4f frontal %.4f\n",
+                    label, noise, person, kind ? "smile" : "symmetric", yaw, err.y(), err.x(), err.z(), asym(0), asym(1), frontal);
+        result.yaw_mae += err.y();
+        result.pitch_mae += err.x();
+        result.roll_mae += err.z();
+        ++fits;
+        if (std::abs(yaw) > 30) continue;
+        if (kind == 0) result.worst_symmetric = std::max(result.worst_symmetric, asym(1));
+        else result.worst_smile = std::max(result.worst_smile, std::abs(asym(1) / frontal - 1));
+      }
+    }
+  }
+  result.yaw_mae /= fits;
+  result.pitch_mae /= fits;
+  result.roll_mae /= fits;
+  std::printf("%s, noise %.1f px: pose MAE yaw %.2f, pitch %.2f, roll %.2f deg; |yaw| <= 30: symmetric face at most %.4f, "
+              "one-sided smile within %.1f%% of its frontal value\n",
+              label, noise, result.yaw_mae, result.pitch_mae, result.roll_mae, result.worst_symmetric, 100 * result.worst_smile);
+  return result;
+}
+
+// The bars, with the identity prior for landmarks the model can produce exactly
+// (weak: 0.1 per frame). The default prior (10 per frame, chosen on real video, where a weak
+// one lets the identity absorb the tracker's conventions) is checked against what it measured.
+TEST_CASE("synthetic faces: pose error and pose-corrected asymmetry against the frontal value") {
+  HeadPoseFitOptions exact;
+  exact.identity_prior_per_frame = 0.1;
+  for (double noise : {0.0, 0.5, 1.5}) {
+    const SweepResult r = Sweep(exact, noise, "weak identity prior");
+    if (noise == 0) CHECK(r.worst_symmetric <= 0.01);
+    if (noise <= 0.5) {
+      CHECK(r.yaw_mae <= 2.0);
+      CHECK(r.worst_smile <= 0.10);
+    }
+  }
+  for (double noise : {0.0, 0.5}) {
+    const SweepResult r = Sweep(HeadPoseFitOptions(), noise, "default");
+    CHECK(r.yaw_mae <= 2.0);
+    CHECK(r.worst_symmetric <= (noise == 0 ? 0.025 : 0.035));
+    CHECK(r.worst_smile <= 0.25);
+  }
+}
+
+}  // namespace
+}  // namespace hemiface
