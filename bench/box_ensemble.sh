@@ -48,7 +48,7 @@ steadiness() {
 video=$data/videos/talking_face.mp4
 if [ -f "$video" ]; then
   for boxes in 1 7; do
-    fps=$("$hemiface" measure "$video" --dlib-box-samples "$boxes" --out "$out/talking_face$boxes" --overwrite --no-report --quiet |
+    fps=$("$hemiface" measure "$video" --dlib-box-samples "$boxes" --pose-correction none --out "$out/talking_face$boxes" --overwrite --no-report --quiet |
       sed -n 's/.*without a face), \([0-9.]*\) fps.*/\1/p')
     echo "== talking_face.mp4, $boxes box(es): $(steadiness "$out/talking_face$boxes/frames.csv"); $fps fps"
   done

@@ -84,7 +84,7 @@ struct Series {
 // plots/series.tsv: time then the plotted columns, NaN where a frame has no value.
 Series WriteSeries(const FramesTable& table, double fps, const std::string& path) {
   const std::vector<std::string> wanted = {"procrustes_asym", "texture_asym_mean", "movement_left", "movement_right",
-                                           "movement"};
+                                           "movement", "procrustes_asym_image", "pose_Rx", "pose_Ry", "pose_Rz"};
   std::vector<int> source;
   Series series;
   std::ofstream out(path);
@@ -201,6 +201,31 @@ void WriteHtml(const std::string& path, const std::string& html) {
   std::ofstream out(path);
   out << html;
   if (!out.flush()) throw Error(ErrorKind::kOutput, "cannot write '" + path + "'");
+}
+
+// What the pose step did, in a sentence and its counts; empty without it.
+std::string PoseHtml(const nlohmann::json& summary) {
+  const nlohmann::json pose = summary.value("pose", nlohmann::json());
+  if (!pose.is_object() || !pose.contains("run_counts")) {
+    return "<h2>Head pose</h2>\n<p>No pose step (<code>--pose-correction none</code>): the measures are of the image "
+           "plane, where a turned head looks asymmetric.</p>\n";
+  }
+  const nlohmann::json& counts = pose["run_counts"];
+  std::ostringstream html;
+  html << "<h2>Head pose</h2>\n<p>After the tracker, the head's 3-D pose was fitted to each frame's landmarks (a 3-D model "
+          "of the 68 points, perspective camera), and <code>procrustes_asym</code> measures the face as seen from the front: "
+          "each landmark put back into the head's own frame, so that turning the head changes it far less than it changes "
+          "the image (<code>procrustes_asym_image</code>). The jaw contour is the exception: its points slide along the "
+          "outline as the head turns, and still raise the value on turned frames. Movement and texture are measured in "
+          "the image plane.</p>\n<table>\n";
+  html << "<tr><td>frames fitted</td><td>" << JsonText(counts["fitted"]) << "</td></tr>\n"
+       << "<tr><td>frames without values: " << Escape(counts.value("excluded_reason", std::string("excluded"))) << "</td><td>"
+       << JsonText(counts["excluded"]) << "</td></tr>\n"
+       << "<tr><td>frames whose fit failed</td><td>" << JsonText(counts["failed"]) << "</td></tr>\n";
+  for (const auto& [reason, n] : counts["failure_reasons"].items())
+    html << "<tr><td>&nbsp;&nbsp;" << Escape(reason) << "</td><td>" << JsonText(n) << "</td></tr>\n";
+  html << "</table>\n";
+  return html.str();
 }
 
 fs::path CreatePlotsDir(const std::string& folder) {
@@ -352,7 +377,11 @@ ReportResult WriteReport(const std::string& folder) {
   std::vector<std::pair<std::string, std::string>> plots;  // name, gnuplot body
   if (has("procrustes_asym")) {
     std::string body = "set title 'Shape asymmetry by frame'\nset xlabel '" + x_label + "'\nset ylabel 'procrustes asym (/ IOD)'\n";
-    std::string plot = "plot 'series.tsv' using 1:" + col("procrustes_asym") + " with lines lw 1.5 title 'procrustes\\_asym'";
+    const bool image = has("procrustes_asym_image");
+    std::string plot = "plot 'series.tsv' using 1:" + col("procrustes_asym") + " with lines lw 1.5 title 'procrustes\\_asym" +
+                       (image ? " (seen from the front)'" : "'");
+    if (image)
+      plot += ", '' using 1:" + col("procrustes_asym_image") + " with lines lw 1 lc rgb '#a0a0a0' title 'in the image plane'";
     if (has("texture_asym_mean")) {
       body += "set y2label 'texture asym (grey levels)'\nset y2tics\n";
       plot += ", '' using 1:" + col("texture_asym_mean") + " axes x1y2 with lines lw 1 title 'texture\\_asym\\_mean (right)'";
@@ -378,6 +407,14 @@ ReportResult WriteReport(const std::string& folder) {
                                                     "plot 'series.tsv' using " +
                                                     col("movement") + ":" + col("procrustes_asym") +
                                                     " with points pt 7 ps 0.4 lc rgb '#404040' title 'frames'");
+  }
+  if (has("pose_Ry")) {
+    auto degrees = [&](const std::string& c) { return "($" + col(c) + "*57.29578)"; };
+    plots.emplace_back("head_pose_by_frame", "set title 'Head pose by frame (relative to the camera ray)'\nset xlabel '" + x_label +
+                                                 "'\nset ylabel 'degrees'\nplot 'series.tsv' using 1:" + degrees("pose_Ry") +
+                                                 " with lines lw 1.5 title 'yaw (pose\\_Ry; > 0: to their own right)', '' using 1:" +
+                                                 degrees("pose_Rx") + " with lines lw 1 title 'pitch (pose\\_Rx)', '' using 1:" +
+                                                 degrees("pose_Rz") + " with lines lw 1 title 'roll (pose\\_Rz)'");
   }
   RunGnuplot(plots, plots_dir.string(), &result, &notes);
   if (plots.empty()) notes.push_back("no plotted column has values (no tracked frame?)");
@@ -451,6 +488,7 @@ ReportResult WriteReport(const std::string& folder) {
            << JsonText(r["frames"]) << "</td></tr>\n";
     html << "</table>\n";
   }
+  html << PoseHtml(summary);
   html << "<h2>Plots</h2>\n" << PlotsHtml(result.plots);
   for (const std::string& note : notes) html << "<p><em>" << Escape(note) << "</em></p>\n";
   if (!thumbs.empty()) {

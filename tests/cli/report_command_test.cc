@@ -32,10 +32,13 @@ TEST_CASE("measure writes the plots and a report whose every file exists; report
   const std::string dir = hemiface::testing::FreshDir("cli_report");
   auto r = RunHemiface("measure " + Demo() + " -m all -q --out '" + dir + "/run'");
   REQUIRE_MESSAGE(r.exit_code == 0, r.output);
-  CHECK(r.output.find("report:  " + dir + "/run/report.html (4 plots, 4 thumbnails)") != std::string::npos);
+  CHECK(r.output.find("report:  " + dir + "/run/report.html (5 plots, 4 thumbnails)") != std::string::npos);
   const std::string html = ReadTextFile(dir + "/run/report.html");
+  CHECK(html.find("<h2>Head pose</h2>") != std::string::npos);
+  CHECK(html.find("measures the face as seen from the front") != std::string::npos);
   const std::vector<std::string> links = Links(html);
-  for (const char* plot : {"asymmetry_by_frame", "movement_by_frame", "movement_left_right", "asymmetry_vs_movement"}) {
+  for (const char* plot : {"asymmetry_by_frame", "movement_by_frame", "movement_left_right", "asymmetry_vs_movement",
+                           "head_pose_by_frame"}) {
     CAPTURE(plot);
     CHECK(std::find(links.begin(), links.end(), std::string("plots/") + plot + ".png") != links.end());
     CHECK(std::find(links.begin(), links.end(), std::string("plots/") + plot + ".svg") != links.end());
