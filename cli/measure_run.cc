@@ -464,6 +464,28 @@ MeasureRun::MeasureRun(const MeasureSettings& s, const std::string& tracker_name
   }
   if (std::find(measure_names.begin(), measure_names.end(), "movement") != measure_names.end()) {
     measure_config.movement = ResolveNeutral(s, measure_config.scheme, needs, first_frames);
+    if (pose_) {
+      // Movement in the head's frame: the neutral face seen from the front. A neutral frame of
+      // the input is fitted as the main pass will fit it (from frame 0 on), so that its own
+      // movement is 0; one from a file on its own.
+      std::vector<const Landmarks*> sequence;
+      const int64_t neutral_frame = measure_config.movement.neutral_origin.value("frame", int64_t{-1});
+      for (const TrackedFrame& f : first_frames) {
+        if (f.index > neutral_frame) break;
+        sequence.push_back(f.track.success ? &f.track.landmarks : nullptr);
+      }
+      const HeadPose neutral = neutral_frame >= 0 && !sequence.empty() && sequence.back()
+                                   ? pose_->FitAsInSequence(sequence)
+                                   : pose_->FitOne(Landmarks::AllVisible(measure_config.movement.neutral));
+      if (!neutral.success)
+        throw Error(ErrorKind::kData, "the neutral face's head pose could not be fitted (" + neutral.message +
+                                          "); choose another neutral face, or give --pose-correction none");
+      measure_config.movement.neutral = neutral.frontal;
+      measure_config.movement.neutral_px_per_mm = neutral.px_per_mm;
+      measure_config.movement.pose_corrected = true;
+      measure_config.movement.neutral_origin["head_pose"] = {{"pose_Rx", neutral.euler.x()}, {"pose_Ry", neutral.euler.y()},
+                                                             {"pose_Rz", neutral.euler.z()}};
+    }
     neutral_origin_ = measure_config.movement.neutral_origin;
   }
   for (const std::string& name : measure_names) {

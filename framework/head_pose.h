@@ -52,6 +52,7 @@ struct HeadPose {
   // (head-frame mm * fx / pose_Tz); x toward the subject's left, y down, so for a frontal face
   // it matches the image up to translation.
   Points frontal;
+  double px_per_mm = 0;  // the scale of `frontal`: fx / pose_Tz
 };
 
 // Euler angles (Rx, Ry, Rz) of R = Rx * Ry * Rz, and back.

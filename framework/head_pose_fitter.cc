@@ -372,6 +372,7 @@ HeadPose HeadPoseFitter::Fit(const Landmarks& landmarks, const Camera& camera, P
   pose.euler = EulerXYZ(RayFromCamera(pose.translation_mm).transpose() * r);
   pose.expression = s.expression;
   const double px_per_mm = camera.fx / pose.translation_mm.z();
+  pose.px_per_mm = px_per_mm;
   pose.frontal.resize(model_.num_points, 2);
   for (int i = 0; i < model_.num_points; ++i) {
     const Eigen::Vector3d front = geometry.Point(shape, i, nullptr) + lifted[static_cast<size_t>(i)];

@@ -91,6 +91,26 @@ int HeadPoseStage::FitIdentity(const std::vector<Landmarks>& frames) {
   return identity_frames_used_;
 }
 
+HeadPose HeadPoseStage::FitOne(const Landmarks& landmarks) const {
+  PoseFitState state;
+  return fitter_.Fit(landmarks, camera_, &state);
+}
+
+HeadPose HeadPoseStage::FitAsInSequence(const std::vector<const Landmarks*>& frames) const {
+  PoseFitState state;
+  HeadPose pose;
+  for (const Landmarks* landmarks : frames) {
+    pose = HeadPose();
+    if (!landmarks) {
+      state.valid = false;
+      pose.message = "no landmarks";
+      continue;
+    }
+    pose = fitter_.Fit(*landmarks, camera_, &state);
+  }
+  return pose;
+}
+
 void HeadPoseStage::Process(const Frame& frame, TrackResult* track) {
   track->pose.reset();
   if (!track->success) {

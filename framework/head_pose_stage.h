@@ -49,6 +49,14 @@ class HeadPoseStage {
   // skipped). Returns the number of frames it used.
   int FitIdentity(const std::vector<Landmarks>& frames);
 
+  // One set of landmarks fitted on its own (a fresh start; the counts are not changed), with
+  // the stage's camera: e.g. a neutral face from a file.
+  HeadPose FitOne(const Landmarks& landmarks) const;
+  // The last of a video's first frames (null: no landmarks), fitted as Process fits them
+  // from the first frame on, so that it is the same fit as the main pass will make: e.g. the
+  // neutral frame. The counts are not changed.
+  HeadPose FitAsInSequence(const std::vector<const Landmarks*>& frames) const;
+
   // Sets track->pose when track->success (unset otherwise). A frame with starts_sequence, or
   // after a frame without a fit, starts afresh. Not thread safe: one stage per pipeline lane.
   void Process(const Frame& frame, TrackResult* track);

@@ -48,9 +48,19 @@ class MovementImpl final : public Measure {
       result.message = "no landmarks";
       return result;
     }
+    Points scaled;
+    const Points* points = &track.landmarks.points;
+    if (options_.pose_corrected) {
+      if (!track.pose || !track.pose->success || track.pose->excluded) {
+        result.message = track.pose ? track.pose->message : "no head pose";
+        return result;
+      }
+      scaled = track.pose->frontal * (options_.neutral_px_per_mm / track.pose->px_per_mm);
+      points = &scaled;
+    }
     // Current half aligned onto the neutral half: residuals are in the neutral face's pixels.
-    const double left = AlignProcrustes(Rows(track.landmarks.points, left_), neutral_left_, {}, alignment_).rms;
-    const double right = AlignProcrustes(Rows(track.landmarks.points, right_), neutral_right_, {}, alignment_).rms;
+    const double left = AlignProcrustes(Rows(*points, left_), neutral_left_, {}, alignment_).rms;
+    const double right = AlignProcrustes(Rows(*points, right_), neutral_right_, {}, alignment_).rms;
     const double overall = 0.5 * (left + right);
     // Without movement (below numerical noise) laterality is undefined, not 0.
     const bool moved = left + right > kStillFraction * neutral_iod_;
@@ -65,6 +75,7 @@ class MovementImpl final : public Measure {
             {"neutral_iod_px", neutral_iod_},
             {"allow_scale", options_.allow_scale},
             {"include_midline", options_.include_midline},
+            {"pose_corrected", options_.pose_corrected},
             {"points_per_half", left_.size()}};
   }
 
@@ -91,6 +102,7 @@ bool MovementOptions::Check(const LandmarkScheme& scheme, std::string* error) co
     return fail("the neutral face's normalisation points coincide");
   if (scheme.pairs.size() + (include_midline ? scheme.midline.size() : 0) < 2)
     return fail("fewer than 2 points per half");
+  if (pose_corrected && !(neutral_px_per_mm > 0)) return fail("pose_corrected needs the neutral face's scale");
   return true;
 }
 

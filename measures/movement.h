@@ -9,7 +9,8 @@
 //
 // Columns: movement_left_px, movement_right_px, movement_px, then the same divided by the
 // neutral face's inter-ocular distance (movement_left, movement_right, movement), and
-// movement_laterality.
+// movement_laterality. With pose_corrected, in the head's frame (pixels at the neutral
+// frame's distance).
 
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -30,6 +31,12 @@ struct MovementOptions {
   bool allow_scale = false;
   // Count the midline points in both halves.
   bool include_midline = true;
+  // Measure in the head's frame (HeadPose::frontal, from the pipeline's pose step), so that
+  // turning the head is not movement: `neutral` is then the neutral frame's frontal points
+  // and `neutral_px_per_mm` their scale; each frame's frontal points are brought to that
+  // scale. A frame without a pose, or one the pose stage excluded, gets no values.
+  bool pose_corrected = false;
+  double neutral_px_per_mm = 0;
 
   bool Check(const LandmarkScheme& scheme, std::string* error) const;
 };

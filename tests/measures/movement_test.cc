@@ -5,6 +5,8 @@
 #include <random>
 
 #include "framework/errors.h"
+#include "framework/head_pose_fitter.h"
+#include "framework/synthetic_face_3d.h"
 #include "tests/support/test_support.h"
 
 using namespace hemiface;
@@ -83,4 +85,52 @@ TEST_CASE("bad neutral faces are usage errors") {
   std::string error;
   CHECK_FALSE(options.Check(LandmarkScheme::IBug68(), &error));
   CHECK(error.find("normalisation points coincide") != std::string::npos);
+}
+
+// Movement in the head's frame: a synthetic face of the 3-D model, fitted by the pose step.
+TEST_CASE("with the pose step, turning the head is not movement; a one-sided smile at 20 deg of yaw is") {
+  const FaceModel3d& model = BuiltinFaceModel3d();
+  const Camera camera = Camera::ForImage(640, 480);
+  HeadPoseFitter fitter(model, HeadPoseFitOptions());
+  SyntheticFace3d face;
+  face.position_mm = Eigen::Vector3d(20, -10, 600);
+  auto fit = [&](const SyntheticFace3d& f) {
+    PoseFitState state;
+    TrackResult track;
+    track.success = true;
+    track.landmarks = ProjectSyntheticFace3d(model, f, camera);
+    track.pose = fitter.Fit(track.landmarks, camera, &state);
+    REQUIRE(track.pose->success);
+    return track;
+  };
+  const TrackResult neutral = fit(face);
+  MovementOptions options;
+  options.neutral = neutral.pose->frontal;
+  options.neutral_px_per_mm = neutral.pose->px_per_mm;
+  options.pose_corrected = true;
+  auto head_frame = CreateMovement(options, LandmarkScheme::IBug68());
+  MovementOptions image_options;
+  image_options.neutral = neutral.landmarks.points;
+  auto image_plane = CreateMovement(image_options, LandmarkScheme::IBug68());
+
+  SyntheticFace3d turned = face;
+  turned.euler = Eigen::Vector3d(0.1, 20 * 3.14159265358979 / 180, -0.05);
+  turned.position_mm.z() = 800;  // and further away
+  const TrackResult t = fit(turned);
+  const double image_movement = image_plane->Compute(Frame(), t).values[5];
+  const double head_movement = head_frame->Compute(Frame(), t).values[5];
+  MESSAGE("turned 20 deg, no expression: movement " << head_movement << " in the head frame, " << image_movement << " in the image");
+  CHECK(image_movement > 0.05);
+  CHECK(head_movement < 0.1 * image_movement);
+
+  turned.expression = Eigen::VectorXd::Zero(model.expression.cols());
+  turned.expression(model.ExpressionIndex("mouthSmile_L")) = 0.8;
+  const MeasureResult smile = head_frame->Compute(Frame(), fit(turned));
+  MESSAGE("left smile at 20 deg: movement left " << smile.values[3] << ", right " << smile.values[4] << ", laterality "
+                                                << smile.values[6]);
+  CHECK(smile.values[6] > 0.5);
+  // A frame without a pose has no value in the head frame.
+  TrackResult no_pose = t;
+  no_pose.pose.reset();
+  CHECK_FALSE(head_frame->Compute(Frame(), no_pose).valid);
 }
