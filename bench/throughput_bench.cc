@@ -158,22 +158,27 @@ class TemporaryFolder {
 // The pipeline of `hemiface measure --tracker dlib --measure procrustes` with its pose step
 // (frontal procrustes, the pose columns), minus what it does before and after the frames
 // (summary.json, and the pose step's identity from the first 3 s: no per-frame work).
-PipelineStats RunHemiface(std::unique_ptr<VideoSource> source, Tracker& tracker) {
+// With `pose_step` false: `--pose-correction none`.
+PipelineStats RunHemiface(std::unique_ptr<VideoSource> source, Tracker& tracker, bool pose_step = true) {
   MeasureRegistry measures("measure");
   RegisterBuiltinMeasures(&measures);
   MeasureConfig measure_config;
   measure_config.scheme = tracker.scheme();
-  measure_config.procrustes.pose_corrected = true;
+  measure_config.procrustes.pose_corrected = pose_step;
   const std::unique_ptr<Measure> procrustes = measures.Get("procrustes").create(measure_config);
   const std::unique_ptr<Measure> pose_columns = CreatePoseColumns(false, tracker.scheme().num_points);
   HeadPoseStage pose(BuiltinFaceModel3d(), HeadPoseStageOptions(), source->info().width, source->info().height);
-  const std::vector<std::vector<std::string>> columns = {pose_columns->ColumnNames(), procrustes->ColumnNames()};
+  std::vector<std::vector<std::string>> columns = {procrustes->ColumnNames()};
+  std::vector<Measure*> lane = {procrustes.get()};
+  if (pose_step) {
+    columns.insert(columns.begin(), pose_columns->ColumnNames());
+    lane.insert(lane.begin(), pose_columns.get());
+  }
 
   const TemporaryFolder out;
   FramesCsvWriter csv((out.path() / "frames.csv").string(), tracker.scheme().num_points, columns);
   StatisticsSink statistics(columns);
-  const PipelineStats stats =
-      RunPipeline(*source, tracker, {pose_columns.get(), procrustes.get()}, {&csv, &statistics}, {}, &pose);
+  const PipelineStats stats = RunPipeline(*source, tracker, lane, {&csv, &statistics}, {}, pose_step ? &pose : nullptr);
   csv.Close();
   return stats;
 }
@@ -222,8 +227,13 @@ int Run(const Arguments& args) {
             << std::flush;
 
   const PipelineStats hemiface_first = RunHemiface(std::move(source), *tracker);
-  std::cout << "hemiface run 1 (dlib tracker defaults, procrustes, frames.csv and statistics): " << hemiface_first.frames
+  std::cout << "hemiface run 1 (dlib tracker defaults, pose step, procrustes, frames.csv and statistics): " << hemiface_first.frames
             << " frames, " << hemiface_first.frames_success << " tracked, " << Fixed(hemiface_first.fps, 1) << " fps\n";
+  const PipelineStats no_pose =
+      RunHemiface(open_source(OpenVideoSource(args.video, VideoSourceOptions{})), *tracker, /*pose_step=*/false);
+  std::cout << "hemiface without the pose step (--pose-correction none): " << no_pose.frames << " frames, "
+            << Fixed(no_pose.fps, 1) << " fps; the pose step adds "
+            << Fixed(1000.0 * (1.0 / hemiface_first.fps - 1.0 / no_pose.fps), 3) << " ms per frame\n";
   // Before the naive loop loads its own copy of the model: the process peak so far.
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
