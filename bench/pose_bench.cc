@@ -1,7 +1,7 @@
 // hemiface_pose_bench MEASURE_DIR [--identity-modes K] [--identity-prior W] [--noise-mm S]
 //     [--expression-sd S] [--expressions all|A,B,...] [--contour-weight W]
 //     [--identity-contour-weight W] [--max-iterations N] [--focal-length PX]
-//     [--contour-radius-scale S] [--depth-offsets FILE] [--dump FILE]
+//     [--contour-radius-scale S] [--truth TRUTH_CSV] [--dump FILE]
 //
 // The pose step on a real video's landmarks (the frames.csv and summary.json that `hemiface
 // measure` wrote in MEASURE_DIR): the identity fitted on the first 3 s, as `measure` does,
@@ -13,7 +13,10 @@
 // fitted pose_Ry and by a 2-D proxy that needs no pose fit (the nose tip's offset from the
 // midpoint of the outer eye corners along the eye line, over their distance), plus r(proxy,
 // pose_Ry) as a sign check (negative: the proxy is negative when the subject turns to their
-// own right). Also for the 51 inner points (no jaw contour). Asserts nothing.
+// own right). Also for the 51 inner points (no jaw contour). --truth: a phantom's truth.csv,
+// for Pearson and slope against its injected asymmetry; --dump: per frame, the yaw and the
+// frontal points over their inter-ocular distance; --contour-radius-scale: every jaw circle
+// scaled about its frontal outline point. Asserts nothing.
 
 #include <algorithm>
 #include <chrono>
@@ -82,16 +85,12 @@ int Run(int argc, char** argv) {
   HeadPoseStageOptions options;
   std::string dump;
   double radius_scale = 1;
-  std::string depth_file, truth_path;
+  std::string truth_path;
   for (int i = 2; i + 1 < argc; i += 2) {
     const std::string key = argv[i];
     const double value = std::atof(argv[i + 1]);
     if (key == "--contour-radius-scale") {
       radius_scale = value;
-      continue;
-    }
-    if (key == "--depth-offsets") {
-      depth_file = argv[i + 1];
       continue;
     }
     if (key == "--expressions") {
@@ -136,16 +135,6 @@ int Run(int argc, char** argv) {
     const Eigen::Vector3d outline = c.centre_offset + c.radius * c.outward;
     c.radius *= radius_scale;
     c.centre_offset = outline - c.radius * c.outward;
-  }
-  if (!depth_file.empty()) {
-    std::ifstream in(depth_file);
-    for (int i = 0; i < model.num_points; ++i) {
-      double dx = 0, dy = 0, dz = 0;
-      in >> dx >> dy >> dz;
-      model.mean(3 * i) += dx;
-      model.mean(3 * i + 1) += dy;
-      model.mean(3 * i + 2) += dz;
-    }
   }
   HeadPoseStage stage(model, options, width, height);
   // The identity frames: the tracked ones of the first 3 s (frame / fps, as measure's timestamps).
