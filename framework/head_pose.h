@@ -43,7 +43,7 @@ struct HeadPose {
   double residual_px = 0;       // RMS distance between the landmarks and the fitted model's projection
   double residual = 0;          // the same over the landmarks' inter-ocular distance
   int iterations = 0;
-  Eigen::VectorXd expression;   // the fitted expression weights (model's order)
+  Eigen::VectorXd expression;   // the fitted expression weights, in HeadPoseFitter::expression_names()'s order
   Points3 points_mm;            // the fitted model's points, camera frame (jaw: on the outline)
   // The observed landmarks as seen from the front: the fitted model in the head frame, viewed
   // along its z axis (orthographic), plus each landmark's 2-D residual lifted to the model

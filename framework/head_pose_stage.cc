@@ -146,8 +146,9 @@ nlohmann::json HeadPoseStage::Describe() const {
                       {"focal_length", options_.focal_length_px > 0 ? "--focal-length" : "default: 500 * width / 640"}}},
           {"max_yaw_deg", options_.max_yaw_deg},
           {"identity", {{"weights", identity}, {"frames_given", identity_frames_given_}, {"frames_used", identity_frames_used_}}},
-          {"fit", {{"identity_modes", f.identity_modes}, {"noise_mm", f.noise_mm}, {"expression_sd", f.expression_sd},
-                   {"expressions", model_.expression_names.size()}, {"contour_weight", f.contour_weight},
+          {"fit", {{"identity_modes", f.identity_modes}, {"identity_prior_per_frame", f.identity_prior_per_frame},
+                   {"noise_mm", f.noise_mm}, {"expression_sd", f.expression_sd},
+                   {"expressions", fitter_.expression_names()}, {"contour_weight", f.contour_weight},
                    {"max_iterations", f.max_iterations}, {"max_residual", f.max_residual}}},
           {"angles", "pose_Rx, pose_Ry, pose_Rz: R = Rx Ry Rz relative to the camera ray through the face; Ry > 0: the "
                      "subject turns to their own right"}};
