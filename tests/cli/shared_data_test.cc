@@ -34,11 +34,16 @@ TEST_CASE("talking_face.mp4: all 4,800 frames through the dlib tracker") {
   CHECK(s["frames"]["total"] == 4800);
   // A near-frontal talking face: the tracker keeps it nearly everywhere (a hand passes near 8 s).
   CHECK(s["frames"]["success"].get<int>() >= 4700);
-  // Same range as the 300-W ground truth replayed below (median 0.10): small head turns and
-  // talking make a 2-D face measurably asymmetric.
-  const double median = s["statistics"]["procrustes_asym"]["median"].get<double>();
+  // In the image plane: the same range as the 300-W ground truth replayed below (median 0.10),
+  // small head turns and talking make a 2-D face measurably asymmetric. Seen from the front
+  // (the pose step) most of it goes (docs/pose.md: median 0.032 on 2026-12-16).
+  const double median = s["statistics"]["procrustes_asym_image"]["median"].get<double>();
   CHECK(median > 0.02);
   CHECK(median < 0.15);
+  const double frontal = s["statistics"]["procrustes_asym"]["median"].get<double>();
+  CHECK(frontal < 0.6 * median);
+  CHECK(s["pose"]["run_counts"]["fitted"].get<int>() >= 4700);
+  CHECK(s["pose"]["run_counts"]["failed"].get<int>() <= 10);
   hemiface::CsvReader reader(out + "/frames.csv");
   std::vector<std::string> f;
   int rows = 0;
@@ -51,7 +56,8 @@ TEST_CASE("talking_face.mp4: person-specific AAM, ASM and dlib models from 20 dl
   const std::string dir = hemiface::testing::FreshDir("shared_talking_face_models");
   auto r = RunHemiface("select-frames '" + video + "' --count 20 --annotate dlib --out '" + dir + "/keys'");
   REQUIRE_MESSAGE(r.exit_code == 0, r.output);
-  r = RunHemiface("measure '" + video + "' -q --out '" + dir + "/dlib'");
+  // The trackers are compared in the image plane: the pose step is tested above.
+  r = RunHemiface("measure '" + video + "' -q --pose-correction none --out '" + dir + "/dlib'");
   REQUIRE_MESSAGE(r.exit_code == 0, r.output);
   // 200 frames spread over the video, none of them a keyframe, where dlib has landmarks.
   std::ifstream in(dir + "/keys/selection.json");
@@ -70,7 +76,8 @@ TEST_CASE("talking_face.mp4: person-specific AAM, ASM and dlib models from 20 dl
     const std::string out = dir + "/" + tracker + "_model";  // dir/dlib holds the pretrained model's results
     r = RunHemiface("train --tracker " + tracker + " --images '" + dir + "/keys' --out '" + model + "'");
     REQUIRE_MESSAGE(r.exit_code == 0, r.output);
-    r = RunHemiface("measure '" + video + "' --tracker " + tracker + " --model '" + model + "' --measure all -q --out '" + out + "'");
+    r = RunHemiface("measure '" + video + "' --tracker " + tracker + " --model '" + model +
+                    "' --measure all --pose-correction none -q --out '" + out + "'");
     REQUIRE_MESSAGE(r.exit_code == 0, r.output);
     const nlohmann::json s = Summary(out);
     CHECK(s["frames"]["total"] == 4800);
