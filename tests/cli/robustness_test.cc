@@ -255,8 +255,9 @@ TEST_CASE("bad .pts and replay files given on the command line are data errors n
   const size_t row2 = text.find('\n', row1) + 1, row3 = text.find('\n', row2) + 1;
   std::ofstream(dir + "/swapped.csv") << text.substr(0, row1) << text.substr(row2, row3 - row2) << text.substr(row1, row2 - row1)
                                       << text.substr(row3);
+  // --quiet: under the sanitizers frame 100 comes after the first progress line.
   ExpectOneLineError("measure " + Quote(demo) + " --tracker replay --landmarks " + Quote(dir + "/swapped.csv") +
-                         " --out " + Quote(dir + "/o"),
+                         " --quiet --out " + Quote(dir + "/o"),
                      kData, "line 102: frame 101 follows frame 99; rows must be in order");
   // The replay file is read as the run goes: the rows before the bad one are written, and the
   // summary says the run failed. (A bad row in the first 3 s is found before the run starts,
