@@ -138,11 +138,6 @@ ProcrustesAsymmetryOptions ProcrustesFromSettings(const MeasureSettings& s) {
   return p;
 }
 
-bool Given(const po::variables_map& vm, const std::string& name) {
-  auto it = vm.find(name);
-  return it != vm.end() && !it->second.defaulted() && !(it->second.value().type() == typeid(bool) && !it->second.as<bool>());
-}
-
 // Options that belong to trackers (or measures) may not be given when none of their owners
 // is selected.
 void CheckOwnedOptions(const po::variables_map& vm, const std::string& kind,

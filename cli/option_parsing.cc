@@ -88,4 +88,9 @@ std::vector<std::string> SplitList(const std::vector<std::string>& values) {
   return names;
 }
 
+bool Given(const po::variables_map& vm, const std::string& name) {
+  auto it = vm.find(name);
+  return it != vm.end() && !it->second.defaulted() && !(it->second.value().type() == typeid(bool) && !it->second.as<bool>());
+}
+
 }  // namespace hemiface::cli

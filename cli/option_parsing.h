@@ -18,6 +18,9 @@ void ParseStrict(const std::string& command, const std::vector<std::string>& arg
 // Every option of `options` with its value (defaults included), for summary.json.
 nlohmann::json OptionsToJson(const po::options_description& options, const po::variables_map& vm);
 
+// Whether the user gave option `name`: present, not defaulted, and for a switch, on.
+bool Given(const po::variables_map& vm, const std::string& name);
+
 // Splits "a,b,c" (and repeated options) into names.
 std::vector<std::string> SplitList(const std::vector<std::string>& values);
 

@@ -27,12 +27,9 @@ void CheckPoseOptions(const po::variables_map& vm, const PoseSettings& s) {
     throw Error(ErrorKind::kUsage, "--focal-length must be > 0 pixels");
   if (!(s.max_yaw_deg > 0 && s.max_yaw_deg <= 90)) throw Error(ErrorKind::kUsage, "--max-yaw must be in (0, 90] degrees");
   if (s.enabled()) return;
-  for (const char* name : {"max-yaw", "focal-length", "image-size", "write-3d"}) {
-    auto it = vm.find(name);
-    const bool given = it != vm.end() && !it->second.defaulted() &&
-                       !(it->second.value().type() == typeid(bool) && !it->second.as<bool>());
-    if (given) throw Error(ErrorKind::kUsage, std::string("--") + name + " applies to the pose step, which --pose-correction none turns off");
-  }
+  for (const char* name : {"max-yaw", "focal-length", "image-size", "write-3d"})
+    if (Given(vm, name))
+      throw Error(ErrorKind::kUsage, std::string("--") + name + " applies to the pose step, which --pose-correction none turns off");
 }
 
 std::unique_ptr<HeadPoseStage> CreatePoseStage(const PoseSettings& s, const LandmarkScheme& scheme, const VideoInfo& info,
