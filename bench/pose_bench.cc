@@ -52,6 +52,14 @@ double Asymmetry(Measure& measure, const Points& points) {
   return r.valid ? r.values[1] : std::nan("");
 }
 
+// The 2-D yaw proxy: the nose tip's offset from the outer eye corners' midpoint along the eye
+// line, over their distance (negative when the subject turns to their own right).
+double NoseOffset(const Points& p) {
+  const Eigen::Vector2d eye = p.row(45).transpose() - p.row(36).transpose();
+  const Eigen::Vector2d mid = 0.5 * (p.row(45) + p.row(36)).transpose();
+  return (p.row(30).transpose() - mid).dot(eye) / eye.squaredNorm();
+}
+
 // Mean of `values` over the quarter of frames with the largest |turn| / the smallest.
 double QuarterRatio(const std::vector<double>& turn, const std::vector<double>& values) {
   std::vector<size_t> order(turn.size());
@@ -172,9 +180,7 @@ int Run(int argc, char** argv) {
     if (!track.pose || !track.pose->success) continue;
     ++fitted;
     const Points& p = track.landmarks.points;
-    const Eigen::Vector2d eye = p.row(45).transpose() - p.row(36).transpose();
-    const Eigen::Vector2d mid = 0.5 * (p.row(45) + p.row(36)).transpose();
-    proxy.push_back((p.row(30).transpose() - mid).dot(eye) / eye.squaredNorm());
+    proxy.push_back(NoseOffset(p));
     yaw.push_back(track.pose->euler.y());
     if (!truth.empty()) injected.push_back(truth.at(static_cast<size_t>(frame.index)));
     image_all.push_back(Asymmetry(*all, p));
@@ -235,9 +241,7 @@ int Run(int argc, char** argv) {
     for (size_t r = 0; r < table.frame.size(); ++r) {
       if (!std::isfinite((*ry)[r]) || !std::isfinite((*asym)[r])) continue;
       const Points& p = table.landmarks[r];
-      const Eigen::Vector2d eye = p.row(45).transpose() - p.row(36).transpose();
-      const Eigen::Vector2d mid = 0.5 * (p.row(45) + p.row(36)).transpose();
-      proxy_w.push_back((p.row(30).transpose() - mid).dot(eye) / eye.squaredNorm());
+      proxy_w.push_back(NoseOffset(p));
       yaw_w.push_back((*ry)[r]);
       corrected_w.push_back((*asym)[r]);
       image_w.push_back((*asym_image)[r]);
