@@ -91,7 +91,8 @@ po::options_description TrackerAndMeasureOptions(MeasureSettings* s, bool model_
   po::options_description texture("Measure texture");
   texture.add_options()
       ("texture-pixels-per-iod", po::value(&s->texture_pixels_per_iod)->default_value(s->texture_pixels_per_iod), "canonical frame resolution (pixels per inter-ocular distance)")
-      ("texture-no-equalise", po::bool_switch(&s->texture_no_equalise), "do not equalise the two halves' mean intensity");
+      ("texture-no-equalise", po::bool_switch(&s->texture_no_equalise), "do not equalise the two halves' mean intensity")
+      ("texture-max-angle", po::value(&s->texture_max_angle_deg)->default_value(s->texture_max_angle_deg), "with the pose step: compare only mirror pixels whose surface faces the camera within this angle (degrees)");
   po::options_description movement("Measure movement (neutral face: one of --neutral-frame, --neutral-time, --neutral-landmarks; default automatic)");
   movement.add_options()
       ("neutral-frame", po::value(&s->neutral_frame), "the neutral face is this frame (0-based)")
@@ -173,7 +174,7 @@ void CheckOptionConflicts(const po::variables_map& vm, const std::vector<std::st
                     trackers);
   CheckOwnedOptions(vm, "measure",
                     {{"procrustes", {"procrustes-regions", "procrustes-points", "procrustes-weight", "procrustes-no-midline"}},
-                     {"texture", {"texture-pixels-per-iod", "texture-no-equalise"}},
+                     {"texture", {"texture-pixels-per-iod", "texture-no-equalise", "texture-max-angle"}},
                      {"movement", {"neutral-frame", "neutral-time", "neutral-landmarks", "neutral-window", "movement-scale",
                                    "movement-no-midline"}}},
                     measures);
@@ -429,6 +430,8 @@ MeasureRun::MeasureRun(const MeasureSettings& s, const std::string& tracker_name
   measure_config.texture.equalise_halves = !s.texture_no_equalise;
   pose_ = CreatePoseStage(s.pose, measure_config.scheme, info, s.input);
   measure_config.procrustes.pose_corrected = pose_ != nullptr;
+  measure_config.texture.pose_masked = pose_ != nullptr;
+  measure_config.texture.max_surface_angle_deg = s.texture_max_angle_deg;
   PrePassNeeds needs;
   needs.identity = pose_ != nullptr;
   needs.movement = std::find(measure_names.begin(), measure_names.end(), "movement") != measure_names.end() &&

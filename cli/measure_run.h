@@ -32,6 +32,7 @@ struct MeasureSettings {
   bool procrustes_no_midline = false;
   int texture_pixels_per_iod = TextureReflectionOptions().pixels_per_iod;
   bool texture_no_equalise = false;
+  double texture_max_angle_deg = TextureReflectionOptions().max_surface_angle_deg;
   int neutral_frame = -1;
   double neutral_time = -1;
   std::string neutral_landmarks;

@@ -27,7 +27,7 @@ void CheckPoseOptions(const po::variables_map& vm, const PoseSettings& s) {
     throw Error(ErrorKind::kUsage, "--focal-length must be > 0 pixels");
   if (!(s.max_yaw_deg > 0 && s.max_yaw_deg <= 90)) throw Error(ErrorKind::kUsage, "--max-yaw must be in (0, 90] degrees");
   if (s.enabled()) return;
-  for (const char* name : {"max-yaw", "focal-length", "image-size", "write-3d"})
+  for (const char* name : {"max-yaw", "focal-length", "image-size", "write-3d", "texture-max-angle"})
     if (Given(vm, name))
       throw Error(ErrorKind::kUsage, std::string("--") + name + " applies to the pose step, which --pose-correction none turns off");
 }

@@ -216,8 +216,9 @@ std::string PoseHtml(const nlohmann::json& summary) {
           "of the 68 points, perspective camera), and <code>procrustes_asym</code> measures the face as seen from the front: "
           "each landmark put back into the head's own frame, so that turning the head changes it far less than it changes "
           "the image (<code>procrustes_asym_image</code>). The jaw contour is the exception: its points slide along the "
-          "outline as the head turns, and still raise the value on turned frames. Movement and texture are measured in "
-          "the image plane.</p>\n<table>\n";
+          "outline as the head turns, and still raise the value on turned frames. Movement is measured in the head's "
+          "frame (turning is not movement); texture compares only the parts of the face that face the camera "
+          "(<code>texture_pairs_used</code>).</p>\n<table>\n";
   html << "<tr><td>frames fitted</td><td>" << JsonText(counts["fitted"]) << "</td></tr>\n"
        << "<tr><td>frames without values: " << Escape(counts.value("excluded_reason", std::string("excluded"))) << "</td><td>"
        << JsonText(counts["excluded"]) << "</td></tr>\n"

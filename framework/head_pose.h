@@ -55,6 +55,15 @@ struct HeadPose {
   double px_per_mm = 0;  // the scale of `frontal`: fx / pose_Tz
 };
 
+// A pose another tool estimated for the frame, read with its landmarks (the replay tracker
+// reads OpenFace's pose_Tx..pose_Rz columns, which hemiface's frames.csv also writes): the
+// pose stage compares its own fit with it and reports how well they agree; it never uses it
+// in place of the fit, whose identity and expression the frontal measures need.
+struct ReportedPose {
+  Eigen::Vector3d translation_mm = Eigen::Vector3d::Zero();  // pose_Tx, pose_Ty, pose_Tz
+  Eigen::Vector3d euler = Eigen::Vector3d::Zero();           // pose_Rx, pose_Ry, pose_Rz (radians)
+};
+
 // Euler angles (Rx, Ry, Rz) of R = Rx * Ry * Rz, and back.
 Eigen::Vector3d EulerXYZ(const Eigen::Matrix3d& rotation);
 Eigen::Matrix3d RotationXYZ(const Eigen::Vector3d& euler);

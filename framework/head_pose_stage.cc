@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "framework/errors.h"
+#include "framework/statistics.h"
 
 namespace hemiface {
 namespace {
@@ -126,6 +127,11 @@ void HeadPoseStage::Process(const Frame& frame, TrackResult* track) {
     ++failure_reasons_[pose.message];
   } else {
     ++fitted_;
+    if (track->reported_pose)
+      for (int k = 0; k < 3; ++k) {
+        fitted_angles_[k].push_back(pose.euler(k) * kDegPerRad);
+        reported_angles_[k].push_back(track->reported_pose->euler(k) * kDegPerRad);
+      }
     const double yaw = std::abs(pose.euler.y()) * kDegPerRad;
     if (yaw > options_.max_yaw_deg) {
       char text[96];
@@ -157,8 +163,22 @@ nlohmann::json HeadPoseStage::Describe() const {
 nlohmann::json HeadPoseStage::RunCounts() const {
   char reason[80];
   std::snprintf(reason, sizeof(reason), "head turned beyond the yaw limit (%g deg)", options_.max_yaw_deg);
-  return {{"fitted", fitted_}, {"excluded", excluded_}, {"failed", failed_}, {"failure_reasons", failure_reasons_},
-          {"excluded_reason", reason}};
+  nlohmann::json counts = {{"fitted", fitted_}, {"excluded", excluded_}, {"failed", failed_},
+                           {"failure_reasons", failure_reasons_}, {"excluded_reason", reason}};
+  if (!fitted_angles_[0].empty()) {
+    nlohmann::json agreement = {{"frames", fitted_angles_[0].size()},
+                                {"what", "the fitted pose against the pose the landmark file reports, frames with both"}};
+    const char* names[3] = {"pose_Rx", "pose_Ry", "pose_Rz"};
+    for (int k = 0; k < 3; ++k) {
+      double sum = 0;
+      for (size_t i = 0; i < fitted_angles_[k].size(); ++i) sum += std::abs(fitted_angles_[k][i] - reported_angles_[k][i]);
+      const double r = PearsonCorrelation(fitted_angles_[k], reported_angles_[k]);
+      agreement[names[k]] = {{"mean_abs_difference_deg", sum / static_cast<double>(fitted_angles_[k].size())},
+                             {"pearson", std::isfinite(r) ? nlohmann::json(r) : nlohmann::json()}};
+    }
+    counts["reported_pose"] = agreement;
+  }
+  return counts;
 }
 
 std::unique_ptr<Measure> CreatePoseColumns(bool write_3d, int num_points) {

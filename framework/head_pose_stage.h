@@ -65,7 +65,9 @@ class HeadPoseStage {
   // The camera, model, identity and options, for summary.json.
   nlohmann::json Describe() const;
   // This stage's counts so far: frames fitted, excluded (beyond the yaw limit, among the
-  // fitted), failed (with their reasons).
+  // fitted), failed (with their reasons); and, when frames came with a reported pose (a
+  // replayed file's), how the fitted angles agree with it (frames, mean absolute difference
+  // in degrees and Pearson r per angle).
   nlohmann::json RunCounts() const;
 
  private:
@@ -77,6 +79,8 @@ class HeadPoseStage {
   int identity_frames_used_ = 0, identity_frames_given_ = 0;
   int64_t fitted_ = 0, excluded_ = 0, failed_ = 0;
   std::map<std::string, int64_t> failure_reasons_;
+  // Fitted and reported angles (degrees) of the frames that had both, per axis.
+  std::vector<double> fitted_angles_[3], reported_angles_[3];
 };
 
 // The pose columns of frames.csv (see above); values empty where the frame has no pose.

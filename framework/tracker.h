@@ -22,6 +22,9 @@ struct TrackResult {
   // Set by the pipeline's pose stage (HeadPoseStage) after tracking, never by a tracker;
   // empty when the run has no pose step or the frame has no landmarks.
   std::optional<HeadPose> pose;
+  // The pose the tracker's input reports for this frame, when it has one (replay of a file
+  // with pose columns); empty otherwise.
+  std::optional<ReportedPose> reported_pose;
 };
 
 class Tracker {

@@ -1,5 +1,6 @@
 #include "backends/replay/replay_tracker.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <map>
 
@@ -51,7 +52,15 @@ class CsvReplay {
       x_columns_.push_back(require("x_" + std::to_string(i)));
       y_columns_.push_back(require("y_" + std::to_string(i)));
     }
+    // A pose is read when all six columns are there (OpenFace's; hemiface's frames.csv also
+    // has pose_success, 0 or empty where it has no pose).
+    for (const char* name : {"pose_Tx", "pose_Ty", "pose_Tz", "pose_Rx", "pose_Ry", "pose_Rz"})
+      pose_columns_.push_back(reader_.Column(name));
+    if (std::find(pose_columns_.begin(), pose_columns_.end(), -1) != pose_columns_.end()) pose_columns_.clear();
+    pose_success_column_ = pose_columns_.empty() ? -1 : reader_.Column("pose_success");
   }
+
+  bool has_pose() const { return !pose_columns_.empty(); }
 
   // Reads the next row into *result; false at the end of the file.
   bool Next(TrackResult* result) {
@@ -89,10 +98,35 @@ class CsvReplay {
     }
     result->landmarks = Landmarks::AllVisible(std::move(points));
     result->success = true;
+    ReadPose(f, result);
     return true;
   }
 
  private:
+  // The row's pose into result->reported_pose, if the file has one for it: pose_success is
+  // absent or 1, and the six values are there (all empty: no pose for this row).
+  void ReadPose(const std::vector<std::string>& f, TrackResult* result) const {
+    if (pose_columns_.empty()) return;
+    if (pose_success_column_ >= 0) {
+      const std::string& text = f[static_cast<size_t>(pose_success_column_)];
+      double pose_success = 0;
+      if (text.empty()) return;
+      if (!ParseFiniteDouble(text, &pose_success) || (pose_success != 0 && pose_success != 1))
+        throw Fail("pose_success must be 0, 1 or empty");
+      if (pose_success == 0) return;
+    }
+    size_t empty = 0;
+    for (int c : pose_columns_) empty += f[static_cast<size_t>(c)].empty() ? 1 : 0;
+    if (empty == pose_columns_.size()) return;
+    ReportedPose pose;
+    for (size_t k = 0; k < pose_columns_.size(); ++k) {
+      double& value = k < 3 ? pose.translation_mm(static_cast<Eigen::Index>(k)) : pose.euler(static_cast<Eigen::Index>(k - 3));
+      if (!ParseFiniteDouble(f[static_cast<size_t>(pose_columns_[k])], &value))
+        throw Fail(reader_.header()[static_cast<size_t>(pose_columns_[k])] + " is not a finite number");
+    }
+    result->reported_pose = pose;
+  }
+
   Error Fail(const std::string& what) const {
     return Error(ErrorKind::kData, "replay CSV '" + reader_.path() + "' line " + std::to_string(reader_.line_number()) + ": " + what);
   }
@@ -101,6 +135,8 @@ class CsvReplay {
   int num_points_;
   int success_column_ = -1, frame_column_ = -1, confidence_column_ = -1, face_id_column_ = -1;
   std::vector<int> x_columns_, y_columns_;
+  std::vector<int> pose_columns_;  // pose_Tx .. pose_Rz, or empty: the file has no pose
+  int pose_success_column_ = -1;
   std::vector<std::string> fields_;
   double previous_frame_ = 0;
   bool have_previous_frame_ = false;
@@ -132,6 +168,7 @@ class ReplayTracker final : public Tracker {
     nlohmann::json j = {{"landmarks_path", options_.landmarks_path}, {"format", format_}, {"scheme", scheme_.name}};
     if (!sha256_.empty()) j["landmarks_sha256"] = sha256_;
     if (!pts_files_.empty()) j["pts_files"] = pts_files_.size();
+    if (csv_) j["pose_columns"] = csv_->has_pose();
     return j;
   }
 

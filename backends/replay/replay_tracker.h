@@ -6,7 +6,10 @@
 //     or an OpenFace CSV (OpenFace's ", " separators are fine; rows with face_id != 0 are
 //     skipped; confidence is read when present, else 1). The frame column, when present,
 //     must rise by exactly 1 from row to row; row k is the input's k-th frame whatever the
-//     first frame number (OpenFace counts from 1, hemiface from 0).
+//     first frame number (OpenFace counts from 1, hemiface from 0). When the CSV has the
+//     six pose columns pose_Tx..pose_Rz (OpenFace's and hemiface's), each row's pose is
+//     passed on as TrackResult::reported_pose (not where pose_success is 0 or the values are
+//     empty; a value that is not a number is an error, as for landmarks).
 //   * a folder of iBUG .pts files (1-based coordinates): for image folders, NAME.pts belongs
 //     to NAME.jpg; otherwise the k-th file in name order is the k-th frame.
 // A frame with no row (the file is shorter than the video) gives success = 0 with a message.

@@ -62,9 +62,13 @@ TEST_CASE("compare: dlib against the replay of its own landmarks agrees perfectl
   for (const auto& [column, m] : pair["measures"].items()) {
     CAPTURE(column);
     CHECK(m["pairs"].get<int>() >= 240);
-    CHECK(m["pearson"].get<double>() > 0.99999);
-    CHECK(m["icc_2_1"].get<double>() > 0.99999);
-    CHECK(m["icc_3_1"].get<double>() > 0.99999);
+    // The texture median: the pose mask compares a triangle's pixels or not by a threshold,
+    // and rounding the landmarks can move a triangle at the threshold across it (the
+    // median moves with the pairs; on the demo r = 0.998).
+    const double bar = column == "texture_asym_median" ? 0.99 : 0.99999;
+    CHECK(m["pearson"].get<double>() > bar);
+    CHECK(m["icc_2_1"].get<double>() > bar);
+    CHECK(m["icc_3_1"].get<double>() > bar);
     // The replayed landmarks are frames.csv's, rounded to 1e-4 px: texture values move by
     // up to 1e-4 grey levels.
     CHECK(std::abs(m["bland_altman"]["bias"].get<double>()) < 1e-3);

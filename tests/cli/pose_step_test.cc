@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
+#include <sstream>
 #include <random>
 
 #include "framework/frames_csv.h"
@@ -20,7 +22,7 @@ using testing::ExpectOneLineError;
 using testing::RunHemiface;
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
-constexpr int kUsage = 2;
+constexpr int kUsage = 2, kData = 6;
 
 struct SyntheticFrame {
   Landmarks landmarks;
@@ -120,6 +122,71 @@ TEST_CASE("synthetic faces through the replay tracker: pose_Ry, and procrustes_a
   CHECK(image_at_30 > 0.15);
   CHECK(worst_symmetric <= 0.03);
   CHECK(worst_smile <= 0.25);
+}
+
+// `csv` (a frames.csv with pose columns) copied to `path` with `edit` applied to each data
+// row's pose_Ry field (its index in the header found by name).
+void CopyEditingPoseRy(const std::string& csv, const std::string& path, const std::function<std::string(size_t, const std::string&)>& edit) {
+  std::ifstream in(csv);
+  std::ofstream out(path);
+  std::string line;
+  size_t column = 0, row = 0;
+  for (bool header = true; std::getline(in, line); header = false) {
+    std::vector<std::string> fields;
+    std::stringstream split(line);
+    for (std::string field; std::getline(split, field, ',');) fields.push_back(field);
+    if (!line.empty() && line.back() == ',') fields.push_back("");
+    if (header) {
+      column = static_cast<size_t>(std::find(fields.begin(), fields.end(), "pose_Ry") - fields.begin());
+      REQUIRE(column < fields.size());
+    } else {
+      fields[column] = edit(row++, fields[column]);
+    }
+    for (size_t k = 0; k < fields.size(); ++k) out << (k ? "," : "") << fields[k];
+    out << "\n";
+  }
+}
+
+TEST_CASE("a replayed file's pose columns: compared with the fit, never used for it; bad values refused") {
+  const std::string dir = testing::FreshDir("cli_pose_reported");
+  WriteSyntheticCsv(dir + "/faces.csv", 80);
+  const std::string options = " --tracker replay --image-size 640x480 --quiet --no-report -m procrustes";
+  auto run = [&](const std::string& csv, const std::string& out) {
+    const auto r = RunHemiface("measure '" + csv + "'" + options + " --out '" + dir + "/" + out + "'");
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    return testing::ReadJsonFile(dir + "/" + out + "/summary.json");
+  };
+  CHECK_FALSE(run(dir + "/faces.csv", "first")["pose"]["run_counts"].contains("reported_pose"));
+  // hemiface's own frames.csv replayed: the same landmarks give the same fit.
+  const nlohmann::json same = run(dir + "/first/frames.csv", "same")["pose"]["run_counts"]["reported_pose"];
+  INFO(same.dump());
+  CHECK(same["frames"] == 130);  // 131 frames, the collapsed one without a pose
+  for (const char* angle : {"pose_Rx", "pose_Ry", "pose_Rz"}) {
+    CHECK(same[angle]["mean_abs_difference_deg"].get<double>() < 1e-3);
+    CHECK(same[angle]["pearson"].get<double>() > 0.9999);
+  }
+  // A file whose yaw is 5 degrees off (another tool's): the fit is hemiface's own, and the
+  // difference is reported.
+  CopyEditingPoseRy(dir + "/first/frames.csv", dir + "/shifted.csv", [](size_t, const std::string& value) {
+    return value.empty() ? value : std::to_string(std::stod(value) + 5 * kDeg);
+  });
+  const nlohmann::json shifted = run(dir + "/shifted.csv", "shifted");
+  CHECK(shifted["pose"]["run_counts"]["reported_pose"]["pose_Ry"]["mean_abs_difference_deg"].get<double>() ==
+        doctest::Approx(5).epsilon(0.001));
+  CHECK(shifted["pose"]["run_counts"]["reported_pose"]["pose_Rx"]["mean_abs_difference_deg"].get<double>() < 1e-3);
+  const FramesTable a = ReadFramesCsv(dir + "/same/frames.csv"), b = ReadFramesCsv(dir + "/shifted/frames.csv");
+  REQUIRE(a.values.size() == b.values.size());
+  size_t differing = 0;
+  for (size_t c = 0; c < a.values.size(); ++c)
+    for (size_t f = 0; f < a.values[c].size(); ++f)
+      differing += a.values[c][f] == b.values[c][f] || (std::isnan(a.values[c][f]) && std::isnan(b.values[c][f])) ? 0 : 1;
+  CHECK(differing == 0);
+  // A pose value that is not a number: the file is refused, naming the line.
+  CopyEditingPoseRy(dir + "/first/frames.csv", dir + "/bad.csv",
+                    [](size_t row, const std::string& value) { return row == 3 ? std::string("abc") : value; });
+  ExpectOneLineError("measure '" + dir + "/bad.csv'" + options + " --out '" + dir + "/bad'", kData,
+                     "bad.csv' line 5: pose_Ry is not a finite number");
 }
 
 TEST_CASE("pose options: bad values, options of a step that is off, a scheme without a 3-D model") {

@@ -2,10 +2,14 @@
 
 #include <doctest/doctest.h>
 
+#include <cmath>
+
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "framework/errors.h"
+#include "framework/head_pose_fitter.h"
+#include "framework/synthetic_face_3d.h"
 #include "tests/support/test_support.h"
 
 using namespace hemiface;
@@ -101,4 +105,52 @@ TEST_CASE("frames without a face or an image give no value; bad options are usag
   LandmarkScheme lopsided = LandmarkScheme::IBug68();
   lopsided.reference_shape(54, 0) += 0.1;
   CHECK_THROWS_AS(CreateTextureReflection({}, lopsided), Error);
+}
+
+// The pose mask: triangles of a synthetic face of the 3-D model, fitted by the pose step.
+TEST_CASE("with the pose step, the parts that turn away are left out, on either side alike") {
+  const FaceModel3d& model = BuiltinFaceModel3d();
+  const Camera camera = Camera::ForImage(640, 480);
+  HeadPoseFitter fitter(model, HeadPoseFitOptions());
+  const SymmetricScene scene = MakeSymmetricScene();
+  TextureReflectionOptions options;
+  options.pose_masked = true;
+  auto measure = CreateTextureReflection(options, LandmarkScheme::IBug68());
+  REQUIRE(measure->ColumnNames().back() == "texture_pairs_used");
+  Frame frame;
+  frame.image = scene.image;
+  // The scene's image and landmarks, with the pose of a synthetic face turned `yaw_deg`.
+  auto at_yaw = [&](double yaw_deg) {
+    SyntheticFace3d face;
+    face.position_mm = Eigen::Vector3d(0, 0, 600);
+    face.euler = Eigen::Vector3d(0, yaw_deg * 3.14159265358979 / 180, 0);
+    PoseFitState state;
+    TrackResult track;
+    track.success = true;
+    track.landmarks = Landmarks::AllVisible(scene.landmarks);
+    track.pose = fitter.Fit(ProjectSyntheticFace3d(model, face, camera), camera, &state);
+    REQUIRE(track.pose->success);
+    const MeasureResult result = measure->Compute(frame, track);
+    REQUIRE(result.valid);
+    return result;
+  };
+  const double frontal = at_yaw(0).values.back(), right = at_yaw(30).values.back(), left = at_yaw(-30).values.back();
+  MESSAGE("mirror pairs compared: " << frontal << " frontal, " << right << " at 30 deg, " << left << " at -30 deg");
+  CHECK(frontal > 0.7);
+  CHECK(right < frontal - 0.1);
+  CHECK(right == doctest::Approx(left).epsilon(0.1));
+  CHECK(std::isfinite(at_yaw(30).values[6]));  // the nose is still compared
+  CHECK(at_yaw(0).values[0] < 1.0);            // the symmetric scene stays symmetric
+  // No pose, or a frame the pose stage excluded: no value, with the pose's reason.
+  TrackResult track;
+  track.success = true;
+  track.landmarks = Landmarks::AllVisible(scene.landmarks);
+  CHECK(measure->Compute(frame, track).message == "no head pose");
+  track.pose = HeadPose();
+  track.pose->success = true;
+  track.pose->excluded = true;
+  track.pose->message = "head turned 38 deg, limit 35 deg";
+  CHECK(measure->Compute(frame, track).message == "head turned 38 deg, limit 35 deg");
+  options.max_surface_angle_deg = 95;
+  CHECK_THROWS_AS(CreateTextureReflection(options, LandmarkScheme::IBug68()), Error);
 }
