@@ -17,6 +17,12 @@ hemiface_add_executable(
 )
 
 hemiface_add_executable(
+  NAME hemiface_phantom3d_bench
+  SRCS machine.cc phantom3d_bench.cc
+  LINK hemiface_backends
+)
+
+hemiface_add_executable(
   NAME hemiface_stage_bench
   SRCS stage_bench.cc
   LINK hemiface_backends hemiface_measures

@@ -8,23 +8,36 @@ add_custom_command(
           -P ${PROJECT_SOURCE_DIR}/cmake/embed_file.cmake
   DEPENDS ${face3d_source} ${PROJECT_SOURCE_DIR}/cmake/embed_file.cmake
   COMMENT "Embedding the 3-D face model")
+# The face mesh of the 3-D phantoms (framework/data/face3d_mesh.txt), embedded the same way.
+set(face_mesh_source ${CMAKE_CURRENT_SOURCE_DIR}/data/face3d_mesh.txt)
+set(face_mesh_embedded ${CMAKE_CURRENT_BINARY_DIR}/face3d_mesh_embedded.cc)
+add_custom_command(
+  OUTPUT ${face_mesh_embedded}
+  COMMAND ${CMAKE_COMMAND} -DINPUT=${face_mesh_source} -DOUTPUT=${face_mesh_embedded} -DSYMBOL=kFace3dMesh
+          -P ${PROJECT_SOURCE_DIR}/cmake/embed_file.cmake
+  DEPENDS ${face_mesh_source} ${PROJECT_SOURCE_DIR}/cmake/embed_file.cmake
+  COMMENT "Embedding the 3-D face mesh")
 
 hemiface_add_library(
   NAME hemiface_framework
   SRCS
     ${face3d_embedded}
+    ${face_mesh_embedded}
     agreement.cc
     csv.cc
+    face_mesh_3d.cc
     face_model_3d.cc
     file_hash.cc
     frames_csv.cc
     head_pose.cc
     head_pose_fitter.cc
     head_pose_stage.cc
+    mesh_renderer.cc
     synthetic_face_3d.cc
     keyframes.cc
     landmark_scheme.cc
     phantom.cc
+    phantom_3d.cc
     piecewise_affine.cc
     pipeline.cc
     procrustes.cc

@@ -28,6 +28,11 @@ struct Camera {
   // OpenFace's default for a camera of unknown focal length: fx = fy = 500 * width / 640,
   // principal point at the image centre; `focal_length_px` > 0 overrides fx = fy.
   static Camera ForImage(int width, int height, double focal_length_px = 0);
+
+  // The pixel a camera-frame point (mm, z > 0) projects to.
+  Eigen::Vector2d Project(const Eigen::Vector3d& point) const {
+    return Eigen::Vector2d(fx * point.x() / point.z() + cx, fy * point.y() / point.z() + cy);
+  }
 };
 
 struct HeadPose {

@@ -73,6 +73,35 @@ def vertex_normals(vertices, faces):
     return [unit(n) if dot(n, n) > 0 else n for n in normals]
 
 
+def section_axes(neutral, i):
+    """Jaw landmark i's contour tangent and outward direction (unit, in the x-y plane)."""
+    prev, nxt = neutral[max(i - 1, 0)], neutral[min(i + 1, 16)]
+    tangent = unit([nxt[0] - prev[0], nxt[1] - prev[1], 0.0])
+    outward = [tangent[1], -tangent[0], 0.0]
+    centre = [sum(p[0] for p in neutral) / 68, sum(p[1] for p in neutral) / 68]
+    p = neutral[i]
+    if outward[0] * (p[0] - centre[0]) + outward[1] * (p[1] - centre[1]) < 0:
+        outward = [-outward[0], -outward[1], 0.0]
+    return tangent, outward
+
+
+def section_vertices(mesh, normals, neutral, i):
+    """Jaw landmark i's cross-section: the mesh vertices of a band BAND cm wide across the
+    contour, at most INWARD cm inside it, whose normals turn at most MAX_TURN degrees from the
+    outward direction."""
+    tangent, outward = section_axes(neutral, i)
+    p = neutral[i]
+    chosen = []
+    for v, (q, n) in enumerate(zip(mesh, normals)):
+        if abs(dot(sub(q, p), tangent)) > BAND or dot(sub(q, p), outward) < -INWARD:
+            continue
+        along = dot(n, outward)
+        if along <= 0 or abs(math.degrees(math.atan2(n[2], along))) > MAX_TURN:
+            continue
+        chosen.append(v)
+    return chosen
+
+
 def fit_circle(points):
     """Least-squares (Kasa) circle through 2-D points: centre a, b, radius, RMS distance."""
     # Normal equations of a^2 + b^2 + D a + E b + F = 0 in (D, E, F).
@@ -128,27 +157,15 @@ def main():
 
     mesh, faces = read_mesh(os.path.join(args.face3d, "face_mesh.obj"))
     normals = vertex_normals(mesh, faces)
-    centre = [sum(p[0] for p in neutral) / 68, sum(p[1] for p in neutral) / 68]
 
     # Each jaw landmark's cross-section: the mesh vertices of a band BAND cm wide across the
     # contour, at most INWARD cm inside it, whose normals turn at most MAX_TURN degrees from
     # the outward direction, fitted by a circle in the plane of the outward direction and z.
     contour = []  # (landmark, tangent, outward, centre, radius, rms, count)
     for i in JAW:
-        prev, nxt = neutral[max(i - 1, 0)], neutral[min(i + 1, 16)]
-        tangent = unit([nxt[0] - prev[0], nxt[1] - prev[1], 0.0])
-        outward = [tangent[1], -tangent[0], 0.0]
+        tangent, outward = section_axes(neutral, i)
         p = neutral[i]
-        if outward[0] * (p[0] - centre[0]) + outward[1] * (p[1] - centre[1]) < 0:
-            outward = [-outward[0], -outward[1], 0.0]
-        section = []
-        for q, n in zip(mesh, normals):
-            if abs(dot(sub(q, p), tangent)) > BAND or dot(sub(q, p), outward) < -INWARD:
-                continue
-            along = dot(n, outward)
-            if along <= 0 or abs(math.degrees(math.atan2(n[2], along))) > MAX_TURN:
-                continue
-            section.append((dot(sub(q, p), outward), q[2] - p[2]))
+        section = [(dot(sub(mesh[v], p), outward), mesh[v][2] - p[2]) for v in section_vertices(mesh, normals, neutral, i)]
         a0, b0, radius, rms = fit_circle(section)
         centre3 = [p[k] + a0 * outward[k] for k in range(3)]
         centre3[2] = p[2] + b0
