@@ -17,6 +17,7 @@
 #include "framework/file_hash.h"
 #include "framework/frames_csv.h"
 #include "framework/phantom.h"
+#include "framework/phantom_3d.h"
 #include "framework/pts_io.h"
 #include "framework/time_format.h"
 #include "framework/version.h"
@@ -29,7 +30,7 @@ constexpr const char* kDefaultImage = "/usr/share/matplotlib/mpl-data/sample_dat
 constexpr const char* kOutputFiles[] = {"video.avi", "landmarks.csv", "truth.csv", "phantom.json"};
 
 struct Settings {
-  std::string script, image, landmarks, out;
+  std::string script, image, landmarks, out, render = "auto", face3d;
   bool no_symmetrise = false, overwrite = false;
 };
 
@@ -41,6 +42,8 @@ po::options_description PhantomOptions(Settings* s) {
       ("image", po::value(&s->image)->default_value(kDefaultImage), "photo of a face, neutral and frontal")
       ("landmarks", po::value(&s->landmarks), "the photo's neutral landmarks (.pts, 68 points; default: the dlib tracker's)")
       ("no-symmetrise", po::bool_switch(&s->no_symmetrise), "keep the photo's own asymmetry in the neutral face (default: warp it to its nearest symmetric shape)")
+      ("render", po::value(&s->render)->default_value(s->render), "2d: warp the photo; 3d: a 3-D head that turns (without --script: the built-in 3-D script); auto: 3d for scripts with turn or blend")
+      ("face3d", po::value(&s->face3d), "3-D: a face3d folder (ICT-FaceKit), for all 57 of its blendshapes (built in: the 11 the pose step fits)")
       ("out,o", po::value(&s->out), "output folder (required): video.avi, landmarks.csv, truth.csv, phantom.json")
       ("overwrite", po::bool_switch(&s->overwrite), "replace a phantom already in the output folder");
   return options;
@@ -89,11 +92,28 @@ nlohmann::json PointsToJson(const Points& points) {
   return j;
 }
 
+// One phantom frame, from either renderer.
+struct PhantomFrame {
+  cv::Mat image;
+  Points landmarks;
+  double injected = 0;
+  bool has_pose = false;  // 3-D: the pose below is the truth
+  Eigen::Vector3d translation_mm = Eigen::Vector3d::Zero(), euler = Eigen::Vector3d::Zero();
+};
+
 nlohmann::json SegmentsToJson(const PhantomScript& script) {
   nlohmann::json j = nlohmann::json::array();
   for (const PhantomSegment& s : script.segments)
-    j.push_back({{"line", s.line}, {"seconds", s.duration_s}, {"expression", ToString(s.expression)}, {"side", ToString(s.side)},
-                 {"amount", s.amount}, {"dx", s.dx}, {"dy", s.dy}});
+  {
+    nlohmann::json segment = {{"line", s.line},         {"seconds", s.duration_s}, {"expression", ToString(s.expression)},
+                              {"side", ToString(s.side)}, {"amount", s.amount},      {"dx", s.dx},
+                              {"dy", s.dy}};
+    const char* angles[3] = {"pitch", "yaw", "roll"};
+    for (int axis = 0; axis < 3; ++axis)
+      if (s.turn_given[static_cast<size_t>(axis)]) segment[angles[axis]] = s.turn_deg(axis);
+    for (const auto& [name, weight] : s.blend) segment["blend"][name] = weight;
+    j.push_back(segment);
+  }
   return j;
 }
 
@@ -105,21 +125,34 @@ int RunPhantom(const std::vector<std::string>& args) {
   po::variables_map vm;
   ParseStrict("phantom", args, options, po::positional_options_description(), &vm);
   if (vm.count("help")) {
-    std::cout << "usage: hemiface phantom [--script FILE] [--image FILE] [--landmarks FILE.pts] --out DIR [--overwrite]\n\n"
-                 "Warps a face photo into a video of scripted expressions with known, injected asymmetry.\n"
+    std::cout << "usage: hemiface phantom [--script FILE] [--render auto|2d|3d] [--image FILE] [--landmarks FILE.pts] --out DIR\n"
+                 "                        [--overwrite]\n\n"
+                 "Turns a face photo into a video of scripted expressions with known, injected asymmetry: a 2-D\n"
+                 "warp of the photo, or (--render 3d, or a script with turn or blend) a 3-D head that turns.\n"
                  "Writes DIR/video.avi, its ground-truth landmarks DIR/landmarks.csv (frames.csv format, for\n"
                  "'hemiface measure DIR/video.avi --tracker replay --landmarks DIR/landmarks.csv'), the injected\n"
                  "asymmetry per frame DIR/truth.csv, and the settings DIR/phantom.json.\n"
               << options << "\nThe default script (the format is described in README.md, 'Validation phantoms'):\n\n"
-              << kDefaultPhantomScript;
+              << kDefaultPhantomScript << "\nThe default 3-D script (--render 3d):\n\n" << kDefault3dPhantomScript;
     return 0;
   }
   if (s.out.empty()) throw Error(ErrorKind::kUsage, "missing --out DIR (see 'hemiface phantom --help')");
 
   // Validate and read everything before touching the output folder.
-  std::string script_text = kDefaultPhantomScript;
+  if (s.render != "auto" && s.render != "2d" && s.render != "3d")
+    throw Error(ErrorKind::kUsage, "--render: expected auto, 2d or 3d, got '" + s.render + "'");
+  std::string script_text = s.render == "3d" ? kDefault3dPhantomScript : kDefaultPhantomScript;
+  const std::string script_name = s.script.empty() ? (s.render == "3d" ? "default 3-D script" : "default script") : s.script;
   const PhantomScript script =
-      s.script.empty() ? ParsePhantomScript(script_text, "default script") : ReadPhantomScript(s.script, &script_text);
+      s.script.empty() ? ParsePhantomScript(script_text, script_name) : ReadPhantomScript(s.script, &script_text);
+  const bool three_d = s.render == "3d" || (s.render == "auto" && script.Is3d());
+  if (s.render == "2d" && script.Is3d())
+    throw Error(ErrorKind::kUsage, "'" + script_name + "' turns the head or uses blendshapes, which needs --render 3d");
+  if (!three_d && !s.face3d.empty()) throw Error(ErrorKind::kUsage, "--face3d is for 3-D phantoms (--render 3d)");
+  if (three_d && s.no_symmetrise) throw Error(ErrorKind::kUsage, "--no-symmetrise is for 2-D phantoms");
+  FaceMesh3d mesh = BuiltinFaceMesh3d();
+  if (!s.face3d.empty()) AddFace3dExpressions(s.face3d, &mesh);
+  if (three_d) CheckPhantom3dScript(script, mesh, script_name);
   const cv::Mat image = ReadImage(s.image);
   nlohmann::json photo_source;
   Points photo_landmarks;
@@ -131,9 +164,32 @@ int RunPhantom(const std::vector<std::string>& args) {
   }
   PhantomRendererOptions renderer_options;
   renderer_options.symmetrise = !s.no_symmetrise;
-  const PhantomRenderer renderer(image, photo_landmarks, renderer_options);
   const int64_t frames = script.FrameCount();
-  for (int64_t k = 0; k < frames; ++k) renderer.CheckUnfolded(PhantomStateAt(script, k));
+  std::unique_ptr<PhantomRenderer> flat;
+  std::unique_ptr<Phantom3dRenderer> solid;
+  if (three_d) {
+    solid = std::make_unique<Phantom3dRenderer>(image, photo_landmarks, mesh, BuiltinFaceModel3d());
+  } else {
+    flat = std::make_unique<PhantomRenderer>(image, photo_landmarks, renderer_options);
+    for (int64_t k = 0; k < frames; ++k) flat->CheckUnfolded(PhantomStateAt(script, k));
+  }
+  auto render = [&](const PhantomState& state) {
+    PhantomFrame frame;
+    if (solid) {
+      Phantom3dFrame f = RenderPhantom3dState(*solid, mesh, state);
+      frame.image = std::move(f.image);
+      frame.landmarks = std::move(f.landmarks);
+      frame.injected = f.injected_asymmetry;
+      frame.has_pose = true;
+      frame.translation_mm = f.translation_mm;
+      frame.euler = f.euler;
+    } else {
+      frame.image = flat->Render(state);
+      frame.landmarks = flat->Landmarks(state);
+      frame.injected = flat->InjectedAsymmetry(state);
+    }
+    return frame;
+  };
 
   std::error_code ec;
   fs::create_directories(s.out, ec);
@@ -148,25 +204,40 @@ int RunPhantom(const std::vector<std::string>& args) {
 
   nlohmann::json video;
   cv::VideoWriter writer = OpenVideo(in_out("video.avi"), script.fps, image.size(), &video);
-  FramesCsvWriter landmarks_csv(in_out("landmarks.csv"), 68, {});
+  // 3-D: the true pose in landmarks.csv, with OpenFace's names (so a replay compares it).
+  const std::vector<std::string> pose_columns = {"pose_success", "pose_Tx", "pose_Ty", "pose_Tz", "pose_Rx", "pose_Ry", "pose_Rz"};
+  FramesCsvWriter landmarks_csv(in_out("landmarks.csv"), 68,
+                                three_d ? std::vector<std::vector<std::string>>{pose_columns} : std::vector<std::vector<std::string>>{});
   std::ofstream truth(in_out("truth.csv"));
   if (!truth) throw Error(ErrorKind::kOutput, "cannot create '" + in_out("truth.csv") + "'");
-  truth << "frame,timestamp,segment,expression,side,amount_left,amount_right,pan_x,pan_y,injected_asym\n";
-  char row[256];
+  truth << "frame,timestamp,segment,expression,side,amount_left,amount_right,pan_x,pan_y,"
+        << (three_d ? "pitch_deg,yaw_deg,roll_deg," : "") << "injected_asym\n";
+  char row[320];
   for (int64_t k = 0; k < frames; ++k) {
     const PhantomState state = PhantomStateAt(script, k);
-    writer.write(renderer.Render(state));
+    const PhantomFrame rendered = render(state);
+    writer.write(rendered.image);
     Frame frame;
     frame.index = k;
     frame.timestamp_s = state.timestamp_s;
     TrackResult track;
     track.success = true;
     track.confidence = 1.0;
-    track.landmarks = Landmarks::AllVisible(renderer.Landmarks(state));
-    landmarks_csv.Consume(frame, track, {});
-    std::snprintf(row, sizeof(row), "%lld,%.6f,%d,%s,%s,%.6f,%.6f,%.4f,%.4f,%.9g\n", static_cast<long long>(k),
-                  state.timestamp_s, state.segment, ToString(state.expression), ToString(state.side), state.amount_left,
-                  state.amount_right, state.pan.x(), state.pan.y(), renderer.InjectedAsymmetry(state));
+    track.landmarks = Landmarks::AllVisible(rendered.landmarks);
+    std::vector<MeasureResult> pose(three_d ? 1 : 0);
+    if (three_d) {
+      pose[0].valid = true;
+      pose[0].values = {1, rendered.translation_mm.x(), rendered.translation_mm.y(), rendered.translation_mm.z(),
+                        rendered.euler.x(), rendered.euler.y(), rendered.euler.z()};
+    }
+    landmarks_csv.Consume(frame, track, pose);
+    int n = std::snprintf(row, sizeof(row), "%lld,%.6f,%d,%s,%s,%.6f,%.6f,%.4f,%.4f,", static_cast<long long>(k),
+                          state.timestamp_s, state.segment, ToString(state.expression), ToString(state.side),
+                          state.amount_left, state.amount_right, state.pan.x(), state.pan.y());
+    if (three_d)
+      n += std::snprintf(row + n, sizeof(row) - static_cast<size_t>(n), "%.4f,%.4f,%.4f,", state.euler_deg.x(),
+                         state.euler_deg.y(), state.euler_deg.z());
+    std::snprintf(row + n, sizeof(row) - static_cast<size_t>(n), "%.9g\n", rendered.injected);
     truth << row;
   }
   writer.release();
@@ -188,12 +259,24 @@ int RunPhantom(const std::vector<std::string>& args) {
   settings["image"] = {{"path", s.image}, {"sha256", Sha256OfFile(s.image)}, {"width", image.cols}, {"height", image.rows}};
   settings["photo_landmarks"] = photo_source;
   settings["photo_landmarks"]["points"] = PointsToJson(photo_landmarks);
-  settings["neutral"] = {{"symmetrised", renderer_options.symmetrise}, {"points", PointsToJson(renderer.neutral())}};
-  settings["model"] = renderer_options.model.ToJson();
-  settings["injected_asym"] =
-      "RMS over the iBUG 68 mirror pairs (l, r) and midline points (m, m) of |d_l - Reflect(d_r)| / 2, divided by the "
-      "neutral inter-ocular distance |p45 - p36|; d = displacement from neutral excluding the pan, Reflect negates the "
-      "component along the eye line";
+  settings["render"] = three_d ? "3d" : "2d";
+  if (three_d) {
+    settings["renderer"] = solid->Describe();
+    settings["blendshapes"] = {{"smile", "mouthSmile_L/_R"}, {"brow", "browInnerUp_L/_R + browOuterUp_L/_R"},
+                               {"eye_close", "eyeBlink_L/_R"}, {"mouth_pull", "mouthStretch_L/_R"},
+                               {"available", mesh.expressions.size()}, {"face3d", s.face3d}};
+    settings["injected_asym"] =
+        "RMS over the iBUG 68 mirror pairs (l, r) and midline points (m, m) of |d_l - Reflect(d_r)| / 2, divided by the "
+        "neutral inter-ocular distance |p45 - p36|; d = the blendshapes' displacement of the landmark vertices in the "
+        "head frame seen from the front (x, y), pose excluded; Reflect negates x";
+  } else {
+    settings["neutral"] = {{"symmetrised", renderer_options.symmetrise}, {"points", PointsToJson(flat->neutral())}};
+    settings["model"] = renderer_options.model.ToJson();
+    settings["injected_asym"] =
+        "RMS over the iBUG 68 mirror pairs (l, r) and midline points (m, m) of |d_l - Reflect(d_r)| / 2, divided by the "
+        "neutral inter-ocular distance |p45 - p36|; d = displacement from neutral excluding the pan, Reflect negates the "
+        "component along the eye line";
+  }
   settings["fps"] = script.fps;
   settings["frames"] = frames;
   settings["duration_s"] = script.DurationSeconds();

@@ -20,12 +20,14 @@ constexpr double kPi = 3.14159265358979323846;
 // up to rounding; this tolerance puts such a frame into the segment that starts there.
 constexpr double kTimeTolerance = 1e-9;
 constexpr double kMaxPhantomFrames = 1e8;
+constexpr double kMaxTurnDeg = 60;  // beyond it the face mesh would show its edges
 
 const std::map<std::string, PhantomExpression>& Expressions() {
   static const std::map<std::string, PhantomExpression> expressions = {
       {"brow", PhantomExpression::kBrow},         {"eye_close", PhantomExpression::kEyeClose},
       {"neutral", PhantomExpression::kNeutral},   {"pan", PhantomExpression::kPan},
-      {"mouth_pull", PhantomExpression::kMouthPull}, {"smile", PhantomExpression::kSmile}};
+      {"mouth_pull", PhantomExpression::kMouthPull}, {"smile", PhantomExpression::kSmile},
+      {"turn", PhantomExpression::kTurn},         {"blend", PhantomExpression::kBlend}};
   return expressions;
 }
 
@@ -40,6 +42,8 @@ std::vector<std::string> KeysOf(PhantomExpression expression) {
   switch (expression) {
     case PhantomExpression::kNeutral: return {};
     case PhantomExpression::kPan: return {"dx", "dy"};
+    case PhantomExpression::kTurn: return {"pitch", "roll", "yaw"};
+    case PhantomExpression::kBlend: return {};  // blendshape names, checked by the 3-D renderer
     default: return {"amount", "side"};
   }
 }
@@ -107,8 +111,16 @@ PhantomSegment ParseSegment(const std::vector<std::string>& tokens, const LinePa
     const size_t eq = token.find('=');
     if (eq == std::string::npos || eq == 0) parser.Fail("expected KEY=VALUE, got '" + token + "'");
     const std::string key = token.substr(0, eq), value = token.substr(eq + 1);
-    if (key != "side" && key != "amount" && key != "dx" && key != "dy")
-      parser.Fail("unknown key '" + key + "'; known: amount, dx, dy, side");
+    if (segment.expression == PhantomExpression::kBlend) {
+      for (const auto& [name, unused] : segment.blend)
+        if (name == key) parser.Fail("blendshape '" + key + "' given twice");
+      const double weight = parser.Number(key, value, Bound::kNonNegative);
+      if (weight > 1) parser.Fail("blendshape weight " + key + " must be in [0, 1], got '" + value + "'");
+      segment.blend.emplace_back(key, weight);
+      continue;
+    }
+    if (key != "side" && key != "amount" && key != "dx" && key != "dy" && key != "yaw" && key != "pitch" && key != "roll")
+      parser.Fail("unknown key '" + key + "'; known: amount, dx, dy, pitch, roll, side, yaw");
     if (std::find(allowed.begin(), allowed.end(), key) == allowed.end())
       parser.Fail("key '" + key + "' does not apply to " + tokens[1] + " (" + tokens[1] + " takes " +
                   (allowed.empty() ? std::string("no keys") : Join(allowed)) + ")");
@@ -125,10 +137,19 @@ PhantomSegment ParseSegment(const std::vector<std::string>& tokens, const LinePa
       // would pass the lower lid, whatever the face.
       if (segment.expression == PhantomExpression::kEyeClose && segment.amount > 1)
         parser.Fail("eye_close amount must be <= 1 (the model's fullest closure), got '" + value + "'");
-    } else {
+    } else if (key == "dx" || key == "dy") {
       (key == "dx" ? segment.dx : segment.dy) = parser.Number(key, value, Bound::kAny);
+    } else {
+      const int axis = key == "pitch" ? 0 : key == "yaw" ? 1 : 2;
+      segment.turn_deg(axis) = parser.Number(key, value, Bound::kAny);
+      if (std::abs(segment.turn_deg(axis)) > kMaxTurnDeg)
+        parser.Fail(key + " must be within +-" + std::to_string(static_cast<int>(kMaxTurnDeg)) + " degrees, got '" + value + "'");
+      segment.turn_given[static_cast<size_t>(axis)] = true;
     }
   }
+  if (segment.expression == PhantomExpression::kBlend && segment.blend.empty())
+    parser.Fail("blend needs at least one NAME=W");
+  if (segment.expression == PhantomExpression::kTurn && seen.empty()) parser.Fail("turn needs yaw=, pitch= or roll=");
   return segment;
 }
 
@@ -158,6 +179,8 @@ const char* ToString(PhantomExpression expression) {
     case PhantomExpression::kEyeClose: return "eye_close";
     case PhantomExpression::kMouthPull: return "mouth_pull";
     case PhantomExpression::kPan: return "pan";
+    case PhantomExpression::kTurn: return "turn";
+    case PhantomExpression::kBlend: return "blend";
   }
   return "?";
 }
@@ -183,10 +206,36 @@ const char* const kDefaultPhantomScript =
     "2.0 eye_close side=right amount=1\n"
     "3.0 pan dx=60 dy=0\n";
 
+const char* const kDefault3dPhantomScript =
+    "# hemiface phantom default 3-D script: the head turns; one-sided expressions at 0 and 20 deg of yaw.\n"
+    "fps 25\n"
+    "# SECONDS turn [yaw=DEG] [pitch=DEG] [roll=DEG]   (pose_Ry, pose_Rx, pose_Rz; kept after the segment)\n"
+    "1.0 neutral\n"
+    "2.0 turn yaw=30\n"
+    "2.0 turn yaw=-30\n"
+    "2.0 turn yaw=0\n"
+    "1.5 turn pitch=15\n"
+    "1.5 turn pitch=-15\n"
+    "1.0 turn pitch=0\n"
+    "2.0 smile side=left amount=1\n"
+    "2.0 brow side=right amount=1\n"
+    "1.0 turn yaw=20\n"
+    "2.0 smile side=left amount=1\n"
+    "2.0 brow side=right amount=1\n"
+    "1.0 turn yaw=-20\n"
+    "2.0 eye_close side=left amount=1\n"
+    "1.0 turn yaw=0\n";
+
 double PhantomScript::DurationSeconds() const {
   double total = 0;
   for (const PhantomSegment& s : segments) total += s.duration_s;
   return total;
+}
+
+bool PhantomScript::Is3d() const {
+  for (const PhantomSegment& s : segments)
+    if (s.expression == PhantomExpression::kTurn || s.expression == PhantomExpression::kBlend) return true;
+  return false;
 }
 
 int64_t PhantomScript::FrameCount() const {
@@ -258,10 +307,16 @@ PhantomState PhantomStateAt(const PhantomScript& script, int64_t frame) {
       state.segment = static_cast<int>(i);
       state.expression = s.expression;
       state.side = s.side;
+      const double ramp = std::sin(kPi * progress);
       if (s.expression == PhantomExpression::kPan) {
         state.pan += progress * Eigen::Vector2d(s.dx, s.dy);
+      } else if (s.expression == PhantomExpression::kTurn) {
+        for (int axis = 0; axis < 3; ++axis)
+          if (s.turn_given[static_cast<size_t>(axis)])
+            state.euler_deg(axis) += progress * (s.turn_deg(axis) - state.euler_deg(axis));
+      } else if (s.expression == PhantomExpression::kBlend) {
+        for (const auto& [name, weight] : s.blend) state.blend.emplace_back(name, weight * ramp * ramp);
       } else if (s.expression != PhantomExpression::kNeutral) {
-        const double ramp = std::sin(kPi * progress);
         const double amount = s.amount * ramp * ramp;
         if (s.side != PhantomSide::kRight) state.amount_left = amount;
         if (s.side != PhantomSide::kLeft) state.amount_right = amount;
@@ -269,6 +324,9 @@ PhantomState PhantomStateAt(const PhantomScript& script, int64_t frame) {
       return state;
     }
     if (s.expression == PhantomExpression::kPan) state.pan += Eigen::Vector2d(s.dx, s.dy);
+    if (s.expression == PhantomExpression::kTurn)
+      for (int axis = 0; axis < 3; ++axis)
+        if (s.turn_given[static_cast<size_t>(axis)]) state.euler_deg(axis) = s.turn_deg(axis);
     start = end;
   }
   return state;
@@ -346,6 +404,8 @@ Points PhantomDisplacement(const Points& neutral, PhantomExpression expression, 
         break;
       case PhantomExpression::kNeutral:
       case PhantomExpression::kPan:
+      case PhantomExpression::kTurn:
+      case PhantomExpression::kBlend:
         break;
     }
   }

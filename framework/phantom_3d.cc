@@ -166,9 +166,10 @@ Phantom3dRenderer::Phantom3dRenderer(cv::Mat photo, Points photo_landmarks, cons
   warp_triangles_ = DelaunayTriangles(warp_source_);
 }
 
-Points3 Phantom3dRenderer::Place(const Points3& shape, const Eigen::Vector3d& euler, Eigen::Matrix3d* rotation) const {
-  *rotation = RayFromCamera(head_position_) * RotationXYZ(euler);
-  return ToCamera(shape, *rotation, head_position_ - *rotation * centroid_);
+Points3 Phantom3dRenderer::Place(const Points3& shape, const Eigen::Vector3d& position, const Eigen::Vector3d& euler,
+                                 Eigen::Matrix3d* rotation) const {
+  *rotation = RayFromCamera(position) * RotationXYZ(euler);
+  return ToCamera(shape, *rotation, position - *rotation * centroid_);
 }
 
 Points Phantom3dRenderer::TrackerLandmarks(const Points3& camera_points, const Eigen::Matrix3d& rotation) const {
@@ -202,11 +203,15 @@ Points Phantom3dRenderer::TrackerLandmarks(const Points3& camera_points, const E
   return landmarks;
 }
 
-Phantom3dFrame Phantom3dRenderer::Render(const Eigen::Vector3d& euler, const Eigen::VectorXd& weights) const {
+Phantom3dFrame Phantom3dRenderer::Render(const Eigen::Vector3d& euler, const Eigen::VectorXd& weights,
+                                         const Eigen::Vector2d& pan_px) const {
   Phantom3dFrame frame;
   const Points3 shape = mesh_.Shape(weights, base_);
+  Eigen::Vector3d position = head_position_;
+  position.x() += pan_px.x() * position.z() / camera_.fx;
+  position.y() += pan_px.y() * position.z() / camera_.fy;
   Eigen::Matrix3d rotation;
-  const Points3 camera_points = Place(shape, euler, &rotation);
+  const Points3 camera_points = Place(shape, position, euler, &rotation);
   const MeshRaster raster = RasteriseMesh(camera_points, mesh_.triangles, camera_, photo_.size());
   const Points frame_px = ProjectPoints(camera_, camera_points);
 
@@ -233,7 +238,7 @@ Phantom3dFrame Phantom3dRenderer::Render(const Eigen::Vector3d& euler, const Eig
   frame.face_mask = raster.triangle >= 0;
 
   frame.landmarks = TrackerLandmarks(camera_points, rotation);
-  frame.translation_mm = head_position_;
+  frame.translation_mm = position;
   frame.euler = euler;
   Points displacement(kPoints, 2);
   for (int i = 0; i < kPoints; ++i) {
@@ -244,6 +249,52 @@ Phantom3dFrame Phantom3dRenderer::Render(const Eigen::Vector3d& euler, const Eig
   }
   frame.injected_asymmetry = InjectedAsymmetry(scheme_, base_front_, displacement);
   return frame;
+}
+
+Eigen::VectorXd Phantom3dWeights(const PhantomState& state, const FaceMesh3d& mesh) {
+  Eigen::VectorXd weights = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(mesh.expressions.size()));
+  auto add = [&](const std::string& name, double weight) {
+    const int k = mesh.ExpressionIndex(name);
+    if (k >= 0) weights(k) += weight;
+  };
+  std::vector<std::string> stems;
+  switch (state.expression) {
+    case PhantomExpression::kSmile: stems = {"mouthSmile"}; break;
+    case PhantomExpression::kBrow: stems = {"browInnerUp", "browOuterUp"}; break;
+    case PhantomExpression::kEyeClose: stems = {"eyeBlink"}; break;
+    case PhantomExpression::kMouthPull: stems = {"mouthStretch"}; break;
+    default: break;
+  }
+  for (const std::string& stem : stems) {
+    add(stem + "_L", state.amount_left);
+    add(stem + "_R", state.amount_right);
+  }
+  for (const auto& [name, weight] : state.blend) add(name, weight);
+  return weights;
+}
+
+void CheckPhantom3dScript(const PhantomScript& script, const FaceMesh3d& mesh, const std::string& source_name) {
+  for (const PhantomSegment& s : script.segments) {
+    auto fail = [&](const std::string& what) {
+      throw Error(ErrorKind::kData, "'" + source_name + "' line " + std::to_string(s.line) + ": " + what);
+    };
+    for (const auto& [name, weight] : s.blend)
+      if (mesh.ExpressionIndex(name) < 0) {
+        std::string known;
+        for (const MeshExpression& e : mesh.expressions) known += (known.empty() ? "" : ", ") + e.name;
+        fail("unknown blendshape '" + name + "'; the mesh has " + known +
+             (mesh.expressions.size() < 57 ? " (--face3d DIR adds all of ICT-FaceKit's)" : ""));
+      }
+    const bool expression = s.expression == PhantomExpression::kSmile || s.expression == PhantomExpression::kBrow ||
+                            s.expression == PhantomExpression::kEyeClose || s.expression == PhantomExpression::kMouthPull;
+    if (expression && s.amount > 1)
+      fail(std::string(ToString(s.expression)) + " amount must be <= 1 in a 3-D phantom (the blendshape's full weight)");
+  }
+}
+
+Phantom3dFrame RenderPhantom3dState(const Phantom3dRenderer& renderer, const FaceMesh3d& mesh, const PhantomState& state) {
+  constexpr double kRadPerDeg = 3.14159265358979323846 / 180.0;
+  return renderer.Render(state.euler_deg * kRadPerDeg, Phantom3dWeights(state, mesh), state.pan);
 }
 
 nlohmann::json Phantom3dRenderer::Describe() const {

@@ -38,6 +38,7 @@
 #include "framework/head_pose.h"
 #include "framework/landmark_scheme.h"
 #include "framework/landmarks.h"
+#include "framework/phantom.h"
 #include "framework/piecewise_affine.h"
 
 namespace hemiface {
@@ -68,7 +69,9 @@ class Phantom3dRenderer {
 
   // The frame at `euler` (radians, relative to the camera ray) with blendshape `weights`
   // (one per mesh.expressions entry; missing ones 0). Thread safe (const).
-  Phantom3dFrame Render(const Eigen::Vector3d& euler, const Eigen::VectorXd& weights) const;
+  // `pan_px` moves the head across the image by that many pixels at its distance.
+  Phantom3dFrame Render(const Eigen::Vector3d& euler, const Eigen::VectorXd& weights,
+                        const Eigen::Vector2d& pan_px = Eigen::Vector2d::Zero()) const;
 
   // The fit to the photo: pose, residual, share of vertices the photo hides, ...
   nlohmann::json Describe() const;
@@ -77,7 +80,7 @@ class Phantom3dRenderer {
 
  private:
   // The frame's camera-frame vertices for a head-frame shape at `euler`.
-  Points3 Place(const Points3& shape, const Eigen::Vector3d& euler, Eigen::Matrix3d* rotation) const;
+  Points3 Place(const Points3& shape, const Eigen::Vector3d& position, const Eigen::Vector3d& euler, Eigen::Matrix3d* rotation) const;
   Points TrackerLandmarks(const Points3& camera_points, const Eigen::Matrix3d& rotation) const;
 
   cv::Mat photo_;
@@ -98,5 +101,19 @@ class Phantom3dRenderer {
   std::vector<Triangle> warp_triangles_;
   double fit_residual_ = 0, hidden_share_ = 0;
 };
+
+// A script's expressions as the mesh's blendshapes, on the subject's side (_L left, _R
+// right): smile -> mouthSmile, brow -> browInnerUp and browOuterUp, eye_close -> eyeBlink,
+// mouth_pull -> mouthStretch; blend NAME=W -> NAME. One weight per mesh.expressions entry.
+// requires: CheckPhantom3dScript passed for the script of `state`.
+Eigen::VectorXd Phantom3dWeights(const PhantomState& state, const FaceMesh3d& mesh);
+
+// Throws Error(kData) "'SOURCE' line N: ..." for a blendshape the mesh does not have or an
+// amount above 1 (a blendshape's full weight).
+void CheckPhantom3dScript(const PhantomScript& script, const FaceMesh3d& mesh, const std::string& source_name);
+
+// The frame a script's state shows: its angles, blendshapes and pan (the head moved across
+// the image by that many pixels at its distance).
+Phantom3dFrame RenderPhantom3dState(const Phantom3dRenderer& renderer, const FaceMesh3d& mesh, const PhantomState& state);
 
 }  // namespace hemiface

@@ -9,3 +9,4 @@ hemiface_add_test(FOLDER cli UNIT report_command LINK hemiface_framework FIXTURE
 hemiface_add_test(FOLDER cli UNIT eval_command LINK hemiface_framework)
 hemiface_add_test(FOLDER cli UNIT robustness LINK hemiface_framework FIXTURES_REQUIRED demo_video)
 hemiface_add_test(FOLDER cli UNIT pose_step LINK hemiface_framework FIXTURES_REQUIRED demo_video)
+hemiface_add_test(FOLDER cli UNIT phantom_3d_command LINK hemiface_framework)
