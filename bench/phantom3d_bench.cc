@@ -1,4 +1,4 @@
-// hemiface_phantom3d_bench [PHOTO [LANDMARKS.pts]] [--frames N] [--write-frames DIR]
+// hemiface_phantom3d_bench [PHOTO [LANDMARKS.pts]] [--frames N] [--write-frames DIR] [--write-strip FILE.png]
 //
 // The 3-D phantom's renderer (framework/phantom_3d.h) on one photo (default: the Grace Hopper
 // photo of python-matplotlib-data, 512 x 600, with the dlib tracker's landmarks unless a .pts
@@ -7,7 +7,9 @@
 // (a landmark-driven warp, framework/phantom.h) on the same photo in the same run. Prints the
 // machine, frames per second of both and their ratio. --write-frames: PNGs of the frames at
 // yaw 0, 20 and 30 deg (neutral) and a left smile at 20 deg, with the ground-truth landmarks
-// drawn on copies (*_landmarks.png). Asserts nothing.
+// drawn on copies (*_landmarks.png). --write-strip: the photo and the frames at yaw 0, 20 and
+// 30 deg and the left smile at 20 deg, each cropped to the head and 180 px high, side by side
+// (the README's picture, docs/images/phantom3d.png). Asserts nothing.
 
 #include <algorithm>
 #include <chrono>
@@ -50,7 +52,7 @@ Points DlibLandmarks(const cv::Mat& image) {
 
 int main(int argc, char** argv) {
   try {
-    std::string photo_path = "/usr/share/matplotlib/mpl-data/sample_data/grace_hopper.jpg", pts, write_dir;
+    std::string photo_path = "/usr/share/matplotlib/mpl-data/sample_data/grace_hopper.jpg", pts, write_dir, strip_path;
     int frames = 200;
     std::vector<std::string> positional;
     for (int i = 1; i < argc; ++i) {
@@ -59,8 +61,11 @@ int main(int argc, char** argv) {
         frames = std::max(1, std::atoi(argv[++i]));
       } else if (a == "--write-frames" && i + 1 < argc) {
         write_dir = argv[++i];
+      } else if (a == "--write-strip" && i + 1 < argc) {
+        strip_path = argv[++i];
       } else if (!a.empty() && a[0] == '-') {
-        std::cerr << "usage: hemiface_phantom3d_bench [PHOTO [LANDMARKS.pts]] [--frames N] [--write-frames DIR]\n";
+        std::cerr << "usage: hemiface_phantom3d_bench [PHOTO [LANDMARKS.pts]] [--frames N] [--write-frames DIR] "
+                     "[--write-strip FILE.png]\n";
         return 2;
       } else {
         positional.push_back(a);
@@ -123,6 +128,33 @@ int main(int argc, char** argv) {
         cv::imwrite(write_dir + "/" + shot.name + "_landmarks.png", marked);
         std::printf("%s: injected asymmetry %.4f, hidden landmarks %d\n", shot.name, frame.injected_asymmetry, frame.hidden_landmarks);
       }
+    }
+    if (!strip_path.empty()) {
+      // The head's box in the photo, with room for the turn and the hat: 1.6 x the landmarks' width.
+      const double width = landmarks.col(0).maxCoeff() - landmarks.col(0).minCoeff();
+      const Eigen::Vector2d centre(0.5 * (landmarks.col(0).maxCoeff() + landmarks.col(0).minCoeff()),
+                                   0.5 * (landmarks.col(1).maxCoeff() + landmarks.col(1).minCoeff()));
+      const cv::Rect box = cv::Rect(static_cast<int>(centre.x() - 0.8 * width), static_cast<int>(centre.y() - 1.0 * width),
+                                    static_cast<int>(1.6 * width), static_cast<int>(1.8 * width)) &
+                           cv::Rect(0, 0, photo.cols, photo.rows);
+      std::vector<cv::Mat> tiles;
+      auto tile = [&](const cv::Mat& image) {
+        cv::Mat resized;
+        cv::resize(image(box), resized, cv::Size(static_cast<int>(180.0 * box.width / box.height), 180), 0, 0, cv::INTER_AREA);
+        tiles.push_back(resized);
+      };
+      tile(photo);
+      for (const double yaw : {0.0, 20.0, 30.0}) {
+        weights.setZero();
+        tile(renderer.Render(Eigen::Vector3d(0, yaw * kDeg, 0), weights).image);
+      }
+      weights.setZero();
+      weights(smile) = 1;
+      tile(renderer.Render(Eigen::Vector3d(0, 20 * kDeg, 0), weights).image);
+      cv::Mat strip;
+      cv::hconcat(tiles, strip);
+      cv::imwrite(strip_path, strip, {cv::IMWRITE_PNG_COMPRESSION, 9});
+      std::printf("wrote %s: the photo; yaw 0, 20, 30 deg; a left smile at 20 deg\n", strip_path.c_str());
     }
     return 0;
   } catch (const Error& e) {

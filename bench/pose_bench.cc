@@ -1,7 +1,8 @@
 // hemiface_pose_bench MEASURE_DIR [--identity-modes K] [--identity-prior W] [--noise-mm S]
 //     [--expression-sd S] [--expressions all|A,B,...] [--contour-weight W]
 //     [--identity-contour-weight W] [--max-iterations N] [--focal-length PX]
-//     [--contour-radius-scale S] [--truth TRUTH_CSV] [--dump FILE]
+//     [--contour-radius-scale S] [--contour circle|strip] [--strip-softness MM] [--truth TRUTH_CSV]
+//     [--dump FILE]
 //
 // The pose step on a real video's landmarks (the frames.csv and summary.json that `hemiface
 // measure` wrote in MEASURE_DIR): the identity fitted on the first 3 s, as `measure` does,
@@ -120,6 +121,10 @@ int Run(int argc, char** argv) {
       dump = argv[i + 1];
       continue;
     }
+    if (key == "--contour") {
+      options.fit.contour_model = argv[i + 1];
+      continue;
+    }
     if (key == "--identity-modes") options.fit.identity_modes = static_cast<int>(value);
     else if (key == "--noise-mm") options.fit.noise_mm = value;
     else if (key == "--focal-length") options.focal_length_px = value;
@@ -128,6 +133,7 @@ int Run(int argc, char** argv) {
     else if (key == "--contour-weight") options.fit.contour_weight = value;
     else if (key == "--identity-contour-weight") options.fit.identity_contour_weight = value;
     else if (key == "--max-iterations") options.fit.max_iterations = static_cast<int>(value);
+    else if (key == "--strip-softness") options.fit.strip_softness_mm = value;
     else throw Error(ErrorKind::kUsage, "unknown option " + key);
   }
   options.max_yaw_deg = 90;
@@ -223,8 +229,18 @@ int Run(int argc, char** argv) {
     for (const auto& [name, v] : {std::pair<const char*, const std::vector<double>*>{"image, all", &image_all},
                                   {"corrected, all", &corrected_all}, {"image, inner", &image_inner},
                                   {"corrected, inner", &corrected_inner}})
+    {
+      // Over the frames where nothing is injected (a 3-D phantom's neutral turns): the range.
+      double low = 1e300, high = -1e300;
+      for (size_t k = 0; k < injected.size(); ++k)
+        if (injected[k] == 0) {
+          low = std::min(low, (*v)[k]);
+          high = std::max(high, (*v)[k]);
+        }
       std::cout << "against injected_asym, " << name << ": Pearson " << bench::Fixed(PearsonCorrelation(injected, *v), 4)
-                << ", slope " << bench::Fixed(LeastSquaresSlope(injected, *v), 3) << "\n";
+                << ", slope " << bench::Fixed(LeastSquaresSlope(injected, *v), 3) << "; where 0 is injected: range "
+                << bench::Fixed(high - low, 4) << "\n";
+    }
   }
   row("procrustes_asym, image, all 68    ", image_all);
   row("procrustes_asym, corrected, all 68", corrected_all);

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "framework/errors.h"
+#include "framework/face_mesh_3d.h"
 
 namespace hemiface {
 
@@ -130,6 +131,27 @@ const FaceModel3d& BuiltinFaceModel3d() {
     return m;
   }();
   return model;
+}
+
+const std::vector<ContourStrip>& BuiltinContourStrips() {
+  static const std::vector<ContourStrip> strips = [] {
+    std::vector<ContourStrip> result;
+    const FaceModel3d& model = BuiltinFaceModel3d();
+    const FaceMesh3d& mesh = BuiltinFaceMesh3d();
+    for (const FaceMesh3d::Strip& strip : mesh.strips) {
+      ContourStrip s;
+      s.point = strip.point;
+      for (const ContourCircle& c : model.contour)
+        if (c.point == strip.point) s.outward = c.outward;
+      const Eigen::RowVector3d origin = mesh.vertices_mm.row(mesh.landmark_vertex[static_cast<size_t>(strip.point)]);
+      s.offsets_mm.resize(static_cast<Eigen::Index>(strip.vertices.size()), 3);
+      for (size_t k = 0; k < strip.vertices.size(); ++k)
+        s.offsets_mm.row(static_cast<Eigen::Index>(k)) = mesh.vertices_mm.row(strip.vertices[k]) - origin;
+      result.push_back(s);
+    }
+    return result;
+  }();
+  return strips;
 }
 
 const FaceModel3d* FaceModelForScheme(const std::string& scheme_name) {

@@ -32,6 +32,15 @@ struct ContourCircle {
   double radius = 0;  // mm
 };
 
+// The same outline found among surface points instead: the face mesh's vertices of the jaw
+// point's cross-section (FaceMesh3d::Strip), as offsets from the point that move with it.
+// Seen along a ray, the outline is the offset lying outermost (along `outward`) in the view.
+struct ContourStrip {
+  int point = -1;
+  Eigen::Vector3d outward = Eigen::Vector3d::Zero();  // unit, in the x-y plane
+  Points3 offsets_mm;                                 // strip vertex - the point, neutral face
+};
+
 struct FaceModel3d {
   std::string name;       // e.g. "ict-facekit-ibug68"
   int num_points = 0;
@@ -56,6 +65,10 @@ FaceModel3d ReadFaceModel3d(std::istream& in, const std::string& name);
 
 // The built-in iBUG 68 model (embedded; parsed once, thread safe).
 const FaceModel3d& BuiltinFaceModel3d();
+
+// The built-in model's jaw points' strips, from the built-in face mesh (parsed on first use,
+// thread safe).
+const std::vector<ContourStrip>& BuiltinContourStrips();
 
 // The model for a scheme, or nullptr when the scheme has none (custom schemes).
 const FaceModel3d* FaceModelForScheme(const std::string& scheme_name);

@@ -44,8 +44,15 @@ struct Linearisation {
 // seen from `camera_in_head`; `frontal` gives the outline seen along the head's z axis.
 class ModelGeometry {
  public:
-  ModelGeometry(const FaceModel3d& model) : model_(model), contour_of_(static_cast<size_t>(model.num_points), -1) {
-    for (size_t k = 0; k < model.contour.size(); ++k) contour_of_[static_cast<size_t>(model.contour[k].point)] = static_cast<int>(k);
+  // contour_model "strip": the built-in model's strips (only the built-in model has them).
+  ModelGeometry(const FaceModel3d& model, const std::string& contour_model = "circle", double softness_mm = 0.5)
+      : model_(model), contour_of_(static_cast<size_t>(model.num_points), -1), softness_mm_(softness_mm) {
+    if (contour_model == "strip") strips_ = &BuiltinContourStrips();
+    if (strips_) {
+      for (size_t k = 0; k < strips_->size(); ++k) contour_of_[static_cast<size_t>((*strips_)[k].point)] = static_cast<int>(k);
+    } else {
+      for (size_t k = 0; k < model.contour.size(); ++k) contour_of_[static_cast<size_t>(model.contour[k].point)] = static_cast<int>(k);
+    }
   }
 
   // Point i of `shape` (3N), moved onto its outline when it is a contour point.
@@ -53,6 +60,7 @@ class ModelGeometry {
     Eigen::Vector3d p = shape.segment<3>(3 * i);
     const int c = contour_of_[static_cast<size_t>(i)];
     if (c < 0) return p;
+    if (strips_) return StripOutline((*strips_)[static_cast<size_t>(c)], p, camera_in_head);
     const ContourCircle& circle = model_.contour[static_cast<size_t>(c)];
     const Eigen::Vector3d u1 = circle.outward, u2 = Eigen::Vector3d::UnitZ();
     Eigen::Vector3d normal = u1;  // seen from the front
@@ -71,8 +79,39 @@ class ModelGeometry {
   }
 
  private:
+  // The strip's outline as seen from `camera_in_head` (null: along the head's z axis): the
+  // soft maximum, over its points, of their reach along `outward` in a view along the ray
+  // through p (perspective: the reach over the depth along that ray, times the ray's length).
+  Eigen::Vector3d StripOutline(const ContourStrip& strip, const Eigen::Vector3d& p, const Eigen::Vector3d* camera_in_head) const {
+    Eigen::Vector3d view = Eigen::Vector3d::UnitZ(), w = strip.outward;
+    double distance = 0;
+    if (camera_in_head) {
+      const Eigen::Vector3d ray = p - *camera_in_head;
+      distance = ray.norm();
+      view = ray / distance;
+      w = (strip.outward - strip.outward.dot(view) * view).normalized();
+    }
+    const Eigen::Index n = strip.offsets_mm.rows();
+    Eigen::VectorXd reach(n);
+    for (Eigen::Index k = 0; k < n; ++k) {
+      const Eigen::Vector3d o = strip.offsets_mm.row(k).transpose();
+      reach(k) = camera_in_head ? distance * (distance * view + o).dot(w) / (distance * view + o).dot(view) : o.dot(w);
+    }
+    const double best = reach.maxCoeff();
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    double total = 0;
+    for (Eigen::Index k = 0; k < n; ++k) {
+      const double weight = std::exp((reach(k) - best) / softness_mm_);
+      sum += weight * strip.offsets_mm.row(k).transpose();
+      total += weight;
+    }
+    return p + sum / total;
+  }
+
   const FaceModel3d& model_;
   std::vector<int> contour_of_;
+  double softness_mm_;
+  const std::vector<ContourStrip>* strips_ = nullptr;
 };
 
 }  // namespace
@@ -98,6 +137,9 @@ bool HeadPoseFitOptions::Check(const FaceModel3d& model, std::string* error) con
   if (!(identity_contour_weight >= 0 && std::isfinite(identity_contour_weight)))
     return fail("identity_contour_weight must be >= 0");
   if (max_iterations < 1 || max_iterations > 1000) return fail("max_iterations must be in [1, 1000]");
+  if (contour_model != "circle" && contour_model != "strip") return fail("contour_model must be circle or strip");
+  if (contour_model == "strip" && model.num_points != 68) return fail("only the built-in 68-point model has contour strips");
+  if (!(strip_softness_mm > 0)) return fail("strip_softness_mm must be > 0");
   if (!(max_residual > 0)) return fail("max_residual must be > 0");
   if (model.normalisation_a < 0 || model.normalisation_b < 0) return fail("the model has no normalisation points");
   for (const std::string& name : expressions)
@@ -333,7 +375,7 @@ HeadPose HeadPoseFitter::Fit(const Landmarks& landmarks, const Camera& camera, P
     state->valid = false;
     return pose;
   }
-  const ModelGeometry geometry(model_);
+  const ModelGeometry geometry(model_, options_.contour_model, options_.strip_softness_mm);
   FitContext ctx{model_, expression_, geometry, identity_mean_, camera, obs, options_.noise_mm, options_.expression_sd,
                  options_.expression_sd > 0 ? static_cast<int>(expression_.cols()) : 0, 0};
   PoseFitState s = state->valid && state->expression.size() == ctx.expression_count ? *state : FrontalStart(ctx);
@@ -386,7 +428,7 @@ HeadPose HeadPoseFitter::Fit(const Landmarks& landmarks, const Camera& camera, P
 int HeadPoseFitter::FitIdentity(const std::vector<Landmarks>& frames, const Camera& camera) {
   const int k_id = std::min<int>(options_.identity_modes, static_cast<int>(model_.identity.cols()));
   if (k_id == 0 || frames.empty()) return 0;
-  const ModelGeometry geometry(model_);
+  const ModelGeometry geometry(model_, options_.contour_model, options_.strip_softness_mm);
   // Start: each frame's pose with the mean face, no expression.
   HeadPoseFitter rigid(model_, options_);
   rigid.options_.expression_sd = 0;

@@ -42,6 +42,10 @@ struct HeadPoseFitOptions {
   std::vector<std::string> expressions = DefaultPoseExpressions();
   // Weight of each jaw-contour point against the other points.
   double contour_weight = 1.0;
+  // How a jaw point's outline is found: "circle" (ContourCircle) or "strip" (ContourStrip).
+  std::string contour_model = "circle";
+  // strip: the outline is a soft maximum over the strip's offsets, of this width (mm).
+  double strip_softness_mm = 0.5;
   // The same while the identity is fitted.
   double identity_contour_weight = 1.0;
   int max_iterations = 30;

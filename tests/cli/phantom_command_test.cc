@@ -381,7 +381,7 @@ TEST_CASE("bad phantom inputs: one line, a distinct exit code") {
   const std::string dir = testing::FreshDir("cli_phantom_bad");
   std::ofstream(dir + "/frown.txt") << "fps 25\n# a frown\n1 frown side=left\n";
   ExpectError("phantom --script '" + dir + "/frown.txt' --out '" + dir + "/o1'", kData,
-              "'" + dir + "/frown.txt' line 3: unknown expression 'frown'; known: brow, eye_close, mouth_pull, neutral, pan, smile");
+              "'" + dir + "/frown.txt' line 3: unknown expression 'frown'; known: blend, brow, eye_close, mouth_pull, neutral, pan, smile, turn");
   CHECK_FALSE(std::filesystem::exists(dir + "/o1"));  // nothing is written for a failed start
   ExpectError("phantom --image '" + dir + "/absent.jpg' --out '" + dir + "/o2'", kInput,
               "cannot read image '" + dir + "/absent.jpg'");

@@ -88,7 +88,7 @@ TEST_CASE("script syntax: defaults, trailing comments, tabs, blank lines, negati
 
 TEST_CASE("script errors name the file and line and are data errors") {
   const std::vector<std::pair<std::string, std::string>> cases = {
-      {"fps 25\n1 frown\n", "'s.txt' line 2: unknown expression 'frown'; known: brow, eye_close, mouth_pull, neutral, pan, smile"},
+      {"fps 25\n1 frown\n", "'s.txt' line 2: unknown expression 'frown'; known: blend, brow, eye_close, mouth_pull, neutral, pan, smile, turn"},
       {"1 smile side=up", "'s.txt' line 1: side must be left, right or both, got 'up'"},
       {"1 smile amount=-1", "'s.txt' line 1: amount must be a finite number >= 0, got '-1'"},
       {"1 smile amount=nan", "'s.txt' line 1: amount must be a finite number >= 0, got 'nan'"},
@@ -97,7 +97,7 @@ TEST_CASE("script errors name the file and line and are data errors") {
       {"inf neutral", "'s.txt' line 1: SECONDS must be a finite number > 0, got 'inf'"},
       {"0 neutral", "'s.txt' line 1: SECONDS must be a finite number > 0, got '0'"},
       {"1 pan dx=inf", "'s.txt' line 1: dx must be a finite number, got 'inf'"},
-      {"1 smile speed=2", "'s.txt' line 1: unknown key 'speed'; known: amount, dx, dy, side"},
+      {"1 smile speed=2", "'s.txt' line 1: unknown key 'speed'; known: amount, dx, dy, pitch, roll, side, yaw"},
       {"1 smile dx=3", "'s.txt' line 1: key 'dx' does not apply to smile (smile takes amount, side)"},
       {"1 pan side=left", "'s.txt' line 1: key 'side' does not apply to pan (pan takes dx, dy)"},
       {"1 neutral amount=1", "'s.txt' line 1: key 'amount' does not apply to neutral (neutral takes no keys)"},
@@ -393,4 +393,36 @@ TEST_CASE("the renderer refuses landmarks it cannot use") {
   Points nan_point = testing::RealFace68();
   nan_point(3, 1) = NAN;
   CHECK_THROWS_WITH_AS(PhantomRenderer(image, nan_point), "phantom: the photo's landmarks hold a non-finite value", Error);
+}
+
+TEST_CASE("3-D directives: a turn is interpolated and kept, a blend rises and falls; both make the script 3-D") {
+  const PhantomScript s = ParsePhantomScript(
+      "fps 10\n1 neutral\n2 turn yaw=30 pitch=-10\n1 blend mouthSmile_L=0.8 browDown_R=0.5\n1 turn roll=5\n", "s.txt");
+  CHECK(s.Is3d());
+  CHECK_FALSE(ParsePhantomScript("1 smile\n1 pan dx=3\n", "s.txt").Is3d());
+  CHECK(PhantomStateAt(s, 5).euler_deg.isZero());
+  const PhantomState mid_turn = PhantomStateAt(s, 20);  // t = 2: halfway through the turn
+  CHECK(mid_turn.expression == PhantomExpression::kTurn);
+  CHECK(mid_turn.euler_deg.y() == doctest::Approx(15));
+  CHECK(mid_turn.euler_deg.x() == doctest::Approx(-5));
+  const PhantomState blend = PhantomStateAt(s, 35);  // t = 3.5: the blend's peak, the turn kept
+  CHECK(blend.euler_deg.y() == doctest::Approx(30));
+  REQUIRE(blend.blend.size() == 2);
+  CHECK(blend.blend[0].first == "mouthSmile_L");
+  CHECK(blend.blend[0].second == doctest::Approx(0.8));
+  CHECK(PhantomStateAt(s, 30).blend[1].second == doctest::Approx(0));
+  const PhantomState roll = PhantomStateAt(s, 49);
+  CHECK(roll.euler_deg.z() == doctest::Approx(5 * 0.9));
+  CHECK(roll.euler_deg.y() == doctest::Approx(30));
+  CHECK(roll.blend.empty());
+  for (const auto& [text, message] : std::vector<std::pair<std::string, std::string>>{
+           {"1 turn pitch=61", "'s.txt' line 1: pitch must be within +-60 degrees, got '61'"},
+           {"1 turn yaw=10 yaw=20", "'s.txt' line 1: key 'yaw' given twice"},
+           {"1 turn side=left", "'s.txt' line 1: key 'side' does not apply to turn (turn takes pitch, roll, yaw)"},
+           {"1 blend", "'s.txt' line 1: blend needs at least one NAME=W"},
+           {"1 blend jawOpen=0.2 jawOpen=0.3", "'s.txt' line 1: blendshape 'jawOpen' given twice"},
+           {"1 blend jawOpen=-1", "'s.txt' line 1: jawOpen must be a finite number >= 0, got '-1'"}}) {
+    CAPTURE(text);
+    CHECK_THROWS_WITH_AS(ParsePhantomScript(text, "s.txt"), message.c_str(), Error);
+  }
 }
