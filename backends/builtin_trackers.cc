@@ -20,4 +20,16 @@ void RegisterBuiltinTrackers(TrackerRegistry* registry) {
                 [](const TrackerConfig& c) { return CreateReplayTracker(c.replay); });
 }
 
+TrackResult TrackPhoto(const std::string& name, const cv::Mat& image, nlohmann::json* settings) {
+  TrackerRegistry trackers("tracker");
+  RegisterBuiltinTrackers(&trackers);
+  const std::unique_ptr<Tracker> tracker = trackers.Get(name).create(TrackerConfig());
+  Frame frame;
+  frame.image = image;
+  frame.starts_sequence = true;
+  TrackResult result = tracker->Track(frame);
+  if (settings) *settings = tracker->Describe();
+  return result;
+}
+
 }  // namespace hemiface

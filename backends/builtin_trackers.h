@@ -23,4 +23,8 @@ using TrackerRegistry = Registry<Tracker, TrackerConfig>;
 // One line per implementation.
 void RegisterBuiltinTrackers(TrackerRegistry* registry);
 
+// One photo tracked afresh by the built-in tracker `name` with its default options (e.g. the
+// photo a phantom is made from). `settings`, when given, receives the tracker's Describe().
+TrackResult TrackPhoto(const std::string& name, const cv::Mat& image, nlohmann::json* settings = nullptr);
+
 }  // namespace hemiface

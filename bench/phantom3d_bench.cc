@@ -28,7 +28,6 @@
 #include "framework/phantom.h"
 #include "framework/phantom_3d.h"
 #include "framework/pts_io.h"
-#include "framework/registry.h"
 
 namespace {
 
@@ -37,13 +36,7 @@ using namespace hemiface;
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 Points DlibLandmarks(const cv::Mat& image) {
-  TrackerRegistry trackers("tracker");
-  RegisterBuiltinTrackers(&trackers);
-  const std::unique_ptr<Tracker> tracker = trackers.Get("dlib").create(TrackerConfig());
-  Frame frame;
-  frame.image = image;
-  frame.starts_sequence = true;
-  const TrackResult result = tracker->Track(frame);
+  const TrackResult result = TrackPhoto("dlib", image);
   if (!result.success) throw Error(ErrorKind::kData, "the dlib tracker found no face in the photo: " + result.message);
   return result.landmarks.points;
 }

@@ -7,7 +7,9 @@
 #   dlib      the pretrained dlib model
 #   personal  a dlib model trained on 20 evenly spaced frames annotated with the truth
 #             (select-frames --rule even --annotate replay, then train --tracker dlib)
-# each with the default pose step (pose-corrected procrustes_asym) and on the 51 inner points.
+# each with the default pose step (pose-corrected procrustes_asym) and on the 51 inner points;
+# then the same script on the near-frontal faces68 photos of bench/phantom_validation.sh (from
+# their annotated landmarks), truth and pretrained dlib only.
 # Prints per row: frames with a face, the pose's mean absolute error against the truth (deg:
 # pitch, yaw, roll), Pearson r and slope of procrustes_asym (corrected) and of
 # procrustes_asym_image against injected_asym, and over the neutral frames of the turns (no
@@ -38,9 +40,11 @@ measured dlib
 "$hemiface" train --tracker dlib --images "$ph/personal_keys" --out "$ph/personal.dat" --overwrite >/dev/null
 measured personal --model "$ph/personal.dat"
 
-python3 - "$ph" <<'PY'
+report() {
+python3 - "$@" <<'PY'
 import csv, math, sys
 ph = sys.argv[1]
+names = sys.argv[2:]
 truth = list(csv.DictReader(open(ph + "/truth.csv")))
 true_pose = list(csv.DictReader(open(ph + "/landmarks.csv")))
 
@@ -57,13 +61,12 @@ def pearson_slope(x, y):
 
 injected = [float(r["injected_asym"]) for r in truth]
 neutral = [k for k, r in enumerate(truth) if r["expression"] in ("neutral", "turn")]
-print("%-16s %7s %-20s %-15s %-15s %-12s %-12s" % ("landmarks", "face", "pose MAE p/y/r deg", "corrected r/slope",
-                                                  "image r/slope", "neutral corr", "neutral image"))
-for name in ("truth", "truth_inner", "dlib", "dlib_inner", "personal", "personal_inner"):
+for name in names:
+    label = ph.rsplit("/", 1)[-1] + " " + name
     try:
         rows = list(csv.DictReader(open("%s/%s/frames.csv" % (ph, name))))
     except OSError:
-        print("%-16s (no results)" % name)
+        print("%-34s (no results)" % label)
         continue
     face = sum(1 for r in rows if r["success"] == "1") / len(truth)
     errors = []
@@ -77,9 +80,27 @@ for name in ("truth", "truth_inner", "dlib", "dlib_inner", "personal", "personal
     def spread(values):
         v = [values[k] for k in neutral if not math.isnan(values[k])]
         return max(v) - min(v)
-    print("%-16s %6.1f%% %-20s %-15s %-15s %-12s %-12s" % (name, 100 * face, "%.2f / %.2f / %.2f" % tuple(errors),
+    print("%-34s %6.1f%% %-20s %-15s %-15s %-12s %-12s" % (label, 100 * face, "%.2f / %.2f / %.2f" % tuple(errors),
           "%.3f / %.2f" % (rc, sc), "%.3f / %.2f" % (ri, si), "%.4f" % spread(corrected), "%.4f" % spread(image)))
 PY
+}
+printf '%-34s %7s %-20s %-15s %-15s %-12s %-12s\n' "phantom, landmarks" "face" "pose MAE p/y/r deg" "corrected r/slope" \
+  "image r/slope" "neutral corr" "neutral image"
+report "$ph" truth truth_inner dlib dlib_inner personal personal_inner
+# Near-frontal, closed-mouth faces68 photos (as bench/phantom_validation.sh chooses them).
+photos=(helen_107288942_1 helen_1422700214_1 helen_212409770_1 lfpw_image_0017 lfpw_image_0327 lfpw_image_0568)
+if [ -d "$data/faces68/train" ]; then
+  for photo in "${photos[@]}"; do
+    ph="$out/$photo"
+    "$hemiface" phantom --render 3d --image "$data/faces68/train/$photo.jpg" --landmarks "$data/faces68/train/$photo.pts" \
+      --out "$ph" --overwrite >/dev/null || { echo "$photo: the 3-D phantom could not be made"; continue; }
+    measured truth --tracker replay --landmarks "$ph/landmarks.csv"
+    measured dlib
+    report "$ph" truth truth_inner dlib dlib_inner
+  done
+else
+  echo "SKIPPED the faces68 phantoms: $data/faces68/train is absent"
+fi
 bench_bin=${BUILD_DIR:-$root/build}/bench/hemiface_phantom3d_bench
 if [ -x "$bench_bin" ]; then
   "$bench_bin" --frames 200 | grep -E "fps|fit to the photo"

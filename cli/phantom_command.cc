@@ -57,18 +57,13 @@ cv::Mat ReadImage(const std::string& path) {
 }
 
 // The photo's landmarks from the dlib tracker, as `hemiface measure` would find them.
-Points TrackPhoto(const cv::Mat& image, const std::string& image_path, nlohmann::json* source) {
-  TrackerRegistry trackers("tracker");
-  RegisterBuiltinTrackers(&trackers);
-  const std::unique_ptr<Tracker> tracker = trackers.Get("dlib").create(TrackerConfig());
-  Frame frame;
-  frame.image = image;
-  frame.starts_sequence = true;
-  const TrackResult result = tracker->Track(frame);
+Points PhotoLandmarks(const cv::Mat& image, const std::string& image_path, nlohmann::json* source) {
+  nlohmann::json settings;
+  const TrackResult result = TrackPhoto("dlib", image, &settings);
   if (!result.success)
     throw Error(ErrorKind::kData, "the dlib tracker found no face in '" + image_path + "' (" + result.message +
                                       "); give its landmarks with --landmarks FILE.pts");
-  *source = {{"kind", "tracker"}, {"tracker", "dlib"}, {"confidence", result.confidence}, {"settings", tracker->Describe()}};
+  *source = {{"kind", "tracker"}, {"tracker", "dlib"}, {"confidence", result.confidence}, {"settings", settings}};
   return result.landmarks.points;
 }
 
@@ -157,7 +152,7 @@ int RunPhantom(const std::vector<std::string>& args) {
   nlohmann::json photo_source;
   Points photo_landmarks;
   if (s.landmarks.empty()) {
-    photo_landmarks = TrackPhoto(image, s.image, &photo_source);
+    photo_landmarks = PhotoLandmarks(image, s.image, &photo_source);
   } else {
     photo_landmarks = ReadPts(s.landmarks, 68);
     photo_source = {{"kind", "pts"}, {"path", s.landmarks}, {"sha256", Sha256OfFile(s.landmarks)}};

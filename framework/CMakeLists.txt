@@ -1,28 +1,24 @@
-# The 3-D face model (framework/data/face3d_ibug68.txt) compiled into the library, so the
-# binary needs no data file at run time.
-set(face3d_source ${CMAKE_CURRENT_SOURCE_DIR}/data/face3d_ibug68.txt)
-set(face3d_embedded ${CMAKE_CURRENT_BINARY_DIR}/face3d_ibug68_embedded.cc)
-add_custom_command(
-  OUTPUT ${face3d_embedded}
-  COMMAND ${CMAKE_COMMAND} -DINPUT=${face3d_source} -DOUTPUT=${face3d_embedded} -DSYMBOL=kFace3dIbug68
-          -P ${PROJECT_SOURCE_DIR}/cmake/embed_file.cmake
-  DEPENDS ${face3d_source} ${PROJECT_SOURCE_DIR}/cmake/embed_file.cmake
-  COMMENT "Embedding the 3-D face model")
-# The face mesh of the 3-D phantoms (framework/data/face3d_mesh.txt), embedded the same way.
-set(face_mesh_source ${CMAKE_CURRENT_SOURCE_DIR}/data/face3d_mesh.txt)
-set(face_mesh_embedded ${CMAKE_CURRENT_BINARY_DIR}/face3d_mesh_embedded.cc)
-add_custom_command(
-  OUTPUT ${face_mesh_embedded}
-  COMMAND ${CMAKE_COMMAND} -DINPUT=${face_mesh_source} -DOUTPUT=${face_mesh_embedded} -DSYMBOL=kFace3dMesh
-          -P ${PROJECT_SOURCE_DIR}/cmake/embed_file.cmake
-  DEPENDS ${face_mesh_source} ${PROJECT_SOURCE_DIR}/cmake/embed_file.cmake
-  COMMENT "Embedding the 3-D face mesh")
+# Files the library needs at run time, compiled into it so the binary needs no data file:
+# the 3-D face model of the pose step (data/face3d_ibug68.txt) and the face mesh of the 3-D
+# phantoms (data/face3d_mesh.txt). embed(FILE SYMBOL) sets embedded_FILE to the generated source.
+function(embed name symbol)
+  set(source ${CMAKE_CURRENT_SOURCE_DIR}/data/${name}.txt)
+  set(output ${CMAKE_CURRENT_BINARY_DIR}/${name}_embedded.cc)
+  add_custom_command(
+    OUTPUT ${output}
+    COMMAND ${CMAKE_COMMAND} -DINPUT=${source} -DOUTPUT=${output} -DSYMBOL=${symbol} -P ${PROJECT_SOURCE_DIR}/cmake/embed_file.cmake
+    DEPENDS ${source} ${PROJECT_SOURCE_DIR}/cmake/embed_file.cmake
+    COMMENT "Embedding ${name}.txt")
+  set(embedded_${name} ${output} PARENT_SCOPE)
+endfunction()
+embed(face3d_ibug68 kFace3dIbug68)
+embed(face3d_mesh kFace3dMesh)
 
 hemiface_add_library(
   NAME hemiface_framework
   SRCS
-    ${face3d_embedded}
-    ${face_mesh_embedded}
+    ${embedded_face3d_ibug68}
+    ${embedded_face3d_mesh}
     agreement.cc
     csv.cc
     face_mesh_3d.cc

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "framework/errors.h"
+#include "framework/text_lines.h"
 
 namespace hemiface {
 
@@ -78,35 +79,28 @@ Points3 FaceMesh3d::Shape(const Eigen::VectorXd& weights, const Points3& base) c
 FaceMesh3d ReadFaceMesh3d(std::istream& in, const std::string& name) {
   FaceMesh3d mesh;
   std::string text;
-  int line_no = 0;
-  auto next_line = [&](std::string* out) {
-    while (std::getline(in, *out)) {
-      ++line_no;
-      if (!out->empty() && (*out)[0] != '#') return true;
-    }
-    return false;
-  };
+  CommentedLineReader lines(in);
   auto ints = [&](int count, const std::string& what) {
-    if (!next_line(&text)) Fail(name, line_no, "the file ends inside " + what);
+    if (!lines.Next(&text)) Fail(name, lines.line_number(), "the file ends inside " + what);
     std::istringstream fields(text);
     std::vector<long> values(static_cast<size_t>(count));
     for (long& v : values)
-      if (!(fields >> v)) Fail(name, line_no, "expected " + std::to_string(count) + " integers in " + what);
+      if (!(fields >> v)) Fail(name, lines.line_number(), "expected " + std::to_string(count) + " integers in " + what);
     return values;
   };
-  if (!next_line(&text) || text != "hemiface-face3d-mesh 1")
-    Fail(name, line_no, "not a hemiface face mesh (expected 'hemiface-face3d-mesh 1')");
+  if (!lines.Next(&text) || text != "hemiface-face3d-mesh 1")
+    Fail(name, lines.line_number(), "not a hemiface face mesh (expected 'hemiface-face3d-mesh 1')");
   int n = 0;
   auto vertex = [&](long v) {
-    if (v < 0 || v >= n) Fail(name, line_no, "vertex " + std::to_string(v) + " is not in the mesh");
+    if (v < 0 || v >= n) Fail(name, lines.line_number(), "vertex " + std::to_string(v) + " is not in the mesh");
     return static_cast<int>(v);
   };
-  while (next_line(&text)) {
+  while (lines.Next(&text)) {
     std::istringstream fields(text);
     std::string key;
     fields >> key;
     if (key == "vertices") {
-      if (!(fields >> n) || n < 3 || n > 1000000) Fail(name, line_no, "bad vertex count");
+      if (!(fields >> n) || n < 3 || n > 1000000) Fail(name, lines.line_number(), "bad vertex count");
       mesh.vertices_mm.resize(n, 3);
       for (int i = 0; i < n; ++i) {
         const std::vector<long> v = ints(3, "the vertices");
@@ -114,7 +108,7 @@ FaceMesh3d ReadFaceMesh3d(std::istream& in, const std::string& name) {
       }
     } else if (key == "quads") {
       int count = 0;
-      if (!(fields >> count) || count < 1 || n == 0) Fail(name, line_no, "bad quad count (or no vertices before it)");
+      if (!(fields >> count) || count < 1 || n == 0) Fail(name, lines.line_number(), "bad quad count (or no vertices before it)");
       for (int q = 0; q < count; ++q) {
         const std::vector<long> v = ints(4, "the quads");
         mesh.triangles.push_back({vertex(v[0]), vertex(v[1]), vertex(v[2])});
@@ -122,7 +116,7 @@ FaceMesh3d ReadFaceMesh3d(std::istream& in, const std::string& name) {
       }
     } else if (key == "mirror") {
       while (static_cast<int>(mesh.mirror.size()) < n) {
-        if (!next_line(&text)) Fail(name, line_no, "the file ends inside the mirror list");
+        if (!lines.Next(&text)) Fail(name, lines.line_number(), "the file ends inside the mirror list");
         std::istringstream values(text);
         for (long v; values >> v;) mesh.mirror.push_back(vertex(v));
       }
@@ -130,14 +124,14 @@ FaceMesh3d ReadFaceMesh3d(std::istream& in, const std::string& name) {
       for (long v; fields >> v;) mesh.landmark_vertex.push_back(vertex(v));
     } else if (key == "strip") {
       FaceMesh3d::Strip strip;
-      if (!(fields >> strip.point)) Fail(name, line_no, "bad strip line");
+      if (!(fields >> strip.point)) Fail(name, lines.line_number(), "bad strip line");
       for (long v; fields >> v;) strip.vertices.push_back(vertex(v));
-      if (strip.vertices.empty()) Fail(name, line_no, "a strip without vertices");
+      if (strip.vertices.empty()) Fail(name, lines.line_number(), "a strip without vertices");
       mesh.strips.push_back(strip);
     } else if (key == "expression") {
       MeshExpression e;
       int count = 0;
-      if (!(fields >> e.name >> count) || count < 0 || count > n) Fail(name, line_no, "bad expression line");
+      if (!(fields >> e.name >> count) || count < 0 || count > n) Fail(name, lines.line_number(), "bad expression line");
       e.displacement_mm.resize(count, 3);
       long previous = -1;
       for (int j = 0; j < count; ++j) {
@@ -148,14 +142,14 @@ FaceMesh3d ReadFaceMesh3d(std::istream& in, const std::string& name) {
       }
       mesh.expressions.push_back(std::move(e));
     } else {
-      Fail(name, line_no, "unknown line '" + key + "'");
+      Fail(name, lines.line_number(), "unknown line '" + key + "'");
     }
   }
-  if (n == 0 || mesh.triangles.empty()) Fail(name, line_no, "no vertices or no quads");
-  if (static_cast<int>(mesh.mirror.size()) != n) Fail(name, line_no, "the mirror list does not cover every vertex");
-  if (mesh.landmark_vertex.size() != 68) Fail(name, line_no, "expected 68 landmark vertices");
+  if (n == 0 || mesh.triangles.empty()) Fail(name, lines.line_number(), "no vertices or no quads");
+  if (static_cast<int>(mesh.mirror.size()) != n) Fail(name, lines.line_number(), "the mirror list does not cover every vertex");
+  if (mesh.landmark_vertex.size() != 68) Fail(name, lines.line_number(), "expected 68 landmark vertices");
   for (const auto& strip : mesh.strips)
-    if (strip.point < 0 || strip.point > 16) Fail(name, line_no, "a strip of a point that is not on the jaw");
+    if (strip.point < 0 || strip.point > 16) Fail(name, lines.line_number(), "a strip of a point that is not on the jaw");
   mesh.borders = BorderLoops(mesh.triangles);
   return mesh;
 }

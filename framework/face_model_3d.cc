@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "framework/errors.h"
+#include "framework/text_lines.h"
 #include "framework/face_mesh_3d.h"
 
 namespace hemiface {
@@ -43,16 +44,9 @@ int FaceModel3d::ExpressionIndex(const std::string& wanted) const {
 FaceModel3d ReadFaceModel3d(std::istream& in, const std::string& name) {
   FaceModel3d model;
   std::string text;
-  int line_no = 0;
-  auto next_line = [&](std::string* out) {
-    while (std::getline(in, *out)) {
-      ++line_no;
-      if (!out->empty() && (*out)[0] != '#') return true;
-    }
-    return false;
-  };
-  if (!next_line(&text) || text != "hemiface-face3d 1")
-    Fail(name, line_no, "not a hemiface 3-D face model (expected 'hemiface-face3d 1')");
+  CommentedLineReader lines(in);
+  if (!lines.Next(&text) || text != "hemiface-face3d 1")
+    Fail(name, lines.line_number(), "not a hemiface 3-D face model (expected 'hemiface-face3d 1')");
   struct Contour {
     int point;
     double tx, ty, ox, oy, cx, cy, cz, radius;
@@ -60,30 +54,30 @@ FaceModel3d ReadFaceModel3d(std::istream& in, const std::string& name) {
   std::vector<Contour> contours;
   std::vector<Eigen::VectorXd> identity, expression;
   bool have_neutral = false;
-  while (next_line(&text)) {
+  while (lines.Next(&text)) {
     std::istringstream fields(text);
     std::string key;
     fields >> key;
     if (key == "rows") {
       if (!(fields >> model.num_points) || model.num_points < 1 || model.num_points > 10000)
-        Fail(name, line_no, "bad row count");
+        Fail(name, lines.line_number(), "bad row count");
     } else if (key == "contour") {
       Contour c{};
       if (!(fields >> c.point >> c.tx >> c.ty >> c.ox >> c.oy >> c.cx >> c.cy >> c.cz >> c.radius) ||
           c.point < 0 || c.point >= model.num_points || !(c.radius > 0 && c.radius < 1000))
-        Fail(name, line_no, "bad contour line");
+        Fail(name, lines.line_number(), "bad contour line");
       contours.push_back(c);
     } else if (key == "shape") {
       std::string shape, kind;
-      if (!(fields >> shape >> kind) || model.num_points < 1) Fail(name, line_no, "bad shape line (or no 'rows' before it)");
+      if (!(fields >> shape >> kind) || model.num_points < 1) Fail(name, lines.line_number(), "bad shape line (or no 'rows' before it)");
       Eigen::VectorXd values(3 * model.num_points);
       for (int i = 0; i < model.num_points; ++i) {
-        if (!next_line(&text)) Fail(name, line_no, "shape '" + shape + "' ends after " + std::to_string(i) + " rows");
+        if (!lines.Next(&text)) Fail(name, lines.line_number(), "shape '" + shape + "' ends after " + std::to_string(i) + " rows");
         std::istringstream xyz(text);
         double x, y, z;
         if (!(xyz >> x >> y >> z) || !std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z) ||
             std::abs(x) > 1000 || std::abs(y) > 1000 || std::abs(z) > 1000)
-          Fail(name, line_no, "expected three coordinates");
+          Fail(name, lines.line_number(), "expected three coordinates");
         values.segment<3>(3 * i) = HeadFromIct(x, y, z);
       }
       if (kind == "neutral") {
@@ -96,13 +90,13 @@ FaceModel3d ReadFaceModel3d(std::istream& in, const std::string& name) {
         expression.push_back(values);
         model.expression_names.push_back(shape);
       } else {
-        Fail(name, line_no, "unknown shape kind '" + kind + "'");
+        Fail(name, lines.line_number(), "unknown shape kind '" + kind + "'");
       }
     } else {
-      Fail(name, line_no, "unknown line '" + key + "'");
+      Fail(name, lines.line_number(), "unknown line '" + key + "'");
     }
   }
-  if (!have_neutral) Fail(name, line_no, "no neutral shape");
+  if (!have_neutral) Fail(name, lines.line_number(), "no neutral shape");
   auto stack = [&](const std::vector<Eigen::VectorXd>& columns) {
     Eigen::MatrixXd m(3 * model.num_points, static_cast<Eigen::Index>(columns.size()));
     for (size_t k = 0; k < columns.size(); ++k) m.col(static_cast<Eigen::Index>(k)) = columns[k];

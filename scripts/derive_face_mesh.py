@@ -22,12 +22,11 @@ Pure standard library, deterministic: the same face3d folder gives the same byte
 usage: derive_face_mesh.py --face3d DIR --out FILE
 """
 import argparse
-import csv
 import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import derive_face_model as model  # noqa: E402  (read_mesh, vertex_normals, the section's rules)
+import derive_face_model as model  # noqa: E402  (read_landmarks, read_mesh, the section's rules)
 
 EXPRESSIONS = ["mouthSmile_L", "mouthSmile_R", "mouthStretch_L", "mouthStretch_R", "browInnerUp_L", "browInnerUp_R",
                "browOuterUp_L", "browOuterUp_R", "eyeBlink_L", "eyeBlink_R", "jawOpen"]
@@ -67,13 +66,8 @@ def main():
     parser.add_argument("--out", required=True)
     args = parser.parse_args()
 
-    vertex_of = [0] * 68
-    neutral = [None] * 68
-    with open(os.path.join(args.face3d, "landmarks68.csv")) as f:
-        for row in csv.DictReader(f):
-            if row["shape"] == "neutral":
-                vertex_of[int(row["point"])] = int(row["vertex"])
-                neutral[int(row["point"])] = [float(row["x"]), float(row["y"]), float(row["z"])]
+    landmarks, vertex_of = model.read_landmarks(args.face3d)
+    neutral = landmarks["neutral"][1]
     mesh, faces = model.read_mesh(os.path.join(args.face3d, "face_mesh.obj"))
     if any(len(face) != 4 for face in faces):
         sys.exit("derive_face_mesh: face_mesh.obj has a polygon that is not a quad")

@@ -138,21 +138,27 @@ def read_displacements(path, count):
     return rows
 
 
-def main():
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--face3d", required=True)
-    parser.add_argument("--out", required=True)
-    args = parser.parse_args()
-
-    landmarks = {}  # shape -> (kind, [68 positions]); vertex ids of the neutral
+def read_landmarks(face3d):
+    """landmarks68.csv: {shape: (kind, [68 positions])} and the neutral's vertex of each point."""
+    landmarks = {}
     vertex_of = [0] * 68
-    with open(os.path.join(args.face3d, "landmarks68.csv")) as f:
+    with open(os.path.join(face3d, "landmarks68.csv")) as f:
         for row in csv.DictReader(f):
             kind, positions = landmarks.setdefault(row["shape"], (row["kind"], [None] * 68))
             point = int(row["point"])
             positions[point] = [float(row["x"]), float(row["y"]), float(row["z"])]
             if row["shape"] == "neutral":
                 vertex_of[point] = int(row["vertex"])
+    return landmarks, vertex_of
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--face3d", required=True)
+    parser.add_argument("--out", required=True)
+    args = parser.parse_args()
+
+    landmarks, vertex_of = read_landmarks(args.face3d)
     neutral = landmarks["neutral"][1]
 
     mesh, faces = read_mesh(os.path.join(args.face3d, "face_mesh.obj"))
