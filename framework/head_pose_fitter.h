@@ -40,14 +40,19 @@ struct HeadPoseFitOptions {
   // 55 the fit took 0.84 ms a frame and the asymmetry followed the turn more (expressions such
   // as jawLeft or cheekPuff absorb the tracker's pose-dependent errors).
   std::vector<std::string> expressions = DefaultPoseExpressions();
-  // Weight of each jaw-contour point against the other points.
-  double contour_weight = 1.0;
+  // Weight of each jaw-contour point against the other points. Low, so the jaw's outline
+  // (where trackers and the outline model agree least) barely steers the pose, while each jaw
+  // point's residual is still frontalised: on the 3-D phantoms' exact landmarks weight 1 let
+  // it tilt the fitted pitch by up to 28 deg (inner points r 0.29-0.88 with the injected
+  // asymmetry, 0.98-0.99 at 0.05); on real video it brings the fitted yaw closer to the nose
+  // proxy (hemiface_pose_bench sweep of 0.02-1 in docs/pose.md).
+  double contour_weight = 0.05;
   // How a jaw point's outline is found: "circle" (ContourCircle) or "strip" (ContourStrip).
   std::string contour_model = "circle";
   // strip: the outline is a soft maximum over the strip's offsets, of this width (mm).
   double strip_softness_mm = 0.5;
   // The same while the identity is fitted.
-  double identity_contour_weight = 1.0;
+  double identity_contour_weight = 0.05;
   int max_iterations = 30;
   // A fit whose RMS residual exceeds this fraction of the inter-ocular distance has failed.
   double max_residual = 0.15;

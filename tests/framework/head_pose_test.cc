@@ -234,12 +234,16 @@ SweepResult Sweep(const HeadPoseFitOptions& options, double noise, const char* l
   return result;
 }
 
-// The issue's bars, with the identity prior for landmarks the model can produce exactly
-// (weak: 0.1 per frame). The default prior (10 per frame, chosen on real video, where a weak
-// one lets the identity absorb the tracker's conventions) is checked against what it measured.
+// The issue's bars, with the options for landmarks the model can produce exactly: a weak
+// identity prior (0.1 per frame) and the jaw outline weighed like the other points (1). The
+// defaults (prior 10 per frame, jaw 0.05: chosen on real video and the 3-D phantoms, where a
+// weak prior lets the identity absorb the tracker's conventions and the jaw outline tilts the
+// pose) are checked against what they measured (2026-12-16: symmetric at most 0.024 and 0.027,
+// smile within 26.7% and 14.0%, at 0 and 0.5 px).
 TEST_CASE("synthetic faces: pose error and pose-corrected asymmetry against the frontal value") {
   HeadPoseFitOptions exact;
   exact.identity_prior_per_frame = 0.1;
+  exact.contour_weight = exact.identity_contour_weight = 1;
   for (double noise : {0.0, 0.5, 1.5}) {
     const SweepResult r = Sweep(exact, noise, "weak identity prior");
     if (noise == 0) CHECK(r.worst_symmetric <= 0.01);
@@ -251,8 +255,8 @@ TEST_CASE("synthetic faces: pose error and pose-corrected asymmetry against the 
   for (double noise : {0.0, 0.5}) {
     const SweepResult r = Sweep(HeadPoseFitOptions(), noise, "default");
     CHECK(r.yaw_mae <= 2.0);
-    CHECK(r.worst_symmetric <= (noise == 0 ? 0.025 : 0.035));
-    CHECK(r.worst_smile <= 0.25);
+    CHECK(r.worst_symmetric <= (noise == 0 ? 0.03 : 0.035));
+    CHECK(r.worst_smile <= 0.3);
   }
 }
 
