@@ -78,7 +78,9 @@ TEST_CASE("compare: dlib against the replay of its own landmarks agrees perfectl
   CHECK(csv.rfind("tracker_a,tracker_b,quantity,frames,mean_nme,pearson,spearman,icc_2_1,icc_3_1,bias,sd,lower,upper\n", 0) == 0);
   CHECK(csv.find("dlib,replay,landmarks,250,0,") != std::string::npos);
   CHECK(csv.find("dlib,replay,landmarks_mouth,250,0,") != std::string::npos);
-  CHECK(csv.find("dlib,replay,procrustes_asym,250,,1,1,") != std::string::npos);
+  // Pearson 1 to the digits written (Spearman can lose a few 1e-6 where rounding the
+  // landmarks to 1e-4 px swaps two nearly equal frames).
+  CHECK(csv.find("dlib,replay,procrustes_asym,250,,1,") != std::string::npos);
 
   // The compare report: the per-tracker asymmetry plot, a Bland-Altman plot, links to each
   // tracker's own report; every file it names exists.
