@@ -199,6 +199,11 @@ TEST_CASE("pose options: bad values, options of a step that is off, a scheme wit
   ExpectOneLineError("measure " + demo + " --pose-correction none --max-yaw 20" + out, kUsage,
                      "--max-yaw applies to the pose step, which --pose-correction none turns off");
   ExpectOneLineError("measure " + demo + " --pose-correction none --write-3d" + out, kUsage, "--write-3d applies to the pose step");
+  ExpectOneLineError("measure " + demo + " -m texture --pose-correction none --texture-max-angle 50" + out, kUsage,
+                     "--texture-max-angle applies to the pose step");
+  ExpectOneLineError("measure " + demo + " -m texture --texture-max-angle 95" + out, kUsage,
+                     "texture: the surface angle limit must be in (0, 90] degrees");
+  ExpectOneLineError("measure " + demo + " --texture-max-angle 50" + out, kUsage, "texture");
   ExpectOneLineError("measure " + demo + " --image-size 640x480" + out, kUsage, "--image-size is for inputs without images");
   // Landmarks without images and without a size to place them in.
   const std::string csv = dir + "/faces.csv";
