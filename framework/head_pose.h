@@ -33,6 +33,10 @@ struct Camera {
   Eigen::Vector2d Project(const Eigen::Vector3d& point) const {
     return Eigen::Vector2d(fx * point.x() / point.z() + cx, fy * point.y() / point.z() + cy);
   }
+  // The camera-frame point at depth `z` (mm) that projects to `pixel`: its ray met at that depth.
+  Eigen::Vector3d PointOnRay(const Eigen::Vector2d& pixel, double z) const {
+    return Eigen::Vector3d((pixel.x() - cx) / fx * z, (pixel.y() - cy) / fy * z, z);
+  }
 };
 
 struct HeadPose {

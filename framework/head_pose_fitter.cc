@@ -393,11 +393,11 @@ HeadPose HeadPoseFitter::Fit(const Landmarks& landmarks, const Camera& camera, P
   for (size_t k = 0; k < obs.index.size(); ++k) {
     const int i = obs.index[k];
     const Eigen::Vector3d x = pose.points_mm.row(i).transpose();
-    const Eigen::Vector2d projected(camera.fx * x.x() / x.z() + camera.cx, camera.fy * x.y() / x.z() + camera.cy);
+    const Eigen::Vector2d projected = camera.Project(x);
     ss += obs.weight[k] * (projected - obs.xy[k]).squaredNorm();
     wsum += obs.weight[k];
     // The landmark's ray met at the model point's depth, less the model point, in the head frame.
-    const Eigen::Vector3d on_ray((obs.xy[k].x() - camera.cx) / camera.fx * x.z(), (obs.xy[k].y() - camera.cy) / camera.fy * x.z(), x.z());
+    const Eigen::Vector3d on_ray = camera.PointOnRay(obs.xy[k], x.z());
     lifted[static_cast<size_t>(i)] = r.transpose() * (on_ray - x);
   }
   pose.residual_px = std::sqrt(ss / wsum);

@@ -96,8 +96,7 @@ Phantom3dRenderer::Phantom3dRenderer(cv::Mat photo, Points photo_landmarks, cons
   Points3 target(kPoints, 3);
   for (int i = 0; i < kPoints; ++i) {
     const Eigen::Vector3d x = pose.points_mm.row(i).transpose();
-    const Eigen::Vector3d on_ray((photo_landmarks(i, 0) - camera_.cx) / camera_.fx * x.z(),
-                                 (photo_landmarks(i, 1) - camera_.cy) / camera_.fy * x.z(), x.z());
+    const Eigen::Vector3d on_ray = camera_.PointOnRay(photo_landmarks.row(i).transpose(), x.z());
     target.row(i) = (r.transpose() * (on_ray - t)).transpose();
   }
   // The mesh with the fitted expressions, bent onto those places.

@@ -15,10 +15,6 @@ Eigen::VectorXd FlatShape(const FaceModel3d& model, const SyntheticFace3d& face)
   return flat;
 }
 
-Eigen::Vector2d Project(const Camera& c, const Eigen::Vector3d& x) {
-  return {c.fx * x.x() / x.z() + c.cx, c.fy * x.y() / x.z() + c.cy};
-}
-
 }  // namespace
 
 Landmarks ProjectSyntheticFace3d(const FaceModel3d& model, const SyntheticFace3d& face, const Camera& camera,
@@ -31,19 +27,19 @@ Landmarks ProjectSyntheticFace3d(const FaceModel3d& model, const SyntheticFace3d
   const Eigen::Vector3d t = face.position_mm - r * centroid;
   auto to_camera = [&](const Eigen::Vector3d& p) { return Eigen::Vector3d(r * p + t); };
   Points points(n, 2);
-  for (int i = 0; i < n; ++i) points.row(i) = Project(camera, to_camera(flat.segment<3>(3 * i))).transpose();
-  const Eigen::Vector2d face_centre = Project(camera, face.position_mm);
+  for (int i = 0; i < n; ++i) points.row(i) = camera.Project(to_camera(flat.segment<3>(3 * i))).transpose();
+  const Eigen::Vector2d face_centre = camera.Project(face.position_mm);
   for (const ContourCircle& c : model.contour) {
     const Eigen::Vector3d p = flat.segment<3>(3 * c.point), centre = p + c.centre_offset;
     const Eigen::Vector3d u1 = c.outward, u2 = Eigen::Vector3d::UnitZ(), along = u2.cross(u1);
     // Outward in the image: perpendicular to the projected contour, away from the face.
-    const Eigen::Vector2d tangent = Project(camera, to_camera(p + along)) - Project(camera, to_camera(p - along));
+    const Eigen::Vector2d tangent = camera.Project(to_camera(p + along)) - camera.Project(to_camera(p - along));
     Eigen::Vector2d outward(tangent.y(), -tangent.x());
     if (outward.dot(points.row(c.point).transpose() - face_centre) < 0) outward = -outward;
     double best = -1e300;
     for (int k = -900; k <= 900; ++k) {
       const double phi = k * 0.1 * kPi / 180.0;
-      const Eigen::Vector2d q = Project(camera, to_camera(centre + c.radius * (std::cos(phi) * u1 + std::sin(phi) * u2)));
+      const Eigen::Vector2d q = camera.Project(to_camera(centre + c.radius * (std::cos(phi) * u1 + std::sin(phi) * u2)));
       if (q.dot(outward) > best) {
         best = q.dot(outward);
         points.row(c.point) = q.transpose();
