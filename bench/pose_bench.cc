@@ -2,7 +2,7 @@
 //     [--expression-sd S] [--expressions all|A,B,...] [--contour-weight W]
 //     [--identity-contour-weight W] [--max-iterations N] [--focal-length PX]
 //     [--contour-radius-scale S] [--contour circle|strip] [--strip-softness MM] [--truth TRUTH_CSV]
-//     [--dump FILE]
+//     [--tracker-bias auto|none|dlib68] [--dump FILE]
 //
 // The pose step on a real video's landmarks (the frames.csv and summary.json that `hemiface
 // measure` wrote in MEASURE_DIR): the identity fitted on the first 3 s, as `measure` does,
@@ -17,7 +17,8 @@
 // own right). Also for the 51 inner points (no jaw contour). --truth: a phantom's truth.csv,
 // for Pearson and slope against its injected asymmetry; --dump: per frame, the yaw and the
 // frontal points over their inter-ocular distance; --contour-radius-scale: every jaw circle
-// scaled about its frontal outline point. Asserts nothing.
+// scaled about its frontal outline point; --tracker-bias: as measure's (auto: the pretrained
+// dlib model's table when summary.json says the landmarks are its). Asserts nothing.
 
 #include <algorithm>
 #include <chrono>
@@ -38,6 +39,7 @@
 #include "framework/head_pose_stage.h"
 #include "framework/statistics.h"
 #include "framework/time_format.h"
+#include "framework/tracker_pose_bias.h"
 #include "measures/procrustes_asymmetry.h"
 
 namespace {
@@ -95,6 +97,7 @@ int Run(int argc, char** argv) {
   std::string dump;
   double radius_scale = 1;
   std::string truth_path;
+  std::string tracker_bias = "auto";
   for (int i = 2; i + 1 < argc; i += 2) {
     const std::string key = argv[i];
     const double value = std::atof(argv[i + 1]);
@@ -121,6 +124,10 @@ int Run(int argc, char** argv) {
       dump = argv[i + 1];
       continue;
     }
+    if (key == "--tracker-bias") {
+      tracker_bias = argv[i + 1];
+      continue;
+    }
     if (key == "--contour") {
       options.fit.contour_model = argv[i + 1];
       continue;
@@ -137,6 +144,13 @@ int Run(int argc, char** argv) {
     else throw Error(ErrorKind::kUsage, "unknown option " + key);
   }
   options.max_yaw_deg = 90;
+  if (tracker_bias == "auto")
+    options.tracker_bias = BuiltinTrackerPoseBias(summary["tracker"].value("name", std::string()),
+                                                  summary["tracker"].value("settings", nlohmann::json()));
+  else if (tracker_bias == "dlib68")
+    options.tracker_bias = &BuiltinDlib68PoseBias();
+  else if (tracker_bias != "none")
+    throw Error(ErrorKind::kUsage, "--tracker-bias: expected auto, none or dlib68");
   const FramesTable table = ReadFramesCsv(path);
   const LandmarkScheme scheme = LandmarkScheme::IBug68();
   ProcrustesAsymmetryOptions inner_options;
@@ -195,16 +209,19 @@ int Run(int argc, char** argv) {
     corrected_inner.push_back(Asymmetry(*inner, track.pose->frontal));
     if (dump_file) {
       // frame, yaw, then the frontal points over their outer-eye-corner distance, centred on
-      // the eye-corner midpoint, then the image points likewise.
+      // the eye-corner midpoint, then pitch and roll (radians).
       const Points& f = track.pose->frontal;
       const double iod = (f.row(45) - f.row(36)).norm();
       const Eigen::RowVector2d c = 0.5 * (f.row(45) + f.row(36));
       std::fprintf(dump_file, "%lld %.5f", static_cast<long long>(frame.index), yaw.back());
       for (int i = 0; i < f.rows(); ++i) std::fprintf(dump_file, " %.5f %.5f", (f(i, 0) - c(0)) / iod, (f(i, 1) - c(1)) / iod);
-      std::fprintf(dump_file, "\n");
+      std::fprintf(dump_file, " %.5f %.5f\n", track.pose->euler.x(), track.pose->euler.z());
     }
   }
   if (dump_file) std::fclose(dump_file);
+  if (fitted < 2)
+    throw Error(ErrorKind::kData, "'" + path + "': " + std::to_string(fitted) + " of " + std::to_string(table.frame.size()) +
+                                      " frames have a pose fit; nothing to measure");
   std::vector<double> abs_yaw = Abs(yaw), abs_proxy = Abs(proxy);
   std::vector<double> sorted = abs_yaw;
   std::sort(sorted.begin(), sorted.end());
@@ -214,6 +231,7 @@ int Run(int argc, char** argv) {
             << "landmarks: " << path << " (" << width << "x" << height << "), " << table.frame.size() << " frames, "
             << tracked << " tracked, " << fitted << " fitted\n"
             << "identity: " << used << " frames of the first 3 s, weights norm " << bench::Fixed(stage.Describe()["identity"]["weights"].size() ? Eigen::Map<const Eigen::VectorXd>(stage.Describe()["identity"]["weights"].get<std::vector<double>>().data(), stage.Describe()["identity"]["weights"].size()).norm() : 0.0, 2) << ", " << bench::Fixed(1000 * identity_s, 1) << " ms\n"
+            << "tracker bias removed: " << (options.tracker_bias ? options.tracker_bias->name : std::string("none")) << "\n"
             << "pose step: " << bench::Fixed(1000 * fit_s / std::max<int64_t>(1, tracked), 3) << " ms per tracked frame\n"
             << "|yaw| deg: median " << bench::Fixed(Percentile(sorted, 0.5) * 57.29578, 1) << ", p95 "
             << bench::Fixed(Percentile(sorted, 0.95) * 57.29578, 1) << ", max " << bench::Fixed(sorted.back() * 57.29578, 1) << "\n"

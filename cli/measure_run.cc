@@ -428,7 +428,7 @@ MeasureRun::MeasureRun(const MeasureSettings& s, const std::string& tracker_name
   measure_config.procrustes = ProcrustesFromSettings(s);
   measure_config.texture.pixels_per_iod = s.texture_pixels_per_iod;
   measure_config.texture.equalise_halves = !s.texture_no_equalise;
-  pose_ = CreatePoseStage(s.pose, measure_config.scheme, info, s.input);
+  pose_ = CreatePoseStage(s.pose, measure_config.scheme, info, s.input, tracker_name, tracker_->Describe());
   measure_config.procrustes.pose_corrected = pose_ != nullptr;
   measure_config.texture.pose_masked = pose_ != nullptr;
   measure_config.texture.max_surface_angle_deg = s.texture_max_angle_deg;

@@ -16,7 +16,8 @@ po::options_description PoseOptions(PoseSettings* s) {
       ("max-yaw", po::value(&s->max_yaw_deg)->default_value(s->max_yaw_deg), "frames with the head turned further (degrees) get no measure values")
       ("focal-length", po::value(&s->focal_length_px), "camera focal length in pixels (default 500 * width / 640, as OpenFace)")
       ("image-size", po::value(&s->image_size), "WIDTHxHEIGHT of the video the landmarks came from, for inputs without images")
-      ("write-3d", po::bool_switch(&s->write_3d), "also write the fitted 3-D landmarks X_0..X_N, Y_, Z_ (mm, camera frame)");
+      ("write-3d", po::bool_switch(&s->write_3d), "also write the fitted 3-D landmarks X_0..X_N, Y_, Z_ (mm, camera frame)")
+      ("tracker-bias", po::value(&s->tracker_bias)->default_value(s->tracker_bias), "remove the tracker's own pose-dependent landmark placement from the frontal view: auto (the pretrained dlib model's, when the landmarks are its), dlib68 (that table, whatever the tracker), none");
   return pose;
 }
 
@@ -26,14 +27,49 @@ void CheckPoseOptions(const po::variables_map& vm, const PoseSettings& s) {
   if (vm.count("focal-length") && !(s.focal_length_px > 0 && s.focal_length_px < 1e6))
     throw Error(ErrorKind::kUsage, "--focal-length must be > 0 pixels");
   if (!(s.max_yaw_deg > 0 && s.max_yaw_deg <= 90)) throw Error(ErrorKind::kUsage, "--max-yaw must be in (0, 90] degrees");
+  if (s.tracker_bias != "auto" && s.tracker_bias != "none" && s.tracker_bias != "dlib68")
+    throw Error(ErrorKind::kUsage, "--tracker-bias: expected auto, none or dlib68, got '" + s.tracker_bias + "'");
   if (s.enabled()) return;
-  for (const char* name : {"max-yaw", "focal-length", "image-size", "write-3d", "texture-max-angle"})
+  for (const char* name : {"max-yaw", "focal-length", "image-size", "write-3d", "texture-max-angle", "tracker-bias"})
     if (Given(vm, name))
       throw Error(ErrorKind::kUsage, std::string("--") + name + " applies to the pose step, which --pose-correction none turns off");
 }
 
+namespace {
+
+// The summary.json beside a replayed landmark file (hemiface's own frames.csv), or null.
+nlohmann::json SummaryBeside(const std::string& path) {
+  if (path.empty()) return nlohmann::json();
+  std::ifstream in(std::filesystem::path(path).parent_path() / "summary.json");
+  const nlohmann::json j = in ? nlohmann::json::parse(in, nullptr, false) : nlohmann::json();
+  return j.is_object() ? j : nlohmann::json();
+}
+
+}  // namespace
+
+const TrackerPoseBias* ResolveTrackerBias(const std::string& setting, const LandmarkScheme& scheme,
+                                          const std::string& tracker, const nlohmann::json& tracker_settings) {
+  if (setting == "none") return nullptr;
+  const TrackerPoseBias& dlib68 = BuiltinDlib68PoseBias();
+  if (setting == "dlib68") {
+    if (scheme.name != dlib68.scheme)
+      throw Error(ErrorKind::kUsage, "--tracker-bias dlib68 is for the " + dlib68.scheme + " scheme, not '" + scheme.name + "'");
+    return &dlib68;
+  }
+  if (scheme.name != dlib68.scheme) return nullptr;
+  if (const TrackerPoseBias* bias = BuiltinTrackerPoseBias(tracker, tracker_settings)) return bias;
+  if (tracker == "replay" && tracker_settings.is_object()) {
+    const nlohmann::json summary = SummaryBeside(tracker_settings.value("landmarks_path", std::string()));
+    if (summary.is_object() && summary.contains("tracker") && summary["tracker"].is_object())
+      return BuiltinTrackerPoseBias(summary["tracker"].value("name", std::string()),
+                                    summary["tracker"].value("settings", nlohmann::json()));
+  }
+  return nullptr;
+}
+
 std::unique_ptr<HeadPoseStage> CreatePoseStage(const PoseSettings& s, const LandmarkScheme& scheme, const VideoInfo& info,
-                                               const std::string& input) {
+                                               const std::string& input, const std::string& tracker,
+                                               const nlohmann::json& tracker_settings) {
   if (!s.enabled()) return nullptr;
   const FaceModel3d* model = FaceModelForScheme(scheme.name);
   if (!model || model->num_points != scheme.num_points)
@@ -42,10 +78,9 @@ std::unique_ptr<HeadPoseStage> CreatePoseStage(const PoseSettings& s, const Land
   int width = info.width, height = info.height;
   if (width <= 0 && s.image_size.empty()) {
     // hemiface's own frames.csv replayed without its video: the size from its summary.json.
-    const std::filesystem::path summary = std::filesystem::path(input).parent_path() / "summary.json";
-    std::ifstream in(summary);
-    const nlohmann::json j = in ? nlohmann::json::parse(in, nullptr, false) : nlohmann::json();
-    if (j.is_object() && j.contains("input") && j["input"].value("width", 0) > 0 && j["input"].value("height", 0) > 0) {
+    const nlohmann::json j = SummaryBeside(input);
+    if (j.is_object() && j.contains("input") && j["input"].is_object() && j["input"].value("width", 0) > 0 &&
+        j["input"].value("height", 0) > 0) {
       width = j["input"]["width"].get<int>();
       height = j["input"]["height"].get<int>();
     }
@@ -62,6 +97,7 @@ std::unique_ptr<HeadPoseStage> CreatePoseStage(const PoseSettings& s, const Land
   HeadPoseStageOptions options;
   options.max_yaw_deg = s.max_yaw_deg;
   options.focal_length_px = s.focal_length_px;
+  options.tracker_bias = ResolveTrackerBias(s.tracker_bias, scheme, tracker, tracker_settings);
   return std::make_unique<HeadPoseStage>(*model, options, width, height);
 }
 

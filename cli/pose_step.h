@@ -1,8 +1,9 @@
 #pragma once
 // The pose step's options (--pose-correction, --max-yaw, --focal-length, --image-size,
-// --write-3d) and its construction for a run.
+// --write-3d, --tracker-bias) and its construction for a run.
 
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "cli/option_parsing.h"
@@ -18,6 +19,7 @@ struct PoseSettings {
   double focal_length_px = 0;
   std::string image_size;  // WIDTHxHEIGHT, for inputs without images
   bool write_3d = false;
+  std::string tracker_bias = "auto";  // auto | none | dlib68
 
   bool enabled() const { return correction != "none"; }
 };
@@ -29,9 +31,18 @@ void CheckPoseOptions(const po::variables_map& vm, const PoseSettings& s);
 
 // The pose stage for a run on `scheme` (null when the correction is off). The image size is
 // the input's, else --image-size, else (hemiface's own frames.csv replayed without video) the
-// one in the summary.json beside `input`. Error(kUsage) when the scheme has no 3-D model or
-// the image size is unknown.
+// one in the summary.json beside `input`. The tracker bias (--tracker-bias auto): the
+// pretrained dlib model's table when the landmarks are that model's, i.e. `tracker` is dlib
+// with it (by `tracker_settings`' model_sha256), or replay of a file with a summary.json
+// beside it that says so (hemiface's own frames.csv). Error(kUsage) when the scheme has no 3-D
+// model, the image size is unknown, or --tracker-bias names a table of another scheme.
 std::unique_ptr<HeadPoseStage> CreatePoseStage(const PoseSettings& s, const LandmarkScheme& scheme, const VideoInfo& info,
-                                               const std::string& input);
+                                               const std::string& input, const std::string& tracker,
+                                               const nlohmann::json& tracker_settings);
+
+// The tracker bias `setting` (auto | none | dlib68) resolves to for landmarks of `tracker`
+// with `tracker_settings` (null: none), as CreatePoseStage resolves it.
+const TrackerPoseBias* ResolveTrackerBias(const std::string& setting, const LandmarkScheme& scheme,
+                                          const std::string& tracker, const nlohmann::json& tracker_settings);
 
 }  // namespace hemiface::cli

@@ -216,9 +216,16 @@ std::string PoseHtml(const nlohmann::json& summary) {
           "of the 68 points, perspective camera), and <code>procrustes_asym</code> measures the face as seen from the front: "
           "each landmark put back into the head's own frame, so that turning the head changes it far less than it changes "
           "the image (<code>procrustes_asym_image</code>). The jaw contour is the exception: its points slide along the "
-          "outline as the head turns, and still raise the value on turned frames. Movement is measured in the head's "
+          "outline as the head turns, and still raise the value on turned frames, less so where the tracker's own "
+          "placement under a turn is known and removed (below). Movement is measured in the head's "
           "frame (turning is not movement); texture compares only the parts of the face that face the camera "
           "(<code>texture_pairs_used</code>).</p>\n<table>\n";
+  const nlohmann::json bias = pose.value("tracker_bias", nlohmann::json("none"));
+  html << "<tr><td>the tracker's own placement under a turn, removed (<code>--tracker-bias</code>)</td><td>"
+       << (bias.is_object() ? Escape(bias.value("name", std::string("?"))) + " (measured on " +
+                                  std::to_string(bias.value("faces", 0)) + " 3-D phantom faces)"
+                            : std::string("none"))
+       << "</td></tr>\n";
   html << "<tr><td>frames fitted</td><td>" << JsonText(counts["fitted"]) << "</td></tr>\n"
        << "<tr><td>frames without values: " << Escape(counts.value("excluded_reason", std::string("excluded"))) << "</td><td>"
        << JsonText(counts["excluded"]) << "</td></tr>\n"

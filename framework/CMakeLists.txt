@@ -1,6 +1,7 @@
 # Files the library needs at run time, compiled into it so the binary needs no data file:
-# the 3-D face model of the pose step (data/face3d_ibug68.txt) and the face mesh of the 3-D
-# phantoms (data/face3d_mesh.txt). embed(FILE SYMBOL) sets embedded_FILE to the generated source.
+# the 3-D face model of the pose step (data/face3d_ibug68.txt), the face mesh of the 3-D
+# phantoms (data/face3d_mesh.txt) and the pretrained dlib model's pose bias
+# (data/dlib68_pose_bias.txt). embed(FILE SYMBOL) sets embedded_FILE to the generated source.
 function(embed name symbol)
   set(source ${CMAKE_CURRENT_SOURCE_DIR}/data/${name}.txt)
   set(output ${CMAKE_CURRENT_BINARY_DIR}/${name}_embedded.cc)
@@ -13,12 +14,14 @@ function(embed name symbol)
 endfunction()
 embed(face3d_ibug68 kFace3dIbug68)
 embed(face3d_mesh kFace3dMesh)
+embed(dlib68_pose_bias kDlib68PoseBias)
 
 hemiface_add_library(
   NAME hemiface_framework
   SRCS
     ${embedded_face3d_ibug68}
     ${embedded_face3d_mesh}
+    ${embedded_dlib68_pose_bias}
     agreement.cc
     csv.cc
     face_mesh_3d.cc
@@ -30,6 +33,7 @@ hemiface_add_library(
     head_pose_stage.cc
     mesh_renderer.cc
     synthetic_face_3d.cc
+    tracker_pose_bias.cc
     keyframes.cc
     landmark_scheme.cc
     phantom.cc

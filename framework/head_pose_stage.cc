@@ -65,6 +65,9 @@ bool HeadPoseStageOptions::Check(const FaceModel3d& model, std::string* error) c
   if (!(focal_length_px >= 0 && std::isfinite(focal_length_px))) return fail("the focal length must be > 0 pixels");
   if (!(max_yaw_deg > 0 && max_yaw_deg <= 90)) return fail("the yaw limit must be in (0, 90] degrees");
   if (identity_frames < 1 || identity_frames > 1000) return fail("identity_frames must be in [1, 1000]");
+  if (tracker_bias && tracker_bias->per_radian.rows() != model.num_points)
+    return fail("the tracker bias '" + tracker_bias->name + "' has " + std::to_string(tracker_bias->per_radian.rows()) +
+                " points, the 3-D model " + std::to_string(model.num_points));
   return true;
 }
 
@@ -92,9 +95,15 @@ int HeadPoseStage::FitIdentity(const std::vector<Landmarks>& frames) {
   return identity_frames_used_;
 }
 
+HeadPose HeadPoseStage::Fit(const Landmarks& landmarks, const Camera& camera, PoseFitState* state) const {
+  HeadPose pose = fitter_.Fit(landmarks, camera, state);
+  if (pose.success && options_.tracker_bias) options_.tracker_bias->Remove(pose.euler.y(), &pose.frontal);
+  return pose;
+}
+
 HeadPose HeadPoseStage::FitOne(const Landmarks& landmarks) const {
   PoseFitState state;
-  return fitter_.Fit(landmarks, camera_, &state);
+  return Fit(landmarks, camera_, &state);
 }
 
 HeadPose HeadPoseStage::FitAsInSequence(const std::vector<const Landmarks*>& frames) const {
@@ -107,7 +116,7 @@ HeadPose HeadPoseStage::FitAsInSequence(const std::vector<const Landmarks*>& fra
       pose.message = "no landmarks";
       continue;
     }
-    pose = fitter_.Fit(*landmarks, camera_, &state);
+    pose = Fit(*landmarks, camera_, &state);
   }
   return pose;
 }
@@ -121,7 +130,7 @@ void HeadPoseStage::Process(const Frame& frame, TrackResult* track) {
   if (frame.starts_sequence) state_.valid = false;
   const Camera camera =
       frame.image.empty() ? camera_ : Camera::ForImage(frame.image.cols, frame.image.rows, options_.focal_length_px);
-  HeadPose pose = fitter_.Fit(track->landmarks, camera, &state_);
+  HeadPose pose = Fit(track->landmarks, camera, &state_);
   if (!pose.success) {
     ++failed_;
     ++failure_reasons_[pose.message];
@@ -151,6 +160,11 @@ nlohmann::json HeadPoseStage::Describe() const {
           {"camera", {{"fx", camera_.fx}, {"fy", camera_.fy}, {"cx", camera_.cx}, {"cy", camera_.cy},
                       {"focal_length", options_.focal_length_px > 0 ? "--focal-length" : "default: 500 * width / 640"}}},
           {"max_yaw_deg", options_.max_yaw_deg},
+          {"tracker_bias", options_.tracker_bias ? nlohmann::json({{"name", options_.tracker_bias->name},
+                                                                   {"tracker", options_.tracker_bias->tracker},
+                                                                   {"model_sha256", options_.tracker_bias->model_sha256},
+                                                                   {"faces", options_.tracker_bias->faces}})
+                                                 : nlohmann::json("none")},
           {"identity", {{"weights", identity}, {"frames_given", identity_frames_given_}, {"frames_used", identity_frames_used_}}},
           {"fit", {{"identity_modes", f.identity_modes}, {"identity_prior_per_frame", f.identity_prior_per_frame},
                    {"noise_mm", f.noise_mm}, {"expression_sd", f.expression_sd},

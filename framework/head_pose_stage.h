@@ -21,6 +21,7 @@
 #include "framework/head_pose_fitter.h"
 #include "framework/measure.h"
 #include "framework/tracker.h"
+#include "framework/tracker_pose_bias.h"
 
 namespace hemiface {
 
@@ -32,6 +33,10 @@ struct HeadPoseStageOptions {
   double max_yaw_deg = 35;
   // Identity frames: at most this many, evenly spaced over the frames FitIdentity is given.
   int identity_frames = 30;
+  // A tracker's misplacement of the landmarks as the head turns, removed from every fitted
+  // frame's frontal view (framework/tracker_pose_bias.h); null: none. Not owned: it must
+  // outlive the stage (the built-in tables are static).
+  const TrackerPoseBias* tracker_bias = nullptr;
 
   bool Check(const FaceModel3d& model, std::string* error) const;
 };
@@ -71,6 +76,9 @@ class HeadPoseStage {
   nlohmann::json RunCounts() const;
 
  private:
+  // The fitter's fit, with the tracker bias removed from its frontal view.
+  HeadPose Fit(const Landmarks& landmarks, const Camera& camera, PoseFitState* state) const;
+
   const FaceModel3d& model_;
   HeadPoseStageOptions options_;
   HeadPoseFitter fitter_;

@@ -3,6 +3,7 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -187,6 +188,60 @@ TEST_CASE("a replayed file's pose columns: compared with the fit, never used for
                     [](size_t row, const std::string& value) { return row == 3 ? std::string("abc") : value; });
   ExpectOneLineError("measure '" + dir + "/bad.csv'" + options + " --out '" + dir + "/bad'", kData,
                      "bad.csv' line 5: pose_Ry is not a finite number");
+}
+
+// The values of `column` in a frames.csv, by row.
+std::vector<double> Column(const FramesTable& t, const std::string& column) {
+  const auto it = std::find(t.value_columns.begin(), t.value_columns.end(), column);
+  REQUIRE(it != t.value_columns.end());
+  return t.values[static_cast<size_t>(it - t.value_columns.begin())];
+}
+
+TEST_CASE("the tracker bias: the pretrained dlib model's for its landmarks, replayed or not; none for others") {
+  const std::string dir = testing::FreshDir("cli_pose_bias");
+  auto bias_of = [&](const std::string& out) {
+    const nlohmann::json tracker_bias = testing::ReadJsonFile(dir + "/" + out + "/summary.json")["pose"]["tracker_bias"];
+    return tracker_bias.is_object() ? tracker_bias["name"].get<std::string>() : tracker_bias.get<std::string>();
+  };
+  auto run = [&](const std::string& args, const std::string& out) {
+    const auto r = RunHemiface(args + " --out '" + dir + "/" + out + "' --quiet --no-report");
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+  };
+  run("measure '" + testing::DemoVideo() + "'", "dlib");
+  CHECK(bias_of("dlib") == "dlib68");
+  // hemiface's own frames.csv replayed: its summary.json says which model placed the landmarks.
+  const std::string replayed = "measure '" + dir + "/dlib/frames.csv' --tracker replay";
+  run(replayed, "replayed");
+  CHECK(bias_of("replayed") == "dlib68");
+  run(replayed + " --tracker-bias none", "replayed_none");
+  CHECK(bias_of("replayed_none") == "none");
+  const FramesTable a = ReadFramesCsv(dir + "/dlib/frames.csv"), b = ReadFramesCsv(dir + "/replayed/frames.csv"),
+                    c = ReadFramesCsv(dir + "/replayed_none/frames.csv");
+  const std::vector<double> asym_a = Column(a, "procrustes_asym"), asym_b = Column(b, "procrustes_asym"),
+                            asym_c = Column(c, "procrustes_asym");
+  REQUIRE(asym_a.size() == asym_c.size());
+  double largest_ab = 0, largest_ac = 0;
+  for (size_t k = 0; k < asym_a.size(); ++k) {
+    if (std::isnan(asym_a[k])) continue;
+    largest_ab = std::max(largest_ab, std::abs(asym_a[k] - asym_b[k]));
+    largest_ac = std::max(largest_ac, std::abs(asym_a[k] - asym_c[k]));
+  }
+  CHECK(largest_ab < 1e-5);   // the same landmarks, the same table: the same values
+  CHECK(largest_ac > 1e-4);   // the table changes them (the demo pans; its head does not turn much)
+  CHECK(Column(b, "pose_Ry") == Column(c, "pose_Ry"));  // the table changes the frontal view, not the fit
+  // Landmarks from elsewhere: no table, unless asked for.
+  const std::string csv = dir + "/faces.csv";
+  WriteSyntheticCsv(csv, 80);
+  run("measure '" + csv + "' --tracker replay --image-size 640x480", "synthetic");
+  CHECK(bias_of("synthetic") == "none");
+  run("measure '" + csv + "' --tracker replay --image-size 640x480 --tracker-bias dlib68", "synthetic_dlib68");
+  CHECK(bias_of("synthetic_dlib68") == "dlib68");
+  const std::string out = " --out '" + dir + "/o'";
+  ExpectOneLineError("measure '" + csv + "' --tracker replay --image-size 640x480 --tracker-bias openface" + out, kUsage,
+                     "--tracker-bias: expected auto, none or dlib68, got 'openface'");
+  ExpectOneLineError("measure '" + csv + "' --tracker replay --pose-correction none --tracker-bias none" + out, kUsage,
+                     "--tracker-bias applies to the pose step, which --pose-correction none turns off");
 }
 
 TEST_CASE("pose options: bad values, options of a step that is off, a scheme without a 3-D model") {

@@ -36,6 +36,8 @@ TEST_CASE("measure writes the plots and a report whose every file exists; report
   const std::string html = ReadTextFile(dir + "/run/report.html");
   CHECK(html.find("<h2>Head pose</h2>") != std::string::npos);
   CHECK(html.find("measures the face as seen from the front") != std::string::npos);
+  CHECK(html.find("removed (<code>--tracker-bias</code>)</td><td>dlib68 (measured on ") !=
+        std::string::npos);
   const std::vector<std::string> links = Links(html);
   for (const char* plot : {"asymmetry_by_frame", "movement_by_frame", "movement_left_right", "asymmetry_vs_movement",
                            "head_pose_by_frame"}) {

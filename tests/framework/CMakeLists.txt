@@ -1,4 +1,4 @@
-foreach(unit agreement csv face_mesh_3d frames_csv keyframes landmark_scheme phantom phantom_3d piecewise_affine pipeline procrustes pts_io registry shape_model statistics video_source)
+foreach(unit agreement csv face_mesh_3d frames_csv keyframes landmark_scheme phantom phantom_3d piecewise_affine pipeline procrustes pts_io registry shape_model statistics tracker_pose_bias video_source)
   hemiface_add_test(FOLDER framework UNIT ${unit} LINK hemiface_framework)
 endforeach()
 hemiface_add_test(FOLDER framework UNIT head_pose LINK hemiface_framework hemiface_measures)
@@ -6,3 +6,7 @@ hemiface_add_test(FOLDER framework UNIT head_pose LINK hemiface_framework hemifa
 # The shipped 3-D face model is what its script derives from ../shared/data/face3d.
 add_test(NAME framework/face_model_derivation COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_face_model.sh)
 set_tests_properties(framework/face_model_derivation PROPERTIES SKIP_RETURN_CODE 77 LABELS shared-data)
+
+# The script that derives the shipped tracker pose bias (data/dlib68_pose_bias.txt) recovers a
+# known slope; the derivation itself renders 151 phantoms (scripts/derive_pose_bias.sh, ~30 min).
+add_test(NAME framework/pose_bias_derivation COMMAND python3 ${PROJECT_SOURCE_DIR}/tests/scripts/derive_pose_bias_test.py)
