@@ -11,6 +11,20 @@ function(hemiface_add_library)
   target_link_libraries(${ARG_NAME} PUBLIC ${ARG_PUBLIC_LINK} PRIVATE ${ARG_PRIVATE_LINK})
 endfunction()
 
+# hemiface_embed(INPUT SYMBOL OUT_VAR): generates a C++ source defining `const unsigned char
+# SYMBOL[]` and `SYMBOL##Size` (namespace hemiface) with the bytes of INPUT at build time, and
+# sets OUT_VAR to it, for a target's source list.
+function(hemiface_embed input symbol out_var)
+  get_filename_component(name ${input} NAME)
+  set(output ${CMAKE_CURRENT_BINARY_DIR}/embedded/${name}.cc)
+  add_custom_command(
+    OUTPUT ${output}
+    COMMAND ${CMAKE_COMMAND} -DINPUT=${input} -DOUTPUT=${output} -DSYMBOL=${symbol} -P ${PROJECT_SOURCE_DIR}/cmake/embed_file.cmake
+    DEPENDS ${input} ${PROJECT_SOURCE_DIR}/cmake/embed_file.cmake
+    COMMENT "Embedding ${name}")
+  set(${out_var} ${output} PARENT_SCOPE)
+endfunction()
+
 # hemiface_add_executable(NAME name SRCS ... LINK ...)
 function(hemiface_add_executable)
   cmake_parse_arguments(ARG "" "NAME;OUTPUT_NAME" "SRCS;LINK" ${ARGN})

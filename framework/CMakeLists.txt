@@ -1,18 +1,8 @@
 # Files the library needs at run time, compiled into it so the binary needs no data file:
 # the 3-D face model of the pose step (data/face3d_ibug68.txt) and the face mesh of the 3-D
-# phantoms (data/face3d_mesh.txt). embed(FILE SYMBOL) sets embedded_FILE to the generated source.
-function(embed name symbol)
-  set(source ${CMAKE_CURRENT_SOURCE_DIR}/data/${name}.txt)
-  set(output ${CMAKE_CURRENT_BINARY_DIR}/${name}_embedded.cc)
-  add_custom_command(
-    OUTPUT ${output}
-    COMMAND ${CMAKE_COMMAND} -DINPUT=${source} -DOUTPUT=${output} -DSYMBOL=${symbol} -P ${PROJECT_SOURCE_DIR}/cmake/embed_file.cmake
-    DEPENDS ${source} ${PROJECT_SOURCE_DIR}/cmake/embed_file.cmake
-    COMMENT "Embedding ${name}.txt")
-  set(embedded_${name} ${output} PARENT_SCOPE)
-endfunction()
-embed(face3d_ibug68 kFace3dIbug68)
-embed(face3d_mesh kFace3dMesh)
+# phantoms (data/face3d_mesh.txt).
+hemiface_embed(${CMAKE_CURRENT_SOURCE_DIR}/data/face3d_ibug68.txt kFace3dIbug68 embedded_face3d_ibug68)
+hemiface_embed(${CMAKE_CURRENT_SOURCE_DIR}/data/face3d_mesh.txt kFace3dMesh embedded_face3d_mesh)
 
 hemiface_add_library(
   NAME hemiface_framework
@@ -20,6 +10,7 @@ hemiface_add_library(
     ${embedded_face3d_ibug68}
     ${embedded_face3d_mesh}
     agreement.cc
+    annotation_folder.cc
     csv.cc
     face_mesh_3d.cc
     face_model_3d.cc

@@ -80,11 +80,18 @@ Points ReadPts(std::istream& in, const std::string& path, int expected_points) {
 
 void WritePts(const std::string& path, const Points& points) {
   std::ofstream out(path);
+  out << PtsText(points);
+  out.close();
+  if (!out) throw Error(ErrorKind::kOutput, "cannot write landmark file '" + path + "'");
+}
+
+std::string PtsText(const Points& points) {
+  std::ostringstream out;
   out << "version: 1\nn_points:  " << points.rows() << "\n{\n";
   out.precision(10);
   for (Eigen::Index i = 0; i < points.rows(); ++i) out << points(i, 0) + 1.0 << ' ' << points(i, 1) + 1.0 << '\n';
   out << "}\n";
-  if (!out) throw Error(ErrorKind::kOutput, "cannot write landmark file '" + path + "'");
+  return out.str();
 }
 
 std::vector<AnnotatedImage> ListAnnotatedImages(const std::string& directory, int* without_pts) {

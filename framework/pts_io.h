@@ -27,6 +27,8 @@ Points ReadPts(std::istream& in, const std::string& name, int expected_points = 
 
 // Throws Error(kOutput) on failure.
 void WritePts(const std::string& path, const Points& points);
+// The text WritePts writes.
+std::string PtsText(const Points& points);
 
 // An image and its ground truth beside it (NAME.jpg and NAME.pts).
 struct AnnotatedImage {
