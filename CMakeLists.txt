@@ -31,6 +31,10 @@ find_package(Boost 1.70 REQUIRED COMPONENTS program_options)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenSSL REQUIRED)
 find_package(Threads REQUIRED)
+# Debian's libcpp-httplib-dev is a compiled library; its pkg-config file carries the
+# definitions (OpenSSL, zlib, Brotli support) its class layout was built with.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(HemifaceHelpers)

@@ -1,6 +1,16 @@
+# The page of `hemiface annotate`, compiled into the binary (plain files, no build step).
+hemiface_embed(${CMAKE_CURRENT_SOURCE_DIR}/annotate_page/index.html kAnnotateIndexHtml embedded_index_html)
+hemiface_embed(${CMAKE_CURRENT_SOURCE_DIR}/annotate_page/annotate.js kAnnotateJs embedded_annotate_js)
+hemiface_embed(${CMAKE_CURRENT_SOURCE_DIR}/annotate_page/annotate.css kAnnotateCss embedded_annotate_css)
+
 hemiface_add_executable(
   NAME hemiface
   SRCS
+    ${embedded_index_html}
+    ${embedded_annotate_js}
+    ${embedded_annotate_css}
+    annotate_command.cc
+    annotate_server.cc
     compare_command.cc
     eval_command.cc
     json_file.cc
@@ -20,4 +30,5 @@ hemiface_add_executable(
     hemiface_backends
     hemiface_measures
     Boost::program_options
+    PkgConfig::HTTPLIB
 )

@@ -7,6 +7,7 @@
 
 namespace hemiface::cli {
 
+int RunAnnotate(const std::vector<std::string>& args);
 int RunCompare(const std::vector<std::string>& args);
 int RunEval(const std::vector<std::string>& args);
 int RunMeasure(const std::vector<std::string>& args);

@@ -26,7 +26,8 @@ constexpr const char* kUsage =
     "  phantom --out DIR         a validation video from a face photo, with known, injected asymmetry\n"
     "  select-frames VIDEO --count N --out DIR [--annotate dlib]\n"
     "                            keyframes for a person-specific model, optionally annotated\n"
-    "  train --tracker aam|asm --images DIR --out MODEL\n"
+    "  annotate DIR [--port P]   review and correct the .pts landmarks of DIR in a local web page\n"
+    "  train --tracker aam|asm|dlib --images DIR --out MODEL\n"
     "                            a model from images with .pts landmarks\n"
     "  list                      available trackers and measures\n"
     "\n"
@@ -58,9 +59,10 @@ int main(int argc, char** argv) {
     if (command == "eval") return hemiface::cli::RunEval(args);
     if (command == "phantom") return hemiface::cli::RunPhantom(args);
     if (command == "select-frames") return hemiface::cli::RunSelectFrames(args);
+    if (command == "annotate") return hemiface::cli::RunAnnotate(args);
     if (command == "train") return hemiface::cli::RunTrain(args);
     if (command == "list") return hemiface::cli::RunList(args);
-    throw hemiface::Error(hemiface::ErrorKind::kUsage, "unknown command '" + command + "'; known: compare, eval, list, measure, phantom, report, select-frames, train");
+    throw hemiface::Error(hemiface::ErrorKind::kUsage, "unknown command '" + command + "'; known: annotate, compare, eval, list, measure, phantom, report, select-frames, train");
   } catch (const hemiface::Error& e) {
     std::cerr << "hemiface: " << e.what() << "\n";
     return hemiface::ExitCode(e.kind());

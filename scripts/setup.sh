@@ -16,6 +16,8 @@ PACKAGES=(
   python-matplotlib-data
   gnuplot-nox
   python3
+  libcpp-httplib-dev
+  chromium nodejs
   "$@"
 )
 

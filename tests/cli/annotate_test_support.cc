@@ -1,0 +1,97 @@
+#include "tests/cli/annotate_test_support.h"
+
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <regex>
+#include <stdexcept>
+
+#include "framework/pts_io.h"
+#include "tests/support/test_support.h"
+
+namespace hemiface::testing {
+namespace fs = std::filesystem;
+
+AnnotateServer::AnnotateServer(const std::string& folder, const std::vector<std::string>& extra) {
+  int fds[2];
+  if (::pipe(fds) != 0) throw std::runtime_error("pipe failed");
+  std::vector<std::string> args = {HemifaceBinary(), "annotate", folder, "--port", "0"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  pid_ = ::fork();
+  if (pid_ == 0) {
+    ::dup2(fds[1], STDOUT_FILENO);
+    ::dup2(fds[1], STDERR_FILENO);
+    ::close(fds[0]);
+    ::close(fds[1]);
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  ::close(fds[1]);
+  stdout_fd_ = fds[0];
+  const std::regex url_line(R"(open in a browser: (http://127\.0\.0\.1:([0-9]+)/\?token=([0-9a-f]+))\n)");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  std::smatch match;
+  while (!std::regex_search(output_, match, url_line)) {
+    const int left = static_cast<int>(std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now()).count());
+    pollfd p{stdout_fd_, POLLIN, 0};
+    char buffer[4096];
+    const ssize_t n = left > 0 && ::poll(&p, 1, left) > 0 ? ::read(stdout_fd_, buffer, sizeof(buffer)) : 0;
+    if (n <= 0) {
+      Stop(SIGKILL);
+      throw std::runtime_error("hemiface annotate printed no URL: " + output_);
+    }
+    output_.append(buffer, static_cast<size_t>(n));
+  }
+  url_ = match[1];
+  port_ = std::stoi(match[2]);
+  token_ = match[3];
+  reader_ = std::thread([this] {
+    char buffer[4096];
+    for (ssize_t n; (n = ::read(stdout_fd_, buffer, sizeof(buffer))) > 0;) {
+      std::lock_guard<std::mutex> lock(output_mutex_);
+      output_.append(buffer, static_cast<size_t>(n));
+    }
+  });
+}
+
+std::string AnnotateServer::output() const {
+  std::lock_guard<std::mutex> lock(output_mutex_);
+  return output_;
+}
+
+AnnotateServer::~AnnotateServer() {
+  if (pid_ > 0) Stop(SIGKILL);
+}
+
+int AnnotateServer::Stop(int signal) {
+  if (pid_ <= 0) return -1;
+  ::kill(pid_, signal);
+  int status = 0;
+  ::waitpid(pid_, &status, 0);
+  pid_ = -1;
+  if (reader_.joinable()) reader_.join();  // reads to the end of the output
+  ::close(stdout_fd_);
+  stdout_fd_ = -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+std::string MakeAnnotationFolder(const std::string& name, int count) {
+  const std::string dir = FreshDir(name);
+  for (int i = 0; i < count; ++i) {
+    const std::string stem = dir + "/image_0" + std::to_string(i);
+    fs::copy_file(GraceHopperPhoto(), stem + ".jpg");
+    Points points = RealFace68();
+    points.col(0).array() += i;
+    WritePts(stem + ".pts", points);
+  }
+  return dir;
+}
+
+}  // namespace hemiface::testing
