@@ -1,0 +1,269 @@
+#!/usr/bin/env node
+// Drives the page of `hemiface annotate` in a real browser (Debian's chromium, headless) over
+// the DevTools protocol on a pipe (--remote-debugging-pipe): no npm package, no browser
+// download. Used by the test cli/annotate_browser and by scripts/annotate_workflow.sh.
+//
+// usage: node annotate_browser.js --url URL --out DIR [--chromium PATH] [--point 48]
+//                                 [--dx 6] [--dy -4] [--check-unload]
+//
+// Opens URL, zooms with the wheel over the point, drags it of the first image by (dx, dy) image
+// pixels (the screen distance from the page's own transform), checks undo and redo, turns the
+// mirror guide on, saves with the Save button, steps to the next image and back, and writes
+// DIR/annotate.png (a screenshot) and DIR/result.json (the points before and after, as the page
+// had them). With --check-unload it then moves a point of the second image without saving and
+// checks that leaving the page asks first. Fails (exit 1) on any console error, page error,
+// failed request or HTTP error status.
+'use strict';
+
+const { spawn } = require('child_process');
+const fs = require('fs');
+const os = require('os');
+const path = require('path');
+
+function parseArgs(argv) {
+  const args = { chromium: process.env.HEMIFACE_CHROMIUM || '/usr/bin/chromium', point: 48, dx: 6, dy: -4, checkUnload: false };
+  for (let i = 0; i < argv.length; ++i) {
+    const name = argv[i];
+    const value = () => {
+      if (i + 1 >= argv.length) throw new Error(name + ' needs a value');
+      return argv[++i];
+    };
+    if (name === '--url') args.url = value();
+    else if (name === '--out') args.out = value();
+    else if (name === '--chromium') args.chromium = value();
+    else if (name === '--point') args.point = Number(value());
+    else if (name === '--dx') args.dx = Number(value());
+    else if (name === '--dy') args.dy = Number(value());
+    else if (name === '--check-unload') args.checkUnload = true;
+    else throw new Error('unknown option ' + name);
+  }
+  if (!args.url || !args.out) throw new Error('usage: annotate_browser.js --url URL --out DIR [--chromium PATH] [--point N] [--dx X] [--dy Y] [--check-unload]');
+  return args;
+}
+
+// The DevTools protocol over chromium's pipe: JSON messages ended by a NUL byte; chromium reads
+// commands on its fd 3 and writes replies and events on its fd 4.
+class DevTools {
+  constructor(input, output) {
+    this.input = input;
+    this.nextId = 1;
+    this.pending = new Map();
+    this.listeners = [];
+    let buffer = Buffer.alloc(0);
+    output.on('data', (chunk) => {
+      buffer = Buffer.concat([buffer, chunk]);
+      for (let end; (end = buffer.indexOf(0)) >= 0;) {
+        const message = JSON.parse(buffer.subarray(0, end).toString('utf8'));
+        buffer = buffer.subarray(end + 1);
+        if (message.id && this.pending.has(message.id)) {
+          const { resolve, reject, method } = this.pending.get(message.id);
+          this.pending.delete(message.id);
+          if (message.error) reject(new Error(method + ': ' + message.error.message));
+          else resolve(message.result);
+        } else if (message.method) {
+          for (const listener of this.listeners) listener(message);
+        }
+      }
+    });
+  }
+
+  send(method, params, sessionId) {
+    const id = this.nextId++;
+    const message = { id, method, params: params || {} };
+    if (sessionId) message.sessionId = sessionId;
+    return new Promise((resolve, reject) => {
+      this.pending.set(id, { resolve, reject, method });
+      this.input.write(JSON.stringify(message) + '\0');
+    });
+  }
+
+  on(listener) {
+    this.listeners.push(listener);
+  }
+}
+
+const sleep = (ms) => new Promise((resolve) => setTimeout(resolve, ms));
+
+async function main() {
+  const args = parseArgs(process.argv.slice(2));
+  fs.mkdirSync(args.out, { recursive: true });
+  const profile = fs.mkdtempSync(path.join(os.tmpdir(), 'hemiface-chromium-'));
+  const browser = spawn(args.chromium, [
+    '--headless=new', '--no-sandbox', '--disable-gpu', '--remote-debugging-pipe', '--user-data-dir=' + profile,
+    '--no-first-run', '--no-default-browser-check', '--disable-extensions', '--disable-background-networking',
+    '--disable-component-update', '--disable-sync', '--disable-default-apps', '--mute-audio', '--window-size=1100,760',
+    'about:blank',
+  ], { stdio: ['ignore', 'ignore', 'pipe', 'pipe', 'pipe'] });
+  let browserLog = '';
+  browser.on('error', (error) => { browserLog += 'cannot start ' + args.chromium + ': ' + error.message + '\n'; });
+  browser.stderr.on('data', (chunk) => { browserLog += chunk; });
+  const exited = new Promise((resolve) => browser.on('exit', resolve));
+  const problems = [];
+  const log = (text) => process.stdout.write(text + '\n');
+  const fail = (text) => { throw new Error(text); };
+
+  try {
+    const devtools = new DevTools(browser.stdio[3], browser.stdio[4]);
+    const { targetId } = await devtools.send('Target.createTarget', { url: 'about:blank' });
+    const { sessionId } = await devtools.send('Target.attachToTarget', { targetId, flatten: true });
+    const page = (method, params) => devtools.send(method, params, sessionId);
+    const dialogs = [];
+    devtools.on((message) => {
+      if (message.sessionId !== sessionId) return;
+      const p = message.params;
+      if (message.method === 'Runtime.consoleAPICalled' && (p.type === 'error' || p.type === 'assert'))
+        problems.push('console ' + p.type + ': ' + p.args.map((a) => a.value !== undefined ? a.value : a.description).join(' '));
+      else if (message.method === 'Runtime.exceptionThrown')
+        problems.push('page error: ' + (p.exceptionDetails.exception ? p.exceptionDetails.exception.description : p.exceptionDetails.text));
+      else if (message.method === 'Log.entryAdded' && p.entry.level === 'error')
+        problems.push('browser log error: ' + p.entry.text + (p.entry.url ? ' (' + p.entry.url + ')' : ''));
+      else if (message.method === 'Network.loadingFailed')
+        problems.push('failed request: ' + p.errorText + (p.canceled ? ' (canceled)' : ''));
+      else if (message.method === 'Network.responseReceived' && p.response.status >= 400)
+        problems.push('HTTP ' + p.response.status + ' for ' + p.response.url.replace(/token=[0-9a-f]+/, 'token=...'));
+      else if (message.method === 'Page.javascriptDialogOpening')
+        dialogs.push(p);
+    });
+    await page('Runtime.enable');
+    await page('Log.enable');
+    await page('Network.enable');
+    await page('Page.enable');
+    await page('Emulation.setDeviceMetricsOverride', { width: 1100, height: 760, deviceScaleFactor: 1, mobile: false });
+
+    const evaluate = async (expression) => {
+      const result = await page('Runtime.evaluate', { expression, returnByValue: true, awaitPromise: true });
+      if (result.exceptionDetails) fail('evaluating ' + expression + ': ' + result.exceptionDetails.text);
+      return result.result.value;
+    };
+    const waitFor = async (expression, what, timeoutMs = 15000) => {
+      const deadline = Date.now() + timeoutMs;
+      while (Date.now() < deadline) {
+        if (await evaluate(expression)) return;
+        await sleep(25);
+      }
+      fail('timed out waiting for ' + what + ' (' + expression + ')');
+    };
+    const mouse = (type, x, y, extra) => page('Input.dispatchMouseEvent', Object.assign({ type, x, y, button: 'left', pointerType: 'mouse' }, extra || {}));
+    const key = async (keyName, code, keyCode, modifiers) => {
+      const common = { key: keyName, code, windowsVirtualKeyCode: keyCode, modifiers: modifiers || 0 };
+      await page('Input.dispatchKeyEvent', Object.assign({ type: 'rawKeyDown' }, common));
+      await page('Input.dispatchKeyEvent', Object.assign({ type: 'keyUp' }, common));
+    };
+    const CTRL = 2;
+    const click = async (selector) => {
+      const box = await evaluate(`(() => { const r = document.querySelector(${JSON.stringify(selector)}).getBoundingClientRect(); return {x: r.left + r.width / 2, y: r.top + r.height / 2}; })()`);
+      await mouse('mouseMoved', box.x, box.y, { button: 'none' });
+      await mouse('mousePressed', box.x, box.y, { clickCount: 1 });
+      await mouse('mouseReleased', box.x, box.y, { clickCount: 1 });
+    };
+    const drag = async (from, to, steps) => {
+      await mouse('mouseMoved', from.x, from.y, { button: 'none' });
+      await mouse('mousePressed', from.x, from.y, { clickCount: 1, buttons: 1 });
+      for (let s = 1; s <= steps; ++s)
+        await mouse('mouseMoved', from.x + (to.x - from.x) * s / steps, from.y + (to.y - from.y) * s / steps, { buttons: 1 });
+      await mouse('mouseReleased', to.x, to.y, { clickCount: 1 });
+    };
+
+    await page('Page.navigate', { url: args.url });
+    await waitFor('window.hemifaceAnnotate !== undefined && window.hemifaceAnnotate.ready', 'the page to load its first image');
+    const first = await evaluate('hemifaceAnnotate.current()');
+    log('page ready: ' + first.name + ', ' + first.points.length + ' points');
+    if (first.unsaved) fail('a freshly loaded image is marked unsaved');
+
+    // Zoom in with the wheel over the point: it stays under the cursor.
+    const i = args.point;
+    const before = await evaluate(`hemifaceAnnotate.pointOnScreen(${i})`);
+    const scaleBefore = await evaluate('hemifaceAnnotate.scale');
+    await page('Input.dispatchMouseEvent', { type: 'mouseWheel', x: before.x, y: before.y, deltaX: 0, deltaY: -400 });
+    await waitFor(`hemifaceAnnotate.scale > ${scaleBefore} * 1.5`, 'the wheel to zoom in');
+    const start = await evaluate(`hemifaceAnnotate.pointOnScreen(${i})`);
+    const scale = await evaluate('hemifaceAnnotate.scale');
+    if (Math.hypot(start.x - before.x, start.y - before.y) > 1) fail('zooming moved the point under the cursor by ' + JSON.stringify([start, before]));
+    log(`zoomed ${scaleBefore.toFixed(3)} -> ${scale.toFixed(3)} screen px per image px`);
+
+    // Drag the point by (dx, dy) image pixels.
+    const target = { x: start.x + args.dx * scale, y: start.y + args.dy * scale };
+    await drag(start, target, 8);
+    const dragged = await evaluate('hemifaceAnnotate.current()');
+    const moved = [dragged.points[i][0] - first.points[i][0], dragged.points[i][1] - first.points[i][1]];
+    log(`point ${i} moved by (${moved[0].toFixed(3)}, ${moved[1].toFixed(3)}) image px in the page`);
+    if (Math.abs(moved[0] - args.dx) > 0.5 || Math.abs(moved[1] - args.dy) > 0.5) fail('the drag moved the point by ' + moved);
+    for (let j = 0; j < first.points.length; ++j)
+      if (j !== i && (dragged.points[j][0] !== first.points[j][0] || dragged.points[j][1] !== first.points[j][1])) fail('point ' + j + ' moved too');
+    if (!dragged.unsaved) fail('the dragged image is not marked unsaved');
+    if (!(await evaluate(`document.querySelector('#image-list li.unsaved') !== null && document.querySelector('#image-list li.unsaved').dataset.name === ${JSON.stringify(first.name)}`)))
+      fail('the list does not mark ' + first.name + ' unsaved');
+
+    // Undo and redo from the keyboard.
+    await key('z', 'KeyZ', 90, CTRL);
+    const undone = await evaluate('hemifaceAnnotate.current()');
+    if (undone.points[i][0] !== first.points[i][0] || undone.points[i][1] !== first.points[i][1] || undone.unsaved) fail('Ctrl+Z did not undo the drag');
+    await key('y', 'KeyY', 89, CTRL);
+    const redone = await evaluate('hemifaceAnnotate.current()');
+    if (redone.points[i][0] !== dragged.points[i][0] || redone.points[i][1] !== dragged.points[i][1]) fail('Ctrl+Y did not redo the drag');
+    log('undo and redo ok');
+
+    // The mirror guide, then save with the button.
+    await key('m', 'KeyM', 77);
+    if (!(await evaluate('hemifaceAnnotate.mirror'))) fail('M did not turn the mirror guide on');
+    await click('#save');
+    await waitFor('!hemifaceAnnotate.saving && !hemifaceAnnotate.current().unsaved', 'the save to finish');
+    const status = await evaluate("document.getElementById('status').textContent");
+    if (!status.startsWith('saved ')) fail('after saving the status says: ' + status);
+    log('status: ' + status);
+
+    // Next image with the key, back with the button.
+    await key('ArrowRight', 'ArrowRight', 39);
+    await waitFor(`hemifaceAnnotate.current().name !== ${JSON.stringify(first.name)}`, 'the next image');
+    const second = await evaluate('hemifaceAnnotate.current()');
+    await click('#prev');
+    await waitFor(`hemifaceAnnotate.current().name === ${JSON.stringify(first.name)}`, 'the previous image');
+    log('stepped to ' + second.name + ' and back');
+
+    await sleep(100);
+    const shot = await page('Page.captureScreenshot', { format: 'png' });
+    fs.writeFileSync(path.join(args.out, 'annotate.png'), Buffer.from(shot.data, 'base64'));
+    log('screenshot: ' + path.join(args.out, 'annotate.png'));
+
+    let unload = null;
+    if (args.checkUnload) {
+      // An unsaved change on the second image: leaving the page asks first.
+      await key('ArrowRight', 'ArrowRight', 39);
+      await waitFor(`hemifaceAnnotate.current().name === ${JSON.stringify(second.name)}`, 'the second image');
+      const p = await evaluate('hemifaceAnnotate.pointOnScreen(30)');
+      await drag(p, { x: p.x + 15, y: p.y + 10 }, 3);
+      if (!(await evaluate('hemifaceAnnotate.current().unsaved'))) fail('the change on the second image is not marked unsaved');
+      await evaluate('setTimeout(() => location.reload(), 0), true');
+      const deadline = Date.now() + 5000;
+      while (dialogs.length === 0 && Date.now() < deadline) await sleep(25);
+      if (dialogs.length === 0 || dialogs[0].type !== 'beforeunload') fail('leaving with unsaved changes did not ask (dialogs: ' + JSON.stringify(dialogs) + ')');
+      await page('Page.handleJavaScriptDialog', { accept: false });
+      await sleep(200);
+      if (!(await evaluate('hemifaceAnnotate.unsavedNames().length === 1'))) fail('the page was left although the user stayed');
+      unload = 'asked before leaving with unsaved changes; stayed';
+      log(unload);
+    }
+
+    fs.writeFileSync(path.join(args.out, 'result.json'), JSON.stringify({
+      image: first.name, point: i, requested: [args.dx, args.dy], moved_in_page: moved, scale,
+      points_before: first.points, points_after: redone.points, second_image: second.name, unload,
+    }, null, 1));
+    if (problems.length > 0) fail('the page reported problems:\n  ' + problems.join('\n  '));
+    await devtools.send('Browser.close').catch(() => {});
+  } catch (error) {
+    process.stdout.write('FAILED: ' + error.message + '\n');
+    if (problems.length > 0) process.stdout.write('problems seen:\n  ' + problems.join('\n  ') + '\n');
+    if (process.env.HEMIFACE_BROWSER_LOG) process.stdout.write('chromium stderr:\n' + browserLog + '\n');
+    process.exitCode = 1;
+  } finally {
+    const timer = setTimeout(() => browser.kill('SIGKILL'), 5000);
+    if (browser.exitCode === null) await exited;
+    clearTimeout(timer);
+    fs.rmSync(profile, { recursive: true, force: true });
+  }
+}
+
+main().catch((error) => {
+  process.stdout.write('FAILED: ' + error.message + '\n');
+  process.exitCode = 1;
+});
