@@ -16,6 +16,7 @@
 #include "cli/commands.h"
 #include "cli/json_file.h"
 #include "cli/option_parsing.h"
+#include "framework/annotation_folder.h"
 #include "framework/errors.h"
 #include "framework/file_hash.h"
 #include "framework/landmark_scheme.h"
@@ -197,6 +198,15 @@ int RunTrain(const std::vector<std::string>& args) {
   if (images.size() < 2)
     throw Error(ErrorKind::kData, "--images '" + s.images + "' has " + std::to_string(images.size()) +
                                       " annotated images; a model needs at least 2 (NAME.jpg with NAME.pts)");
+  // Which of them were reviewed, and corrected, in `hemiface annotate`.
+  const std::map<std::string, ReviewRecord> reviews = ReadReviewRecords(s.images);
+  int reviewed = 0, corrected = 0;
+  for (const AnnotatedImage& annotated : ListAnnotatedImages(s.images)) {
+    const auto found = reviews.find(fs::path(annotated.image).filename().string());
+    if (found == reviews.end()) continue;
+    ++reviewed;
+    if (found->second.moved_points > 0) ++corrected;
+  }
 
   const auto start = std::chrono::steady_clock::now();
   FaceBoxRelation relation;
@@ -219,7 +229,13 @@ int RunTrain(const std::vector<std::string>& args) {
       {"command", "train"},
       {"created", NowIso8601()},
       {"tracker", s.tracker},
-      {"images", {{"folder", s.images}, {"annotated", images.size()}, {"without_pts", without_pts}}},
+      {"images", {{"folder", s.images},
+                  {"annotated", images.size()},
+                  {"without_pts", without_pts},
+                  {"reviewed", reviewed},
+                  {"corrected", corrected},
+                  {"review_note", "from annotations.json: images saved in 'hemiface annotate', and those with points moved "
+                                  "from the original"}}},
       {"options", OptionsToJson(options, vm)},
       {"model", model},
       {"box_relation", {{"faces", relation.faces}, {"dx", relation.dx}, {"dy", relation.dy}, {"side", relation.side},
@@ -229,7 +245,8 @@ int RunTrain(const std::vector<std::string>& args) {
       {"seconds", seconds}};
   WriteJsonFile(summary, s.out + ".json");
   std::cout << "trained " << s.tracker << " on " << images.size() << " images (" << without_pts << " without .pts skipped) in "
-            << seconds << " s: " << line << "\nmodel: " << s.out << "\nsummary: " << s.out << ".json\n";
+            << seconds << " s: " << line << "\nreviewed in 'hemiface annotate': " << reviewed << " of " << images.size()
+            << " images, " << corrected << " corrected (points moved)\nmodel: " << s.out << "\nsummary: " << s.out << ".json\n";
   return 0;
 }
 

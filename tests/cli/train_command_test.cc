@@ -8,6 +8,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "framework/annotation_folder.h"
+#include "framework/pts_io.h"
 #include "tests/support/test_support.h"
 
 using hemiface::testing::ExpectOneLineError;
@@ -226,4 +228,31 @@ TEST_CASE("train refuses bad input with one line and its exit code") {
     ExpectOneLineError(train(tracker, ""), 6, "a.pts");
     CHECK_FALSE(std::filesystem::exists(dir + "/m." + tracker));
   }
+}
+
+TEST_CASE("train reports how many of its images were reviewed and corrected in hemiface annotate") {
+  const std::string dir = hemiface::testing::FreshDir("cli_train_reviewed");
+  const hemiface::Points face = hemiface::testing::RealFace68();
+  for (const char* stem : {"a", "b", "c"}) {
+    std::filesystem::copy_file(hemiface::testing::GraceHopperPhoto(), dir + "/" + stem + ".jpg");
+    hemiface::WritePts(dir + "/" + stem + ".pts", face);
+  }
+  {
+    // a corrected (point 48 moved), b reviewed and left as it was, c not reviewed.
+    hemiface::AnnotationFolder folder(dir);
+    hemiface::Points moved = face;
+    moved(48, 0) += 3;
+    folder.Save("a.jpg", hemiface::PtsText(moved));
+    folder.Save("b.jpg", hemiface::PtsText(face));
+  }
+  const auto r = RunHemiface("train --tracker dlib --dlib-trees 5 --images '" + dir + "' --out '" + dir + "/face.dat'");
+  REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+  CHECK(r.output.find("reviewed in 'hemiface annotate': 2 of 3 images, 1 corrected (points moved)") != std::string::npos);
+  const nlohmann::json trained = ReadJson(dir + "/face.dat.json");
+  CHECK(trained["images"]["reviewed"] == 2);
+  CHECK(trained["images"]["corrected"] == 1);
+  // A broken record is an error, not silently no review.
+  std::ofstream(dir + "/annotations.json") << "{\"format\": \"hemiface-annotations\"";
+  ExpectOneLineError("train --tracker dlib --dlib-trees 5 --images '" + dir + "' --out '" + dir + "/face2.dat'", 6,
+                     "annotations.json' is not a valid annotations record");
 }
