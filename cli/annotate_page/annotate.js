@@ -284,8 +284,8 @@
     }
     state.index = i;
     state.hover = -1;
-    const position = (i + 1) + ' of ' + state.images.length + ': ' + entry.name;
-    setStatus(entry.review ? position + ' (saved ' + entry.review.saves + '\u00d7, ' + entry.review.moved_points + ' points moved from the original)' : position);
+    const position = (i + 1) + '/' + state.images.length + ' ' + entry.name;
+    setStatus(entry.review ? position + ': saved ' + entry.review.saves + '\u00d7, ' + entry.review.moved_points + ' points moved' : position);
     renderList();
     draw();
   }

@@ -8,7 +8,8 @@
 //
 // Opens URL, zooms with the wheel over the point, drags it of the first image by (dx, dy) image
 // pixels (the screen distance from the page's own transform), checks undo and redo, turns the
-// mirror guide on, saves with the Save button, steps to the next image and back, and writes
+// mirror guide on, saves with the Save button, steps to the next image and back, fits the image
+// (F), zooms about the nose, and writes
 // DIR/annotate.png (a screenshot) and DIR/result.json (the points before and after, as the page
 // had them). With --check-unload it then moves a point of the second image without saving and
 // checks that leaving the page asks first. Fails (exit 1) on any console error, page error,
@@ -91,7 +92,7 @@ async function main() {
   const browser = spawn(args.chromium, [
     '--headless=new', '--no-sandbox', '--disable-gpu', '--remote-debugging-pipe', '--user-data-dir=' + profile,
     '--no-first-run', '--no-default-browser-check', '--disable-extensions', '--disable-background-networking',
-    '--disable-component-update', '--disable-sync', '--disable-default-apps', '--mute-audio', '--window-size=1100,760',
+    '--disable-component-update', '--disable-sync', '--disable-default-apps', '--mute-audio', '--window-size=960,660',
     'about:blank',
   ], { stdio: ['ignore', 'ignore', 'pipe', 'pipe', 'pipe'] });
   let browserLog = '';
@@ -128,7 +129,7 @@ async function main() {
     await page('Log.enable');
     await page('Network.enable');
     await page('Page.enable');
-    await page('Emulation.setDeviceMetricsOverride', { width: 1100, height: 760, deviceScaleFactor: 1, mobile: false });
+    await page('Emulation.setDeviceMetricsOverride', { width: 960, height: 660, deviceScaleFactor: 1, mobile: false });
 
     const evaluate = async (expression) => {
       const result = await page('Runtime.evaluate', { expression, returnByValue: true, awaitPromise: true });
@@ -172,13 +173,18 @@ async function main() {
 
     // Zoom in with the wheel over the point: it stays under the cursor.
     const i = args.point;
+    // (Chromium gives wheel events whole-pixel coordinates, pointer events fractional ones.)
     const before = await evaluate(`hemifaceAnnotate.pointOnScreen(${i})`);
     const scaleBefore = await evaluate('hemifaceAnnotate.scale');
-    await page('Input.dispatchMouseEvent', { type: 'mouseWheel', x: before.x, y: before.y, deltaX: 0, deltaY: -400 });
+    const cursor = { x: Math.round(before.x), y: Math.round(before.y) };
+    await page('Input.dispatchMouseEvent', { type: 'mouseWheel', x: cursor.x, y: cursor.y, deltaX: 0, deltaY: -400 });
     await waitFor(`hemifaceAnnotate.scale > ${scaleBefore} * 1.5`, 'the wheel to zoom in');
     const start = await evaluate(`hemifaceAnnotate.pointOnScreen(${i})`);
     const scale = await evaluate('hemifaceAnnotate.scale');
-    if (Math.hypot(start.x - before.x, start.y - before.y) > 1) fail('zooming moved the point under the cursor by ' + JSON.stringify([start, before]));
+    const zoom = scale / scaleBefore;
+    const expected = { x: cursor.x + zoom * (before.x - cursor.x), y: cursor.y + zoom * (before.y - cursor.y) };
+    if (Math.hypot(start.x - expected.x, start.y - expected.y) > 0.01)
+      fail('zooming did not keep the image point under the cursor: ' + JSON.stringify({ before, cursor, zoom, start, expected }));
     log(`zoomed ${scaleBefore.toFixed(3)} -> ${scale.toFixed(3)} screen px per image px`);
 
     // Drag the point by (dx, dy) image pixels.
@@ -220,6 +226,13 @@ async function main() {
     await waitFor(`hemifaceAnnotate.current().name === ${JSON.stringify(first.name)}`, 'the previous image');
     log('stepped to ' + second.name + ' and back');
 
+    // Fit the image again (F) for the screenshot: back to the first view's scale.
+    await key('f', 'KeyF', 70);
+    if (Math.abs((await evaluate('hemifaceAnnotate.scale')) - scaleBefore) > 1e-9) fail('F did not fit the image again');
+    // The screenshot: the face zoomed about its nose, the mirror guide on.
+    const nose = await evaluate('hemifaceAnnotate.pointOnScreen(29)');
+    await page('Input.dispatchMouseEvent', { type: 'mouseWheel', x: Math.round(nose.x), y: Math.round(nose.y), deltaX: 0, deltaY: -350 });
+    await mouse('mouseMoved', 5, 5, { button: 'none' });
     await sleep(100);
     const shot = await page('Page.captureScreenshot', { format: 'png' });
     fs.writeFileSync(path.join(args.out, 'annotate.png'), Buffer.from(shot.data, 'base64'));
