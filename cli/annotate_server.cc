@@ -255,7 +255,8 @@ int ServeAnnotations(AnnotationFolder* folder, const AnnotateServerOptions& opti
       ++saves;
       {
         std::lock_guard<std::mutex> lock(out_mutex);
-        out << "saved " << record.pts << ": " << saved.moved_points << " points moved from the original, "
+        out << "saved " << record.pts << ": " << saved.moved_points << (saved.moved_points == 1 ? " point" : " points")
+            << " moved from the original, "
             << saved.moved_last_save << " by this save" << (saved.original_kept ? " (original kept as " + record.pts + ".orig)" : "")
             << "\n"
             << std::flush;

@@ -65,6 +65,10 @@
     return false;
   }
 
+  function pointsText(n) {
+    return n + (n === 1 ? ' point' : ' points');
+  }
+
   function copyPoints(points) {
     return points.map((p) => [p[0], p[1]]);
   }
@@ -234,7 +238,7 @@
         mark.title = 'unsaved changes';
       } else if (entry.review) {
         mark.textContent = '\u2713' + (entry.review.moved_points > 0 ? ' ' + entry.review.moved_points : '');
-        mark.title = 'saved ' + entry.review.last_saved + '; ' + entry.review.moved_points + ' points moved from the original';
+        mark.title = 'saved ' + entry.review.last_saved + '; ' + pointsText(entry.review.moved_points) + ' moved from the original';
       }
       item.append(name, mark);
       item.classList.toggle('current', i === state.index);
@@ -285,7 +289,7 @@
     state.index = i;
     state.hover = -1;
     const position = (i + 1) + '/' + state.images.length + ' ' + entry.name;
-    setStatus(entry.review ? position + ': saved ' + entry.review.saves + '\u00d7, ' + entry.review.moved_points + ' points moved' : position);
+    setStatus(entry.review ? position + ': saved ' + entry.review.saves + '\u00d7, ' + pointsText(entry.review.moved_points) + ' moved' : position);
     renderList();
     draw();
   }
@@ -338,7 +342,7 @@
       });
       entry.saved = sent;
       entry.review = result.review;
-      setStatus('saved ' + entry.name + ': ' + result.moved_points + ' points moved from the original, ' + result.moved_last_save + ' by this save');
+      setStatus('saved ' + entry.name + ': ' + pointsText(result.moved_points) + ' moved from the original, ' + result.moved_last_save + ' by this save');
     } catch (error) {
       setStatus('not saved: ' + error.message, true);
     } finally {

@@ -84,7 +84,7 @@ TEST_CASE("annotate in chromium: drag point 48 by (6, -4) px, save; the .pts on 
   // The second image was changed in the page but not saved: its file is as it was.
   CHECK(testing::ReadTextFile(dir + "/image_01.pts") == second_before);
   CHECK(records.count("image_01.jpg") == 0);
-  CHECK(server.output().find("saved image_00.pts: 1 points moved from the original") != std::string::npos);
+  CHECK(server.output().find("saved image_00.pts: 1 point moved from the original") != std::string::npos);
 
   const std::string screenshot = testing::ReadTextFile(out + "/annotate.png");
   CHECK(screenshot.size() > 10000);

@@ -187,7 +187,7 @@ TEST_CASE("annotate: a too-large or malformed save is refused and the file stays
   CHECK(Slurp(dir + "/image_00.pts.orig") == before);
   CHECK(ReadReviewRecords(dir).at("image_00.jpg").moved_points == 1);
   CHECK(server.Stop(SIGTERM) == 0);
-  CHECK(server.output().find("saved image_00.pts: 1 points moved from the original, 1 by this save (original kept as image_00.pts.orig)") !=
+  CHECK(server.output().find("saved image_00.pts: 1 point moved from the original, 1 by this save (original kept as image_00.pts.orig)") !=
         std::string::npos);
   CHECK(server.output().find("stopped (SIGTERM); 1 saves") != std::string::npos);
 }
