@@ -4,7 +4,8 @@
 #   by the browser test's script: point 48 of the first frame moved by (6, -4) px and saved)  ->
 #   train --tracker dlib  ->  measure --model.
 # The browser step stands in for the hand correction; it checks the mechanics, not the landmarks.
-# Not in CI (several minutes on 2 cores); the page itself is tested there by cli/annotate_browser.
+# Not in CI (30 s in Release on 2 cores, minutes under the sanitizers); the page itself is
+# tested there by cli/annotate_browser.
 # usage: scripts/annotate_workflow.sh [VIDEO] [OUT]
 #   VIDEO  default ../shared/data/videos/talking_face.mp4 (or $HEMIFACE_DATA/videos/...)
 #   OUT    default build/annotate_workflow (replaced)
