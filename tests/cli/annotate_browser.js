@@ -11,8 +11,8 @@
 // mirror guide on, saves with the Save button, steps to the next image and back, fits the image
 // (F), zooms about the nose, and writes
 // DIR/annotate.png (a screenshot) and DIR/result.json (the points before and after, as the page
-// had them). With --check-unload it then moves a point of the second image without saving and
-// checks that leaving the page asks first. Fails (exit 1) on any console error, page error,
+// had them). With --check-unload it then moves a point of the second image with a touch drag,
+// without saving, and checks that leaving the page asks first. Fails (exit 1) on any console error, page error,
 // failed request or HTTP error status.
 'use strict';
 
@@ -243,8 +243,18 @@ async function main() {
       // An unsaved change on the second image: leaving the page asks first.
       await key('ArrowRight', 'ArrowRight', 39);
       await waitFor(`hemifaceAnnotate.current().name === ${JSON.stringify(second.name)}`, 'the second image');
+      // With a finger this time: touch events become pointer events of type touch.
+      const before30 = (await evaluate('hemifaceAnnotate.current()')).points[30];
       const p = await evaluate('hemifaceAnnotate.pointOnScreen(30)');
-      await drag(p, { x: p.x + 15, y: p.y + 10 }, 3);
+      const touchScale = await evaluate('hemifaceAnnotate.scale');
+      await page('Input.dispatchTouchEvent', { type: 'touchStart', touchPoints: [{ x: p.x, y: p.y }] });
+      for (let s = 1; s <= 4; ++s)
+        await page('Input.dispatchTouchEvent', { type: 'touchMove', touchPoints: [{ x: p.x + 4 * s * touchScale, y: p.y + 2 * s * touchScale }] });
+      await page('Input.dispatchTouchEvent', { type: 'touchEnd', touchPoints: [] });
+      const after30 = (await evaluate('hemifaceAnnotate.current()')).points[30];
+      if (Math.abs(after30[0] - before30[0] - 16) > 0.5 || Math.abs(after30[1] - before30[1] - 8) > 0.5)
+        fail('a touch drag of (16, 8) px moved point 30 by ' + [after30[0] - before30[0], after30[1] - before30[1]]);
+      log('touch drag ok');
       if (!(await evaluate('hemifaceAnnotate.current().unsaved'))) fail('the change on the second image is not marked unsaved');
       await evaluate('setTimeout(() => location.reload(), 0), true');
       const deadline = Date.now() + 5000;
