@@ -219,7 +219,11 @@ TEST_CASE("annotate: killed (SIGKILL) during a stream of saves, the .pts is the 
       }
     });
     // Let some saves through, then kill at a random moment.
-    while (acknowledged < last_saved + 5) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    while (acknowledged < last_saved + 5 && !failed) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    if (failed) {
+      saver.join();
+      FAIL("a save failed before the kill: " << server.output());
+    }
     std::this_thread::sleep_for(std::chrono::microseconds(std::uniform_int_distribution<int>(0, 30000)(random)));
     server.Stop(SIGKILL);
     saver.join();
