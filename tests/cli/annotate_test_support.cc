@@ -7,7 +7,6 @@
 
 #include <chrono>
 #include <filesystem>
-#include <regex>
 #include <stdexcept>
 
 #include "framework/pts_io.h"
@@ -35,10 +34,11 @@ AnnotateServer::AnnotateServer(const std::string& folder, const std::vector<std:
   }
   ::close(fds[1]);
   stdout_fd_ = fds[0];
-  const std::regex url_line(R"(open in a browser: (http://127\.0\.0\.1:([0-9]+)/\?token=([0-9a-f]+))\n)");
+  // The line "open in a browser: http://127.0.0.1:PORT/?token=HEX".
+  const std::string label = "open in a browser: ", host = "http://127.0.0.1:";
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-  std::smatch match;
-  while (!std::regex_search(output_, match, url_line)) {
+  size_t at = std::string::npos, end = std::string::npos;
+  while ((at = output_.find(label)) == std::string::npos || (end = output_.find('\n', at)) == std::string::npos) {
     const int left = static_cast<int>(std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now()).count());
     pollfd p{stdout_fd_, POLLIN, 0};
     char buffer[4096];
@@ -49,9 +49,11 @@ AnnotateServer::AnnotateServer(const std::string& folder, const std::vector<std:
     }
     output_.append(buffer, static_cast<size_t>(n));
   }
-  url_ = match[1];
-  port_ = std::stoi(match[2]);
-  token_ = match[3];
+  url_ = output_.substr(at + label.size(), end - at - label.size());
+  const size_t token_at = url_.find("/?token=");
+  if (url_.rfind(host, 0) != 0 || token_at == std::string::npos) throw std::runtime_error("unexpected URL line: " + url_);
+  port_ = std::stoi(url_.substr(host.size()));
+  token_ = url_.substr(token_at + 8);
   reader_ = std::thread([this] {
     char buffer[4096];
     for (ssize_t n; (n = ::read(stdout_fd_, buffer, sizeof(buffer))) > 0;) {
