@@ -45,8 +45,8 @@ nlohmann::json SummaryBeside(const std::string& path) {
   return j.is_object() ? j : nlohmann::json();
 }
 
-}  // namespace
-
+// The table `setting` (auto | none | dlib68) resolves to for landmarks of `tracker` with
+// `tracker_settings` (null: none).
 const TrackerPoseBias* ResolveTrackerBias(const std::string& setting, const LandmarkScheme& scheme,
                                           const std::string& tracker, const nlohmann::json& tracker_settings) {
   if (setting == "none") return nullptr;
@@ -66,6 +66,8 @@ const TrackerPoseBias* ResolveTrackerBias(const std::string& setting, const Land
   }
   return nullptr;
 }
+
+}  // namespace
 
 std::unique_ptr<HeadPoseStage> CreatePoseStage(const PoseSettings& s, const LandmarkScheme& scheme, const VideoInfo& info,
                                                const std::string& input, const std::string& tracker,

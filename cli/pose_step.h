@@ -40,9 +40,4 @@ std::unique_ptr<HeadPoseStage> CreatePoseStage(const PoseSettings& s, const Land
                                                const std::string& input, const std::string& tracker,
                                                const nlohmann::json& tracker_settings);
 
-// The tracker bias `setting` (auto | none | dlib68) resolves to for landmarks of `tracker`
-// with `tracker_settings` (null: none), as CreatePoseStage resolves it.
-const TrackerPoseBias* ResolveTrackerBias(const std::string& setting, const LandmarkScheme& scheme,
-                                          const std::string& tracker, const nlohmann::json& tracker_settings);
-
 }  // namespace hemiface::cli
