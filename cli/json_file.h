@@ -4,8 +4,8 @@
 
 namespace hemiface::cli {
 
-// Writes `j` to `path` through a temporary file and a rename, so a reader never sees a half
-// written file. Throws Error(kOutput).
+// Writes `j` to `path` with WriteFileAtomically (framework/atomic_file.h), so a reader or a
+// kill never sees a half-written file. Throws Error(kOutput).
 void WriteJsonFile(const nlohmann::json& j, const std::string& path);
 
 // Reads the JSON file at `path`: Error(kInput) if it cannot be opened, Error(kData) if it

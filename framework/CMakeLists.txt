@@ -14,6 +14,7 @@ hemiface_add_library(
     ${embedded_dlib68_pose_bias}
     agreement.cc
     annotation_folder.cc
+    atomic_file.cc
     csv.cc
     face_mesh_3d.cc
     face_model_3d.cc

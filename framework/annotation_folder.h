@@ -19,20 +19,11 @@
 #include <string>
 #include <vector>
 
+#include "framework/atomic_file.h"
 #include "framework/landmarks.h"
 #include "framework/pts_io.h"
 
 namespace hemiface {
-
-// Writes `bytes` to `path` through a temporary file in the same folder (named
-// ".hemiface-save-XXXXXX"), fsync, rename over `path`, fsync of the folder: a reader or a
-// crash sees the old file or the new one. Throws Error(kOutput) on failure and removes the
-// temporary file; `path` is then unchanged.
-void WriteFileAtomically(const std::string& path, const std::string& bytes);
-
-// Removes temporary files WriteFileAtomically left in `directory` when it was killed.
-// Returns how many it removed.
-int RemoveStaleTemporaries(const std::string& directory);
 
 // The file `relative` names inside `root` (a canonical folder), canonical. Refuses with
 // Error(kInput, "refused: ...") an empty name, an absolute path, a ".." component, and a
