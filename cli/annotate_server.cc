@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
+#include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -296,7 +297,12 @@ int ServeAnnotations(AnnotationFolder* folder, const AnnotateServerOptions& opti
   std::thread stopper([&] {
     int signal_number = 0;
     if (sigwait(&stop_signals, &signal_number) == 0 && !listen_ended) stopped_by = signal_number;
-    server.stop();
+    // A signal can come before listen_after_bind has set the server running, when stop()
+    // does nothing; so it is repeated until the listening has ended.
+    while (!listen_ended) {
+      server.stop();
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
   });
   const bool listened = server.listen_after_bind();
   listen_ended = true;

@@ -111,6 +111,20 @@ TEST_CASE("annotate: prints where it listens; every request needs the token, els
   CHECK(server.output().find("stopped (SIGINT); 0 saves") != std::string::npos);
 }
 
+TEST_CASE("annotate: SIGTERM or SIGINT at once after the URL line stops the server") {
+  // The URL is printed before the server starts listening; a signal in between used to be
+  // lost (httplib's stop() does nothing before listen) and the server listened on forever.
+  const std::string dir = testing::MakeAnnotationFolder("annotate_quick_stop", 1);
+  for (int round = 0; round < 20; ++round) {
+    CAPTURE(round);
+    testing::AnnotateServer server(dir);
+    const int signal = round % 2 == 0 ? SIGTERM : SIGINT;
+    const int code = server.Stop(signal);
+    CHECK(code == 0);
+    if (code != 0) break;
+  }
+}
+
 TEST_CASE("annotate: '..', absolute paths, symlinks out and unknown names are refused; nothing outside is read or written") {
   const std::string dir = testing::MakeAnnotationFolder("annotate_server_paths", 1);
   const std::string outside = testing::FreshDir("annotate_server_paths_outside");

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <filesystem>
 #include <stdexcept>
+#include <thread>
 
 #include "framework/pts_io.h"
 #include "tests/support/test_support.h"
@@ -76,11 +77,21 @@ int AnnotateServer::Stop(int signal) {
   if (pid_ <= 0) return -1;
   ::kill(pid_, signal);
   int status = 0;
-  ::waitpid(pid_, &status, 0);
+  // A server that does not stop is killed after 20 s, so that the test fails instead of hanging.
+  bool exited = false;
+  for (int waited_ms = 0; waited_ms < 20000 && !exited; waited_ms += 5) {
+    exited = ::waitpid(pid_, &status, WNOHANG) == pid_;
+    if (!exited) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  if (!exited) {
+    ::kill(pid_, SIGKILL);
+    ::waitpid(pid_, &status, 0);
+  }
   pid_ = -1;
   if (reader_.joinable()) reader_.join();  // reads to the end of the output
   ::close(stdout_fd_);
   stdout_fd_ = -1;
+  if (!exited) return kDidNotStop;
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 

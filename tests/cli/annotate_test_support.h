@@ -30,8 +30,10 @@ class AnnotateServer {
   std::string output() const;
 
   // Sends `signal` and waits; returns the exit code (128 + signal when killed by it), and
-  // appends the rest of its output to output().
+  // appends the rest of its output to output(). A server still running 20 s after `signal`
+  // is killed and kDidNotStop returned.
   int Stop(int signal);
+  static constexpr int kDidNotStop = -2;
 
  private:
   pid_t pid_ = -1;
