@@ -18,8 +18,15 @@
 namespace hemiface {
 namespace {
 
-// In confirmation windows the face is scaled to about this many pixels (HOG window is 80).
-constexpr double kConfirmFacePixels = 100.0;
+// In confirmation windows the face is scaled to about this many pixels (HOG window is 80),
+// and only the first kConfirmPyramidLevels levels of the window's HOG pyramid are scanned: at
+// 88 px the face is found at the first level (88 px) or the next (73 px, pyramid_down<6>);
+// the levels after those look for faces of 61 px and less, smaller than a tracked face in a
+// window two of its boxes wide. Until 2026-12-16: 100 px and every level, 2.5 times the CPU
+// time per confirmation, for the same verdicts on seven of the nine shared videos (bench/
+// README.md, "Face confirmation").
+constexpr double kConfirmFacePixels = 88.0;
+constexpr unsigned long kConfirmPyramidLevels = 2;
 
 // dlib builds its frontal face detector by decoding a compressed model compiled into it,
 // which takes about 0.3 s; read back from its plain serialisation it takes 2 ms. So the
@@ -65,14 +72,19 @@ const dlib::frontal_face_detector& FrontalFaceDetectorPrototype() {
 // tracker's periodic confirmation spends them in the thread the tracker runs in.
 struct FaceDetector::Impl {
   using Scanner = dlib::frontal_face_detector::image_scanner_type;
-  Impl() { scanner.copy_configuration(detector.get_scanner()); }
+  Impl() {
+    scanner.copy_configuration(detector.get_scanner());
+    confirm_scanner.copy_configuration(detector.get_scanner());
+    confirm_scanner.set_max_pyramid_levels(kConfirmPyramidLevels);
+  }
 
   const dlib::frontal_face_detector& detector = FrontalFaceDetectorPrototype();
-  Scanner scanner;  // loaded with each image: it keeps the pyramid
+  Scanner scanner;          // loaded with each image: it keeps the pyramid
+  Scanner confirm_scanner;  // the same, for confirmation windows: their first levels only
 
   template <typename Image>
-  void Detect(const Image& image, double adjust_threshold, std::vector<dlib::rect_detection>* found) {
-    scanner.load(image);
+  void Detect(Scanner& image_scanner, const Image& image, double adjust_threshold, std::vector<dlib::rect_detection>* found) {
+    image_scanner.load(image);
     const unsigned long filters = detector.num_detectors();
     std::vector<std::vector<dlib::rect_detection>> per_filter(filters);
     // The filters cost unequal times, so each thread takes the next one not yet taken.
@@ -81,8 +93,8 @@ struct FaceDetector::Impl {
       std::vector<std::pair<double, dlib::rectangle>> dets;
       for (unsigned long i = next++; i < filters; i = next++) {
         const auto& w = detector.get_processed_w(i);
-        const double thresh = w.w(scanner.get_num_dimensions());
-        scanner.detect(w.get_detect_argument(), dets, thresh + adjust_threshold);
+        const double thresh = w.w(image_scanner.get_num_dimensions());
+        image_scanner.detect(w.get_detect_argument(), dets, thresh + adjust_threshold);
         for (const auto& d : dets) per_filter[i].push_back({d.first - thresh, i, d.second});
       }
     };
@@ -179,18 +191,20 @@ bool FaceDetectorOptions::Check(std::string* error, const std::string& prefix) c
 FaceDetector::FaceDetector(const FaceDetectorOptions& options) : options_(options), impl_(std::make_unique<Impl>()) {}
 FaceDetector::~FaceDetector() = default;
 
-std::vector<FaceBox> FaceDetector::DetectScaled(const cv::Mat& image, double scale, double offset_x, double offset_y) {
+std::vector<FaceBox> FaceDetector::DetectScaled(const cv::Mat& image, double scale, double offset_x, double offset_y,
+                                                bool confirming) {
   cv::Mat scaled;
   if (scale != 1.0) {
     cv::resize(image, scaled, cv::Size(), scale, scale, scale < 1.0 ? cv::INTER_AREA : cv::INTER_LINEAR);
   } else {
     scaled = image;
   }
+  Impl::Scanner& scanner = confirming ? impl_->confirm_scanner : impl_->scanner;
   std::vector<dlib::rect_detection> found;
   if (scaled.channels() == 1) {
-    impl_->Detect(dlib::cv_image<unsigned char>(scaled), options_.threshold, &found);
+    impl_->Detect(scanner, dlib::cv_image<unsigned char>(scaled), options_.threshold, &found);
   } else {
-    impl_->Detect(dlib::cv_image<dlib::bgr_pixel>(scaled), options_.threshold, &found);
+    impl_->Detect(scanner, dlib::cv_image<dlib::bgr_pixel>(scaled), options_.threshold, &found);
   }
   std::vector<FaceBox> boxes;
   for (const dlib::rect_detection& d : found) {
@@ -203,7 +217,7 @@ std::vector<FaceBox> FaceDetector::DetectScaled(const cv::Mat& image, double sca
 }
 
 std::vector<FaceBox> FaceDetector::DetectAll(const cv::Mat& image) {
-  return DetectScaled(image, std::pow(2.0, options_.upsample), 0, 0);
+  return DetectScaled(image, std::pow(2.0, options_.upsample), 0, 0, false);
 }
 
 bool FaceDetector::Detect(const cv::Mat& image, FaceBox* chosen) {
@@ -229,7 +243,7 @@ bool FaceDetector::Confirm(const cv::Mat& image, const FaceBox& expected, double
                           cv::Rect(0, 0, image.cols, image.rows);
   if (window.width < 16 || window.height < 16) return false;
   const double scale = kConfirmFacePixels / expected.side;
-  for (const FaceBox& b : DetectScaled(image(window), scale, window.x, window.y)) {
+  for (const FaceBox& b : DetectScaled(image(window), scale, window.x, window.y, true)) {
     if (IoU(b, expected) >= min_iou) {
       if (score) *score = b.score;
       return true;

@@ -76,14 +76,16 @@ class FaceDetector {
   // How many Detect calls found more than one face (options.face chose among them).
   int64_t detections_with_several_faces() const { return several_faces_; }
   // Looks for a face overlapping `expected` (IoU >= min_iou) in a window two boxes wide
-  // around it, scaled so the face is about 100 px (cheap; used to confirm a tracked face).
+  // around it, scaled so the face is about 88 px, at the two pyramid levels
+  // where such a face is found (cheap; used to confirm a tracked face).
   // On success sets *score to the detection's score.
   bool Confirm(const cv::Mat& image, const FaceBox& expected, double min_iou, double* score);
 
   const FaceDetectorOptions& options() const { return options_; }
 
  private:
-  std::vector<FaceBox> DetectScaled(const cv::Mat& image, double scale, double offset_x, double offset_y);
+  // `confirming` scans with the confirmation scanner (the first levels of the pyramid only).
+  std::vector<FaceBox> DetectScaled(const cv::Mat& image, double scale, double offset_x, double offset_y, bool confirming);
 
   struct Impl;
   FaceDetectorOptions options_;
