@@ -3,13 +3,12 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <condition_variable>
-#include <deque>
 #include <exception>
-#include <mutex>
 #include <limits>
 #include <memory>
 #include <thread>
+
+#include "framework/bounded_queue.h"
 
 namespace hemiface {
 namespace {
@@ -63,40 +62,20 @@ class TrackingStage {
   // Stops the thread (after the frame it is tracking) if it is still running: the second
   // stage failed.
   ~TrackingStage() {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      abandoned_ = true;
-    }
-    changed_.notify_all();
+    queue_.Abandon();
     if (thread_.joinable()) thread_.join();
   }
 
   // The next tracked frame, in order; false after the last one. Rethrows the source's or the
   // tracker's exception after the frames before it.
-  bool Next(TrackedFrame* out) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    changed_.wait(lock, [this] { return !queue_.empty() || finished_; });
-    if (queue_.empty()) {
-      if (error_) std::rethrow_exception(error_);
-      return false;
-    }
-    *out = std::move(queue_.front());
-    queue_.pop_front();
-    lock.unlock();
-    changed_.notify_all();
-    return true;
-  }
+  bool Next(TrackedFrame* out) { return queue_.Pop(out); }
 
   // After Next returned false.
   bool interrupted() const { return interrupted_; }
   double busy_s() const { return busy_s_; }
 
  private:
-  static constexpr size_t kCapacity = 4;
-
   void Run() {
-    bool interrupted = false;
-    double busy_s = 0;
     std::exception_ptr error;
     try {
       while (true) {
@@ -107,41 +86,25 @@ class TrackingStage {
         if (item.frame.image.u && item.frame.image.u->refcount > 1) item.frame.image = item.frame.image.clone();
         const Clock::time_point start = Clock::now();
         item.track = TrackFrame(item.frame, tracker_);
-        busy_s += SecondsSince(start);
-        {
-          std::unique_lock<std::mutex> lock(mutex_);
-          changed_.wait(lock, [this] { return queue_.size() < kCapacity || abandoned_; });
-          if (abandoned_) break;
-          queue_.push_back(std::move(item));
-        }
-        changed_.notify_all();
+        busy_s_ += SecondsSince(start);
+        if (!queue_.Push(std::move(item))) break;
         if (stop_requested_ && stop_requested_->load()) {
-          interrupted = true;
+          interrupted_ = true;
           break;
         }
       }
     } catch (...) {
       error = std::current_exception();
     }
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      interrupted_ = interrupted;
-      busy_s_ = busy_s;
-      error_ = error;
-      finished_ = true;
-    }
-    changed_.notify_all();
+    queue_.Finish(error);  // publishes interrupted_ and busy_s_ to the thread that reads them
   }
 
   VideoSource& source_;
   Tracker& tracker_;
   const std::atomic<bool>* stop_requested_;
-  std::mutex mutex_;
-  std::condition_variable changed_;
-  std::deque<TrackedFrame> queue_;
-  bool finished_ = false, abandoned_ = false, interrupted_ = false;
+  BoundedQueue<TrackedFrame> queue_{4};
+  bool interrupted_ = false;
   double busy_s_ = 0;
-  std::exception_ptr error_;
   std::thread thread_;  // last: starts after every other member is constructed
 };
 
@@ -153,19 +116,10 @@ class LaneWorker {
   }
 
   // Blocks while the queue is full.
-  void Push(const Frame& frame) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    not_full_.wait(lock, [&] { return queue_.size() < kCapacity; });
-    queue_.push_back(frame);
-    not_empty_.notify_one();
-  }
+  void Push(const Frame& frame) { queue_.Push(frame); }
 
   void Finish() {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      done_ = true;
-    }
-    not_empty_.notify_one();
+    queue_.Finish();
     thread_.join();
   }
 
@@ -175,19 +129,9 @@ class LaneWorker {
   std::exception_ptr error() const { return error_; }
 
  private:
-  static constexpr size_t kCapacity = 8;
-
   void Run() {
-    while (true) {
-      Frame frame;
-      {
-        std::unique_lock<std::mutex> lock(mutex_);
-        not_empty_.wait(lock, [&] { return !queue_.empty() || done_; });
-        if (queue_.empty()) return;
-        frame = std::move(queue_.front());
-        queue_.pop_front();
-        not_full_.notify_one();
-      }
+    Frame frame;
+    while (queue_.Pop(&frame)) {
       // After an error the lane only drains its queue, so the decoder never blocks on it.
       if (error_) continue;
       try {
@@ -201,10 +145,7 @@ class LaneWorker {
 
   const PipelineLane& lane_;
   std::vector<MeasureResult> results_;
-  mutable std::mutex mutex_;
-  std::condition_variable not_empty_, not_full_;
-  std::deque<Frame> queue_;
-  bool done_ = false;
+  BoundedQueue<Frame> queue_{8};
   PipelineStats stats_;  // the worker's own until Finish
   std::atomic<int64_t> frames_done_{0};
   std::exception_ptr error_;

@@ -2,16 +2,14 @@
 
 #include <algorithm>
 #include <cctype>
-#include <condition_variable>
-#include <deque>
 #include <exception>
-#include <mutex>
-#include <thread>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
+#include <thread>
 
+#include "framework/bounded_queue.h"
 #include "framework/errors.h"
 
 namespace hemiface {
@@ -167,65 +165,33 @@ class LandmarkOnlySource final : public VideoSource {
 class PrefetchingSource final : public VideoSource {
  public:
   PrefetchingSource(std::unique_ptr<VideoSource> source, int depth)
-      : source_(std::move(source)), depth_(static_cast<size_t>(std::max(1, depth))), thread_([this] { Produce(); }) {}
+      : source_(std::move(source)), queue_(static_cast<size_t>(std::max(1, depth))), thread_([this] { Produce(); }) {}
 
   ~PrefetchingSource() override {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      stopping_ = true;
-    }
-    changed_.notify_all();
+    queue_.Abandon();
     thread_.join();
   }
 
-  bool Next(Frame* frame) override {
-    std::unique_lock<std::mutex> lock(mutex_);
-    changed_.wait(lock, [this] { return !queue_.empty() || finished_; });
-    if (queue_.empty()) {
-      if (error_) std::rethrow_exception(error_);
-      return false;
-    }
-    *frame = std::move(queue_.front());
-    queue_.pop_front();
-    lock.unlock();
-    changed_.notify_all();
-    return true;
-  }
+  bool Next(Frame* frame) override { return queue_.Pop(frame); }
 
   const VideoInfo& info() const override { return source_->info(); }
 
  private:
   void Produce() {
+    std::exception_ptr error;
     try {
       while (true) {
         Frame frame;
-        if (!source_->Next(&frame)) break;
-        std::unique_lock<std::mutex> lock(mutex_);
-        changed_.wait(lock, [this] { return queue_.size() < depth_ || stopping_; });
-        if (stopping_) break;
-        queue_.push_back(std::move(frame));
-        lock.unlock();
-        changed_.notify_all();
+        if (!source_->Next(&frame) || !queue_.Push(std::move(frame))) break;
       }
     } catch (...) {
-      std::lock_guard<std::mutex> lock(mutex_);
-      error_ = std::current_exception();
+      error = std::current_exception();
     }
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      finished_ = true;
-    }
-    changed_.notify_all();
+    queue_.Finish(error);
   }
 
   std::unique_ptr<VideoSource> source_;
-  const size_t depth_;
-  std::mutex mutex_;
-  std::condition_variable changed_;
-  std::deque<Frame> queue_;
-  bool stopping_ = false;
-  bool finished_ = false;
-  std::exception_ptr error_;
+  BoundedQueue<Frame> queue_;
   std::thread thread_;  // last: starts after every other member is constructed
 };
 
