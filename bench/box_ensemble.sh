@@ -3,7 +3,7 @@
 # annotated photos of ../shared/data/faces68/train (hemiface eval), and on
 # ../shared/data/videos/talking_face.mp4 the frame-to-frame steadiness of the landmarks and
 # of procrustes_asym, the asymmetry's mean and sd over the video, and measure's fps.
-# Prints numbers only; the README's "Box ensemble" table comes from it.
+# Prints numbers only; the "Box ensemble" table of docs/trackers.md comes from it.
 # usage: bench/box_ensemble.sh [OUT_DIR]
 # env:   BUILD_DIR      build folder with cli/hemiface (default: build in the project root)
 #        HEMIFACE_DATA  data folder (default: ../shared/data from the project root)

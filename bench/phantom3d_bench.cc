@@ -9,7 +9,7 @@
 // yaw 0, 20 and 30 deg (neutral) and a left smile at 20 deg, with the ground-truth landmarks
 // drawn on copies (*_landmarks.png). --write-strip: the photo and the frames at yaw 0, 20 and
 // 30 deg and the left smile at 20 deg, each cropped to the head and 180 px high, side by side
-// (the README's picture, docs/images/phantom3d.png). Asserts nothing.
+// (the picture of docs/phantom.md and docs/phantom3d.md, docs/images/phantom3d.png). Asserts nothing.
 
 #include <algorithm>
 #include <chrono>

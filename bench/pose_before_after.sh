@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The README's before/after picture of the pose step (docs/images/pose_before_after.png):
+# docs/measure.md's before/after picture of the pose step (docs/images/pose_before_after.png):
 # per frame of a real video (default ../shared/data/videos/talking_face.mp4, the default dlib
 # tracker and pose step), procrustes_asym in the image plane (procrustes_asym_image) and
 # corrected (procrustes_asym) against |pose_Ry|, and the same for the 51 inner points, drawn

@@ -127,7 +127,7 @@ int RunPhantom(const std::vector<std::string>& args) {
                  "Writes DIR/video.avi, its ground-truth landmarks DIR/landmarks.csv (frames.csv format, for\n"
                  "'hemiface measure DIR/video.avi --tracker replay --landmarks DIR/landmarks.csv'), the injected\n"
                  "asymmetry per frame DIR/truth.csv, and the settings DIR/phantom.json.\n"
-              << options << "\nThe default script (the format is described in README.md, 'Validation phantoms'):\n\n"
+              << options << "\nThe default script (the format is described in docs/phantom.md, 'Script'):\n\n"
               << kDefaultPhantomScript << "\nThe default 3-D script (--render 3d):\n\n" << kDefault3dPhantomScript;
     return 0;
   }

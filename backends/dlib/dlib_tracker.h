@@ -48,7 +48,7 @@ struct DlibTrackerOptions {
   // also scaled by 1 +- kBoxShift. dlib's predictor samples single pixels at positions set by
   // the box, so its landmarks jump with sub-pixel changes of the image or box; the average
   // of boxes placed symmetrically about the box is steadier, at 5 or 7 times the predictor's
-  // cost (README, "Box ensemble").
+  // cost (docs/trackers.md, "Box ensemble").
   int box_samples = 1;
   static constexpr double kBoxShift = 0.02;
 

@@ -3,7 +3,7 @@
 // point 48 (the subject's right mouth corner) of the first image by (6, -4) image pixels and
 // saves; here the .pts on disk must have moved by that (+-0.5 px) and nothing else changed.
 // The screenshot it takes stays in build/test_output/annotate_browser/annotate.png (the
-// README's docs/images/annotate.png is a copy of it).
+// README's and docs/annotate.md's docs/images/annotate.png is a copy of it).
 
 #include <doctest/doctest.h>
 

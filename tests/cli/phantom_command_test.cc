@@ -206,7 +206,7 @@ TEST_CASE("replaying the ground truth: the measured asymmetry follows the inject
 // different gives 0.86 and 0.89 (measured 2026-12-15; bench/phantom_validation.sh also
 // measures phantoms of faces68 photos, which dlib was trained on: 0.80-0.96 on all points).
 // So with the pretrained model the bar is NOT met on the face dlib has not seen; it is met
-// with a person-specific model (the next test; README "Validation phantoms"). dlib's
+// with a person-specific model (the next test; docs/validation.md). dlib's
 // pretrained shape prior spreads a one-sided expression
 // over both sides, unequally by expression (inner points, 7 boxes, slope against the
 // truth's: a brow raise 19%, a closing eye 27%, a right smile 29%, a left smile 42%), so no
@@ -241,7 +241,7 @@ TEST_CASE("through the dlib tracker: measured asymmetry against injected") {
 // inner 51, and on the 330 frames that were not annotated. Measured 2026-12-15: Pearson
 // 0.996 on all points, on the inner ones and on the frames not annotated; slope 1.55
 // against the truth's 1.76 (88%). Such a model only knows the expressions it was shown
-// (README "Validation phantoms": trained without the frames of the brow raise, it misses it).
+// (docs/validation.md: trained without the frames of the brow raise, it misses it).
 TEST_CASE("through the dlib tracker with a person-specific model: measured asymmetry against injected") {
   const std::string dir = testing::FreshDir("cli_phantom_personal");
   auto r = RunHemiface("select-frames '" + DefaultPhantom() + "/video.avi' --rule even --count 20 --annotate replay --landmarks '" +
