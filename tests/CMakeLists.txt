@@ -18,6 +18,9 @@ add_test(NAME fixture/demo_video
          COMMAND ${PROJECT_SOURCE_DIR}/scripts/make_demo_video.sh ${PROJECT_BINARY_DIR}/demo/demo.mp4)
 set_tests_properties(fixture/demo_video PROPERTIES FIXTURES_SETUP demo_video)
 
+# The documentation's links and images, and the README sections the code names: no build needed.
+add_test(NAME docs/links COMMAND python3 ${PROJECT_SOURCE_DIR}/tests/scripts/check_doc_links.py ${PROJECT_SOURCE_DIR})
+
 add_subdirectory(framework)
 add_subdirectory(measures)
 add_subdirectory(backends)
