@@ -15,6 +15,11 @@ hemiface_add_test(FOLDER cli UNIT batch_command LINK hemiface_framework FIXTURES
 hemiface_add_test(FOLDER cli UNIT batch_slurm LINK hemiface_framework FIXTURES_REQUIRED demo_video)
 set_tests_properties(cli/batch_slurm PROPERTIES RESOURCE_LOCK slurm_cluster)
 hemiface_add_test(FOLDER cli UNIT study_report LINK hemiface_framework FIXTURES_REQUIRED demo_video)
-foreach(unit annotate_browser annotate_command annotate_server)
+foreach(unit annotate_command annotate_server)
   hemiface_add_test(FOLDER cli UNIT ${unit} LINK hemiface_framework PkgConfig::HTTPLIB EXTRA_SRCS annotate_test_support.cc)
 endforeach()
+# In headless chromium, driven by the Node scripts beside them (chromium_devtools.js shared).
+hemiface_add_test(FOLDER cli UNIT annotate_browser LINK hemiface_framework PkgConfig::HTTPLIB
+                  EXTRA_SRCS annotate_test_support.cc browser_test_support.cc)
+hemiface_add_test(FOLDER cli UNIT report_browser LINK hemiface_framework EXTRA_SRCS browser_test_support.cc
+                  FIXTURES_REQUIRED demo_video)

@@ -1,7 +1,8 @@
 #!/usr/bin/env node
 // Drives the page of `hemiface annotate` in a real browser (Debian's chromium, headless) over
 // the DevTools protocol on a pipe (--remote-debugging-pipe): no npm package, no browser
-// download. Used by the test cli/annotate_browser and by scripts/annotate_workflow.sh.
+// download (the shared part: chromium_devtools.js). Used by the test cli/annotate_browser and
+// by scripts/annotate_workflow.sh.
 //
 // usage: node annotate_browser.js --url URL --out DIR [--chromium PATH] [--point 48]
 //                                 [--dx 6] [--dy -4] [--check-unload]
@@ -16,10 +17,9 @@
 // failed request or HTTP error status.
 'use strict';
 
-const { spawn } = require('child_process');
 const fs = require('fs');
-const os = require('os');
 const path = require('path');
+const { openPage, sleep } = require(path.join(__dirname, 'chromium_devtools.js'));
 
 function parseArgs(argv) {
   const args = { chromium: process.env.HEMIFACE_CHROMIUM || '/usr/bin/chromium', point: 48, dx: 6, dy: -4, checkUnload: false };
@@ -42,108 +42,15 @@ function parseArgs(argv) {
   return args;
 }
 
-// The DevTools protocol over chromium's pipe: JSON messages ended by a NUL byte; chromium reads
-// commands on its fd 3 and writes replies and events on its fd 4.
-class DevTools {
-  constructor(input, output) {
-    this.input = input;
-    this.nextId = 1;
-    this.pending = new Map();
-    this.listeners = [];
-    let buffer = Buffer.alloc(0);
-    output.on('data', (chunk) => {
-      buffer = Buffer.concat([buffer, chunk]);
-      for (let end; (end = buffer.indexOf(0)) >= 0;) {
-        const message = JSON.parse(buffer.subarray(0, end).toString('utf8'));
-        buffer = buffer.subarray(end + 1);
-        if (message.id && this.pending.has(message.id)) {
-          const { resolve, reject, method } = this.pending.get(message.id);
-          this.pending.delete(message.id);
-          if (message.error) reject(new Error(method + ': ' + message.error.message));
-          else resolve(message.result);
-        } else if (message.method) {
-          for (const listener of this.listeners) listener(message);
-        }
-      }
-    });
-  }
-
-  send(method, params, sessionId) {
-    const id = this.nextId++;
-    const message = { id, method, params: params || {} };
-    if (sessionId) message.sessionId = sessionId;
-    return new Promise((resolve, reject) => {
-      this.pending.set(id, { resolve, reject, method });
-      this.input.write(JSON.stringify(message) + '\0');
-    });
-  }
-
-  on(listener) {
-    this.listeners.push(listener);
-  }
-}
-
-const sleep = (ms) => new Promise((resolve) => setTimeout(resolve, ms));
-
 async function main() {
   const args = parseArgs(process.argv.slice(2));
   fs.mkdirSync(args.out, { recursive: true });
-  const profile = fs.mkdtempSync(path.join(os.tmpdir(), 'hemiface-chromium-'));
-  const browser = spawn(args.chromium, [
-    '--headless=new', '--no-sandbox', '--disable-gpu', '--remote-debugging-pipe', '--user-data-dir=' + profile,
-    '--no-first-run', '--no-default-browser-check', '--disable-extensions', '--disable-background-networking',
-    '--disable-component-update', '--disable-sync', '--disable-default-apps', '--mute-audio', '--window-size=960,660',
-    'about:blank',
-  ], { stdio: ['ignore', 'ignore', 'pipe', 'pipe', 'pipe'] });
-  let browserLog = '';
-  browser.on('error', (error) => { browserLog += 'cannot start ' + args.chromium + ': ' + error.message + '\n'; });
-  browser.stderr.on('data', (chunk) => { browserLog += chunk; });
-  const exited = new Promise((resolve) => browser.on('exit', resolve));
-  const problems = [];
   const log = (text) => process.stdout.write(text + '\n');
   const fail = (text) => { throw new Error(text); };
+  const browser = await openPage({ chromium: args.chromium, width: 960, height: 660 });
+  const { page, evaluate, waitFor, problems, dialogs } = browser;
 
   try {
-    const devtools = new DevTools(browser.stdio[3], browser.stdio[4]);
-    const { targetId } = await devtools.send('Target.createTarget', { url: 'about:blank' });
-    const { sessionId } = await devtools.send('Target.attachToTarget', { targetId, flatten: true });
-    const page = (method, params) => devtools.send(method, params, sessionId);
-    const dialogs = [];
-    devtools.on((message) => {
-      if (message.sessionId !== sessionId) return;
-      const p = message.params;
-      if (message.method === 'Runtime.consoleAPICalled' && (p.type === 'error' || p.type === 'assert'))
-        problems.push('console ' + p.type + ': ' + p.args.map((a) => a.value !== undefined ? a.value : a.description).join(' '));
-      else if (message.method === 'Runtime.exceptionThrown')
-        problems.push('page error: ' + (p.exceptionDetails.exception ? p.exceptionDetails.exception.description : p.exceptionDetails.text));
-      else if (message.method === 'Log.entryAdded' && p.entry.level === 'error')
-        problems.push('browser log error: ' + p.entry.text + (p.entry.url ? ' (' + p.entry.url + ')' : ''));
-      else if (message.method === 'Network.loadingFailed')
-        problems.push('failed request: ' + p.errorText + (p.canceled ? ' (canceled)' : ''));
-      else if (message.method === 'Network.responseReceived' && p.response.status >= 400)
-        problems.push('HTTP ' + p.response.status + ' for ' + p.response.url.replace(/token=[0-9a-f]+/, 'token=...'));
-      else if (message.method === 'Page.javascriptDialogOpening')
-        dialogs.push(p);
-    });
-    await page('Runtime.enable');
-    await page('Log.enable');
-    await page('Network.enable');
-    await page('Page.enable');
-    await page('Emulation.setDeviceMetricsOverride', { width: 960, height: 660, deviceScaleFactor: 1, mobile: false });
-
-    const evaluate = async (expression) => {
-      const result = await page('Runtime.evaluate', { expression, returnByValue: true, awaitPromise: true });
-      if (result.exceptionDetails) fail('evaluating ' + expression + ': ' + result.exceptionDetails.text);
-      return result.result.value;
-    };
-    const waitFor = async (expression, what, timeoutMs = 15000) => {
-      const deadline = Date.now() + timeoutMs;
-      while (Date.now() < deadline) {
-        if (await evaluate(expression)) return;
-        await sleep(25);
-      }
-      fail('timed out waiting for ' + what + ' (' + expression + ')');
-    };
     const mouse = (type, x, y, extra) => page('Input.dispatchMouseEvent', Object.assign({ type, x, y, button: 'left', pointerType: 'mouse' }, extra || {}));
     const key = async (keyName, code, keyCode, modifiers) => {
       const common = { key: keyName, code, windowsVirtualKeyCode: keyCode, modifiers: modifiers || 0 };
@@ -272,17 +179,13 @@ async function main() {
       points_before: first.points, points_after: redone.points, second_image: second.name, unload,
     }, null, 1));
     if (problems.length > 0) fail('the page reported problems:\n  ' + problems.join('\n  '));
-    await devtools.send('Browser.close').catch(() => {});
   } catch (error) {
     process.stdout.write('FAILED: ' + error.message + '\n');
     if (problems.length > 0) process.stdout.write('problems seen:\n  ' + problems.join('\n  ') + '\n');
-    if (process.env.HEMIFACE_BROWSER_LOG) process.stdout.write('chromium stderr:\n' + browserLog + '\n');
+    if (process.env.HEMIFACE_BROWSER_LOG) process.stdout.write('chromium stderr:\n' + browser.log() + '\n');
     process.exitCode = 1;
   } finally {
-    const timer = setTimeout(() => browser.kill('SIGKILL'), 5000);
-    if (browser.exitCode === null) await exited;
-    clearTimeout(timer);
-    fs.rmSync(profile, { recursive: true, force: true });
+    await browser.close();
   }
 }
 

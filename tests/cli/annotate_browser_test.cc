@@ -8,60 +8,29 @@
 #include <doctest/doctest.h>
 
 #include <signal.h>
-#include <unistd.h>
 
-#include <cstdlib>
 #include <filesystem>
-#include <iostream>
 
 #include "framework/annotation_folder.h"
 #include "framework/pts_io.h"
 #include "tests/cli/annotate_test_support.h"
+#include "tests/cli/browser_test_support.h"
 #include "tests/support/test_support.h"
 
 using namespace hemiface;
 namespace fs = std::filesystem;
 
-namespace {
-
-std::string Chromium() {
-  const char* env = std::getenv("HEMIFACE_CHROMIUM");
-  return env && *env ? env : "/usr/bin/chromium";
-}
-
-struct Run {
-  int exit_code = -1;
-  std::string output;
-};
-
-Run RunCommand(const std::string& command) {
-  Run run;
-  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
-  REQUIRE(pipe != nullptr);
-  char buffer[4096];
-  for (size_t n; (n = std::fread(buffer, 1, sizeof(buffer), pipe)) > 0;) run.output.append(buffer, n);
-  const int status = ::pclose(pipe);
-  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return run;
-}
-
-}  // namespace
-
 TEST_CASE("annotate in chromium: drag point 48 by (6, -4) px, save; the .pts on disk moved by that, nothing else") {
-  if (::access(Chromium().c_str(), X_OK) != 0) {
-    std::cout << "SKIPPED: this test needs chromium at '" << Chromium()
-              << "' (scripts/setup.sh installs it; or set HEMIFACE_CHROMIUM)\n";
-    std::exit(77);
-  }
-  REQUIRE_MESSAGE(RunCommand("node --version").exit_code == 0, "node is missing (scripts/setup.sh installs nodejs)");
+  testing::ChromiumOrSkip();
   const std::string dir = testing::MakeAnnotationFolder("annotate_browser_images", 2);
   const std::string out = testing::FreshDir("annotate_browser");
   const Points first_before = ReadPts(dir + "/image_00.pts", 68);
   const std::string second_before = testing::ReadTextFile(dir + "/image_01.pts");
 
   testing::AnnotateServer server(dir);
-  const Run browser = RunCommand("node '" + testing::SourceDir() + "/tests/cli/annotate_browser.js' --url '" + server.url() +
-                                 "' --out '" + out + "' --chromium '" + Chromium() + "' --point 48 --dx 6 --dy -4 --check-unload");
+  const testing::CommandResult browser = testing::RunBrowserDriver(
+      "annotate_browser.js", "--url " + testing::Quote(server.url()) + " --out " + testing::Quote(out) +
+                                 " --point 48 --dx 6 --dy -4 --check-unload");
   INFO(browser.output);
   CHECK(browser.exit_code == 0);
   CHECK(server.Stop(SIGTERM) == 0);
