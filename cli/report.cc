@@ -109,7 +109,9 @@ Series WriteSeries(const FramesTable& table, double fps, const std::string& path
 void WritePlotScript(const std::string& dir, const std::string& name, const std::string& body) {
   const std::string script = (fs::path(dir) / (name + ".gp")).string();
   std::ofstream out(script);
-  out << "set datafile separator '\\t'\nset datafile missing 'NaN'\nset key top left\nset grid\n";
+  // reset: the report runs every script in one gnuplot process, where a setting of one plot
+  // (a y2 axis, a square aspect ratio) would otherwise carry over into the next.
+  out << "reset\nset datafile separator '\\t'\nset datafile missing 'NaN'\nset key top left\nset grid\n";
   out << "set terminal png size 960,480\nset output " << GnuplotQuoted(name + ".png") << "\n" << body << "\n";
   out << "set terminal svg size 960,480\nset output " << GnuplotQuoted(name + ".svg") << "\n" << body << "\nset output\n";
   if (!out.flush()) throw Error(ErrorKind::kOutput, "cannot write '" + script + "'");

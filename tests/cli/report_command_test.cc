@@ -3,6 +3,7 @@
 
 #include <doctest/doctest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/videoio.hpp>
@@ -54,6 +55,17 @@ TEST_CASE("measure writes the plots and a report whose every file exists; report
     thumbnails += link.rfind("thumbnails/", 0) == 0;
   }
   CHECK(thumbnails == 4);
+  // The plots are drawn in one gnuplot process; each must be what its script draws alone
+  // (a y2 axis and a square aspect ratio once carried over into the plots after theirs).
+  const std::string alone = dir + "/plots_alone";
+  std::filesystem::copy(dir + "/run/plots", alone);
+  for (const std::string plot : {"asymmetry_by_frame", "movement_by_frame", "movement_left_right", "asymmetry_vs_movement",
+                                 "head_pose_by_frame"}) {
+    CAPTURE(plot);
+    const std::string command = "cd '" + alone + "' && gnuplot " + plot + ".gp";
+    REQUIRE(std::system(command.c_str()) == 0);
+    CHECK(ReadTextFile(alone + "/" + plot + ".png") == ReadTextFile(dir + "/run/plots/" + plot + ".png"));
+  }
   CHECK(html.find("pearson_asymmetry_movement") != std::string::npos);
   CHECK(html.find("procrustes_asym") != std::string::npos);
 
