@@ -23,8 +23,8 @@ namespace {
 // 88 px the face is found at the first level (88 px) or the next (73 px, pyramid_down<6>);
 // the levels after those look for faces of 61 px and less, smaller than a tracked face in a
 // window two of its boxes wide. Until 2026-12-16: 100 px and every level, 2.5 times the CPU
-// time per confirmation, for the same verdicts on seven of the nine shared videos (bench/
-// README.md, "Face confirmation").
+// time per confirmation, for the same verdicts on seven of the nine shared videos
+// (bench/README.md, "Face confirmation").
 constexpr double kConfirmFacePixels = 88.0;
 constexpr unsigned long kConfirmPyramidLevels = 2;
 

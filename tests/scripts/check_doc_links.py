@@ -107,8 +107,9 @@ def main():
                 links += 1
                 if not os.path.exists(os.path.join(root, m.group(1))):
                     problems.append('%s:%d: %s: no such file' % (rel, number, m.group(1)))
-            sections = re.findall(r'README(?:\.md)?(?:\'s)?,? ["\']([^"\']+)["\']', line)
-            sections += re.findall(r'\(README, ([A-Z][^)":]*)', line)
+            # The top README's sections; bench/README.md and other folders' are not checked.
+            sections = re.findall(r'(?<![\w/.-])README(?:\.md)?(?:\'s)?,? ["\']([^"\']+)["\']', line)
+            sections += re.findall(r'(?<![\w/.-])\(README, ([A-Z][^)":]*)', line)
             for section in sections:
                 links += 1
                 if not any(section.strip() in h for h in readme_headings):
