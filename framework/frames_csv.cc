@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -16,6 +17,15 @@ void AppendNumber(std::string* row, const char* format, double value) {
   char buffer[64];
   const int n = std::snprintf(buffer, sizeof(buffer), format, value);
   row->append(buffer, static_cast<size_t>(n));
+}
+
+// The shortest text that reads back as the same double: a measure's value in frames.csv is
+// the one the pipeline computed (the Python module's table and the CLI's file agree to the
+// last bit, not to 9 significant digits, which for a value of 10 px is 1e-7).
+void AppendExact(std::string* row, double value) {
+  char buffer[32];
+  const std::to_chars_result result = std::to_chars(buffer, buffer + sizeof(buffer), value);
+  row->append(buffer, result.ptr);
 }
 
 }  // namespace
@@ -67,7 +77,7 @@ void FramesCsvWriter::Consume(const Frame& frame, const TrackResult& track, cons
     const MeasureResult& m = measures[k];
     for (size_t v = 0; v < measure_columns_[k].size(); ++v) {
       row_ += ',';
-      if (m.valid && v < m.values.size() && std::isfinite(m.values[v])) AppendNumber(&row_, "%.9g", m.values[v]);
+      if (m.valid && v < m.values.size() && std::isfinite(m.values[v])) AppendExact(&row_, m.values[v]);
     }
   }
   row_ += '\n';

@@ -2,6 +2,7 @@
 
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -47,7 +48,7 @@ TEST_CASE("rows: values for tracked frames, empty fields (never zeros) for faile
   std::vector<std::string> f;
   REQUIRE(reader.Next(&f));
   CHECK(f == std::vector<std::string>{"0", "0.040000", "1", "0.7500", "1.5000", "3.2500", "2.5000", "4.1250", "0.5",
-                                      "0.333333333", ""});
+                                      "0.3333333333333333", ""});
   REQUIRE(reader.Next(&f));
   CHECK(f == std::vector<std::string>{"1", "0.040000", "0", "0.0000", "", "", "", "", "", "", ""});
   CHECK_FALSE(reader.Next(&f));
@@ -65,6 +66,32 @@ TEST_CASE("rows: values for tracked frames, empty fields (never zeros) for faile
   CHECK(table.values[0][0] == 0.5);
   CHECK(std::isnan(table.values[2][0]));
   CHECK(std::isnan(table.values[0][1]));
+}
+
+TEST_CASE("measure values read back as the very doubles computed (for the Python module's 1e-9 agreement)") {
+  const std::string path = testing::FreshDir("frames_csv_exact") + "/frames.csv";
+  // Values where 9 significant digits are not enough: a large pixel value, a tiny one, and
+  // doubles one unit in the last place apart.
+  const std::vector<double> values = {12345.678901234567, 1e-300, 2.0 / 3.0, std::nextafter(1.0, 2.0), -0.1,
+                                      123456789.000000012};
+  {
+    FramesCsvWriter writer(path, 1, {{"a", "b", "c", "d", "e", "f"}});
+    Frame frame;
+    TrackResult ok;
+    ok.success = true;
+    ok.landmarks = Landmarks::AllVisible(Points::Zero(1, 2));
+    MeasureResult m;
+    m.valid = true;
+    m.values = values;
+    writer.Consume(frame, ok, {m});
+    writer.Close();
+  }
+  const FramesTable table = ReadFramesCsv(path);
+  REQUIRE(table.values.size() == values.size());
+  for (size_t c = 0; c < values.size(); ++c) {
+    REQUIRE(table.values[c].size() == 1);
+    CHECK(table.values[c][0] == values[c]);
+  }
 }
 
 TEST_CASE("a damaged frames.csv is refused with the line") {
