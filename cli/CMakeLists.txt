@@ -1,3 +1,23 @@
+# `hemiface measure` as a library (cli/measure_video.h): the executable, the Python module and
+# programs built against the installed package run the same code for a video. Boost stays a
+# private dependency: the installed header does not include it.
+hemiface_add_library(
+  NAME hemiface_cli
+  SRCS
+    json_file.cc
+    measure_command.cc
+    measure_run.cc
+    option_parsing.cc
+    overlay.cc
+    pose_step.cc
+    report.cc
+  PUBLIC_LINK
+    hemiface_backends
+    hemiface_measures
+  PRIVATE_LINK
+    Boost::program_options
+)
+
 # The page of `hemiface annotate`, compiled into the binary (plain files, no build step).
 hemiface_embed(${CMAKE_CURRENT_SOURCE_DIR}/annotate_page/index.html kAnnotateIndexHtml embedded_index_html)
 hemiface_embed(${CMAKE_CURRENT_SOURCE_DIR}/annotate_page/annotate.js kAnnotateJs embedded_annotate_js)
@@ -16,16 +36,9 @@ hemiface_add_executable(
     batch_slurm.cc
     compare_command.cc
     eval_command.cc
-    json_file.cc
     list_command.cc
     main.cc
-    measure_command.cc
-    measure_run.cc
-    pose_step.cc
-    option_parsing.cc
-    overlay.cc
     phantom_command.cc
-    report.cc
     report_command.cc
     select_frames_command.cc
     study_analysis.cc
@@ -33,8 +46,25 @@ hemiface_add_executable(
     study_table.cc
     train_command.cc
   LINK
-    hemiface_backends
-    hemiface_measures
+    hemiface_cli
     Boost::program_options
     PkgConfig::HTTPLIB
 )
+
+# man hemiface: generated from the binary's own --help (cmake/man_page.cmake), so it cannot
+# drift from the options.
+if(HEMIFACE_BUILD_MAN)
+  find_program(HELP2MAN help2man)
+  if(NOT HELP2MAN)
+    message(FATAL_ERROR "help2man not found: scripts/setup.sh installs it (Debian help2man), or configure with -DHEMIFACE_BUILD_MAN=OFF")
+  endif()
+  set(man_page ${CMAKE_CURRENT_BINARY_DIR}/hemiface.1)
+  add_custom_command(
+    OUTPUT ${man_page}
+    COMMAND ${CMAKE_COMMAND} -DHEMIFACE=$<TARGET_FILE:hemiface> -DHELP2MAN=${HELP2MAN} -DOUTPUT=${man_page}
+            -P ${PROJECT_SOURCE_DIR}/cmake/man_page.cmake
+    DEPENDS hemiface ${PROJECT_SOURCE_DIR}/cmake/man_page.cmake
+    COMMENT "Generating the man page hemiface.1 (help2man)")
+  add_custom_target(hemiface_man ALL DEPENDS ${man_page})
+  install(FILES ${man_page} DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+endif()

@@ -10,6 +10,7 @@
 
 #include "cli/commands.h"
 #include "framework/errors.h"
+#include "framework/version.h"
 
 namespace {
 
@@ -33,7 +34,7 @@ constexpr const char* kUsage =
     "                            a model from images with .pts landmarks\n"
     "  list                      available trackers and measures\n"
     "\n"
-    "'hemiface COMMAND --help' shows a command's options.\n"
+    "'hemiface COMMAND --help' shows a command's options; 'hemiface --version' the version.\n"
     "exit codes: 0 ok, 2 usage, 3 unreadable input, 4 model problem, 5 output not writable,\n"
     "            6 invalid input data, 7 input cut short (results partial), 8 no face in any frame,\n"
     "            9 some batch rows failed, 130 interrupted (resumable), 1 internal error\n";
@@ -51,6 +52,10 @@ int main(int argc, char** argv) {
   if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
     std::cout << kUsage;
     return args.empty() ? 2 : 0;
+  }
+  if (args[0] == "--version") {
+    std::cout << "hemiface " << hemiface::kVersion << "\n";
+    return 0;
   }
   const std::string command = args[0];
   args.erase(args.begin());

@@ -68,6 +68,7 @@ int MeasureVideo(const std::vector<std::string>& args, const MeasureVideoContext
   RegisterBuiltinTrackers(&trackers);
   MeasureRegistry measures("measure");
   RegisterBuiltinMeasures(&measures);
+  if (context.register_measures) context.register_measures(&measures);
 
   trackers.Get(s.tracker);
   const std::vector<std::string> measure_names = ResolveMeasureNames(s, measures);
@@ -124,6 +125,11 @@ int MeasureVideo(const std::vector<std::string>& args, const MeasureVideoContext
     overlay = std::make_unique<OverlayWriter>(c.overlay_path, source->info().fps, measure_run.tracker().scheme(), columns);
     lane.sinks.push_back(overlay.get());
   }
+  if (context.add_sink) {
+    std::vector<std::vector<std::string>> columns;
+    for (const Measure* m : lane.measures) columns.push_back(m->ColumnNames());
+    if (FrameSink* sink = context.add_sink(measure_run.tracker().scheme(), columns)) lane.sinks.push_back(sink);
+  }
   nlohmann::json summary;
   try {
     std::optional<StopOnInterrupt> own_stop;
@@ -151,6 +157,22 @@ int MeasureVideo(const std::vector<std::string>& args, const MeasureVideoContext
                 out, err);
   }
   return outcome;
+}
+
+std::unique_ptr<Tracker> CreateTrackerFromArgs(const std::vector<std::string>& args) {
+  MeasureSettings s;
+  po::options_description options;
+  po::options_description general("General");
+  general.add_options()("tracker,t", po::value(&s.tracker)->default_value("dlib"), "tracker (see 'hemiface list')");
+  options.add(general).add(TrackerAndMeasureOptions(&s, /*model_option=*/true));
+  po::variables_map vm;
+  ParseStrict("measure", args, options, po::positional_options_description(), &vm);
+  TrackerRegistry trackers("tracker");
+  RegisterBuiltinTrackers(&trackers);
+  const TrackerRegistry::Entry& entry = trackers.Get(s.tracker);
+  CheckOptionConflicts(vm, {s.tracker}, {});
+  ShareDetectionOptions(&s);
+  return entry.create(s.tracker_config);
 }
 
 }  // namespace hemiface::cli

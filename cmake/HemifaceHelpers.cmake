@@ -6,7 +6,16 @@ set(HEMIFACE_WARNINGS -Wall -Wextra -Wpedantic)
 function(hemiface_add_library)
   cmake_parse_arguments(ARG "" "NAME" "SRCS;PUBLIC_LINK;PRIVATE_LINK" ${ARGN})
   add_library(${ARG_NAME} STATIC ${ARG_SRCS})
-  target_include_directories(${ARG_NAME} PUBLIC ${PROJECT_SOURCE_DIR})
+  # Position-independent so the Python module (a shared object) can link them.
+  set_target_properties(${ARG_NAME} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  # hemiface_measures is hemiface::measures, in the tree (examples/custom_measure built with
+  # the project) as in the installed package (cmake/HemifacePackage.cmake).
+  string(REGEX REPLACE "^hemiface_" "" short_name ${ARG_NAME})
+  set_target_properties(${ARG_NAME} PROPERTIES EXPORT_NAME ${short_name})
+  add_library(hemiface::${short_name} ALIAS ${ARG_NAME})
+  # Sources include "framework/...", "measures/..." from the tree; installed, from include/hemiface.
+  target_include_directories(${ARG_NAME} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+                                                $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/hemiface>)
   target_compile_options(${ARG_NAME} PRIVATE ${HEMIFACE_WARNINGS})
   target_link_libraries(${ARG_NAME} PUBLIC ${ARG_PUBLIC_LINK} PRIVATE ${ARG_PRIVATE_LINK})
 endfunction()
