@@ -16,6 +16,7 @@ option(HEMIFACE_BUILD_BENCH "Build the benchmarks" ON)
 option(HEMIFACE_BUILD_EXAMPLES "Build the examples" ON)
 option(HEMIFACE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(HEMIFACE_FUZZ "Build the libFuzzer targets in fuzz/ (clang only; see scripts/fuzz.sh)" OFF)
+option(HEMIFACE_BUILD_MAN "Generate the man page hemiface.1 from the CLI's --help (help2man)" ON)
 
 if(HEMIFACE_SANITIZE)
   # Asserts stay on in the checking build: Eigen's size checks catch a mismatched
@@ -36,6 +37,13 @@ find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
+# summary.json's version (framework/version.h) and the package's must not drift apart.
+file(STRINGS framework/version.h version_line REGEX "kVersion = \"")
+if(NOT version_line MATCHES "\"${PROJECT_VERSION}\"")
+  message(FATAL_ERROR "framework/version.h (${version_line}) does not say project version ${PROJECT_VERSION}")
+endif()
+
+include(GNUInstallDirs)
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(HemifaceHelpers)
 
@@ -59,3 +67,6 @@ if(HEMIFACE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# cmake --install, the CMake package (find_package(hemiface)) and cpack -G DEB.
+include(HemifacePackage)

@@ -18,3 +18,6 @@ hemiface_add_test(FOLDER cli UNIT study_report LINK hemiface_framework FIXTURES_
 foreach(unit annotate_browser annotate_command annotate_server)
   hemiface_add_test(FOLDER cli UNIT ${unit} LINK hemiface_framework PkgConfig::HTTPLIB EXTRA_SRCS annotate_test_support.cc)
 endforeach()
+if(HEMIFACE_BUILD_MAN)
+  add_test(NAME cli/man_page COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/man_page_test.sh ${PROJECT_BINARY_DIR}/cli/hemiface.1)
+endif()
