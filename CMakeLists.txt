@@ -16,6 +16,7 @@ option(HEMIFACE_BUILD_BENCH "Build the benchmarks" ON)
 option(HEMIFACE_BUILD_EXAMPLES "Build the examples" ON)
 option(HEMIFACE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(HEMIFACE_FUZZ "Build the libFuzzer targets in fuzz/ (clang only; see scripts/fuzz.sh)" OFF)
+option(HEMIFACE_BUILD_PYTHON "Build the Python module (pybind11) and its pytest suite" ON)
 option(HEMIFACE_BUILD_MAN "Generate the man page hemiface.1 from the CLI's --help (help2man)" ON)
 
 if(HEMIFACE_SANITIZE)
@@ -36,6 +37,17 @@ find_package(Threads REQUIRED)
 # definitions (OpenSSL, zlib, Brotli support) its class layout was built with.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+if(HEMIFACE_BUILD_PYTHON)
+  # Debian's interpreter: the one python3-numpy and python3-pytest are installed for and whose
+  # dist-packages the .deb installs into (a pyenv or venv python3 earlier in PATH is not).
+  if(EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter the module is built for")
+  endif()
+  find_package(Python3 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 2.6 CONFIG REQUIRED)
+  set(HEMIFACE_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE STRING
+      "Where the Python package goes under the prefix (Debian's path for /usr)")
+endif()
 
 # summary.json's version (framework/version.h) and the package's must not drift apart.
 file(STRINGS framework/version.h version_line REGEX "kVersion = \"")
@@ -51,6 +63,9 @@ add_subdirectory(framework)
 add_subdirectory(backends)
 add_subdirectory(measures)
 add_subdirectory(cli)
+if(HEMIFACE_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(HEMIFACE_FUZZ)
   add_subdirectory(fuzz)
