@@ -18,6 +18,9 @@ PACKAGES=(
   python3
   libcpp-httplib-dev
   chromium nodejs
+  python3-dev pybind11-dev python3-numpy python3-pytest
+  help2man man-db
+  dpkg-dev file
   slurm-wlm munge
   "$@"
 )

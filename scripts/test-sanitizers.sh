@@ -8,7 +8,12 @@ set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${BUILD_DIR:-$root/build-asan}
 "$root/scripts/setup.sh"
-cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DHEMIFACE_SANITIZE=ON -DHEMIFACE_BUILD_BENCH=OFF >/dev/null
+# No Python module and no man page here: an ASan-built extension cannot be loaded by the
+# uninstrumented python3 without preloading libasan (whose leak checker then reports the
+# interpreter's own allocations), and the man page is the Release build's (scripts/test.sh,
+# scripts/test-package.sh). The module's C++ is the library code this suite checks.
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DHEMIFACE_SANITIZE=ON -DHEMIFACE_BUILD_BENCH=OFF \
+  -DHEMIFACE_BUILD_PYTHON=OFF -DHEMIFACE_BUILD_MAN=OFF >/dev/null
 cmake --build "$build" -j2
 export ASAN_OPTIONS=halt_on_error=1:abort_on_error=0:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1
 export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
