@@ -61,8 +61,9 @@ if(HEMIFACE_BUILD_PYTHON)
 endif()
 set(CPACK_DEBIAN_PACKAGE_DEPENDS "${hemiface_depends}")
 # gnuplot: the report's plots (without it report.html has none); pandas: measure() returns a
-# DataFrame; the -dev packages: building against the CMake package (find_dependency).
-set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "gnuplot-nox, python3-pandas")
+# DataFrame; matplotlib's data: the photo \`hemiface phantom\` uses without --image; the -dev
+# packages: building against the CMake package (find_dependency).
+set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "gnuplot-nox, python3-pandas, python-matplotlib-data")
 set(CPACK_DEBIAN_PACKAGE_SUGGESTS "cmake, g++, libeigen3-dev, libopencv-dev, libopencv-contrib-dev, libdlib-dev, \
-libboost-program-options-dev, nlohmann-json3-dev, libssl-dev, python-matplotlib-data")
+libboost-program-options-dev, nlohmann-json3-dev, libssl-dev")
 include(CPack)

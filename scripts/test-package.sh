@@ -52,7 +52,11 @@ for file in bin/hemiface lib/libhemiface_framework.a lib/libhemiface_backends.a 
 done
 ls "$py_dir"/hemiface/_hemiface.cpython-*.so >/dev/null || fail "the install lacks the Python extension module"
 [ ! -e "$prefix/include/hemiface/backends/dlib/flat_shape_predictor.h" ] || fail "a header with dlib types is installed"
-# Run from an unrelated folder: nothing may be read from the source or build tree.
+# Nothing may be read from the source or build tree: no path into them in the binaries, and
+# the installed binary runs from an unrelated folder.
+for binary in "$prefix/bin/hemiface" "$py_dir"/hemiface/_hemiface.cpython-*.so; do
+  ! grep -qaF -e "$root" -e "$build" "$binary" || fail "$binary names the source or build tree"
+done
 (cd "$work" && "$prefix/bin/hemiface" measure "$demo" --out "$work/prefix-run" --quiet --no-report >/dev/null) ||
   fail "the installed binary could not measure the demo"
 grep -q '"status": "complete"' "$work/prefix-run/summary.json" || fail "the installed binary's run is not complete"
