@@ -6,7 +6,8 @@
 #   3. the Python module imported from the prefix: measure() on the demo equals the CLI's
 #      frames.csv to 1e-9 (tests/python/module_test.py);
 #   4. `cpack -G DEB`, `apt-get install ./hemiface_<version>_amd64.deb`, /usr/bin/hemiface
-#      measures the demo, `man hemiface`, `python3 -c "import hemiface"` from dist-packages;
+#      measures the demo, `man hemiface`, find_package(hemiface) finds /usr/lib/cmake/hemiface,
+#      `python3 -c "import hemiface"` from dist-packages;
 #      the package is removed again at the end (also on failure).
 # Needs root (or sudo) for step 4.
 # usage: scripts/test-package.sh   (env BUILD_DIR, default: build)
@@ -30,7 +31,7 @@ installed_deb=0
 cleanup() {
   if [ "$installed_deb" = 1 ]; then
     step "removing the package"
-    $SUDO apt-get remove -y -qq hemiface >/dev/null || echo "test-package: could not remove the hemiface package" >&2
+    $SUDO apt-get remove -y -qq -o DPkg::Lock::Timeout=600 hemiface >/dev/null || echo "test-package: could not remove the hemiface package" >&2
   fi
   rm -rf "$work"
 }
@@ -87,7 +88,8 @@ for want in libdlib-data libdlib libopencv libboost-program-options python3-nump
 done
 cp "$deb" "$work/install.deb"
 installed_deb=1
-(cd "$work" && DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq ./install.deb >/dev/null)
+# Depends only: the Recommends (pandas, ...) would pull dozens of packages the removal leaves.
+(cd "$work" && DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq -o DPkg::Lock::Timeout=600 --no-install-recommends ./install.deb >/dev/null)
 [ "$(command -v hemiface)" = /usr/bin/hemiface ] || fail "hemiface on PATH is '$(command -v hemiface)', not /usr/bin/hemiface"
 (cd "$work" && /usr/bin/hemiface measure "$demo" --out "$work/deb-run" --quiet >/dev/null) ||
   fail "/usr/bin/hemiface could not measure the demo"
@@ -96,6 +98,9 @@ grep -q '"status": "complete"' "$work/deb-run/summary.json" || fail "/usr/bin/he
 cmp -s "$work/deb-run/frames.csv" "$work/prefix-run/frames.csv" ||
   fail "the .deb's binary and the prefix's measure the demo differently"
 MANWIDTH=100 man hemiface 2>/dev/null | grep -q "COMMAND MEASURE" || fail "man hemiface does not show the page"
+cmake -S "$root/examples/custom_measure" -B "$work/example-deb" >/dev/null
+grep -q "hemiface_DIR:PATH=/usr/lib/cmake/hemiface" "$work/example-deb/CMakeCache.txt" ||
+  fail "find_package(hemiface) does not find the package's /usr/lib/cmake/hemiface"
 (cd / && $python -c "
 import hemiface, sys
 assert hemiface.__file__.startswith('/usr/lib/python3/dist-packages/hemiface/'), hemiface.__file__
