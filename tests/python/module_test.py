@@ -305,13 +305,14 @@ def test_procrustes_asymmetry_is_invariant_to_a_similarity_and_refuses_bad_point
         hemiface.procrustes_asymmetry(landmarks, points=[1.5])
 
 
-def test_measure_releases_the_gil(short_video):
-    """Another Python thread runs while measure() tracks: with the GIL held it could not."""
+def test_measure_releases_the_gil():
+    """Another Python thread runs while measure() tracks the demo (a second or more): with the
+    GIL held it could tick only in the few milliseconds before and after the C++ call."""
     state = {"inside": False, "ticks": 0}
 
     def run():
         state["inside"] = True
-        hemiface.measure(short_video, as_dataframe=False)
+        hemiface.measure(DEMO, as_dataframe=False)
         state["inside"] = False
 
     thread = threading.Thread(target=run)
