@@ -229,7 +229,6 @@ class PyTracker {
   std::string message() const { return last_.message; }
   double confidence() const { return last_.success ? last_.confidence : 0.0; }
   std::string scheme() const { return tracker_->scheme().name; }
-  int num_points() const { return tracker_->scheme().num_points; }
   py::object describe() const { return JsonToPython(tracker_->Describe()); }
 
  private:
@@ -317,7 +316,6 @@ PYBIND11_MODULE(_hemiface, m) {
       .def_property_readonly("message", &PyTracker::message)
       .def_property_readonly("confidence", &PyTracker::confidence)
       .def_property_readonly("scheme", &PyTracker::scheme)
-      .def_property_readonly("num_points", &PyTracker::num_points)
       .def("describe", &PyTracker::describe);
   m.def("_procrustes_asymmetry", &ProcrustesAsymmetry, py::arg("landmarks"), py::arg("regions"), py::arg("points"),
         py::arg("weights"), py::arg("include_midline"));
