@@ -134,8 +134,10 @@ def test_measure_equals_the_cli_to_1e9():
 def test_keyword_options_reach_the_cli_options(short_video):
     out = fresh("options")
     _, summary = hemiface.measure(short_video, out=out, pose_correction="none", detect_upsample=1,
-                                  procrustes_regions=["eyes", "mouth"], dlib_box_samples=5, as_dataframe=False)
+                                  procrustes_regions=["eyes", "mouth"], dlib_box_samples=5, detect_threshold=-0.25,
+                                  as_dataframe=False)
     options = summary["options"]
+    assert options["detect-threshold"] == -0.25, "a negative number is a value, not an option"
     assert options["pose-correction"] == "none" and options["detect-upsample"] == 1
     assert options["dlib-box-samples"] == 5 and options["out"] == out
     assert summary["measures"][0]["settings"]["regions"] == ["eyes", "mouth"]
