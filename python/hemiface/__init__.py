@@ -151,13 +151,6 @@ def measure(video, tracker="dlib", measures=("procrustes",), out=None, *, overwr
     if as_dataframe not in (None, True, False):
         raise TypeError(f"as_dataframe must be None, True or False, got {as_dataframe!r}")
     args = [video, "--tracker", tracker, "--measure", ",".join(measures)]
-    temporary = None
-    if out is None:
-        temporary = tempfile.mkdtemp(prefix="hemiface-")
-        out = temporary
-    else:
-        out = _path("out", out)
-    args += ["--out", out]
     if overwrite:
         args.append("--overwrite")
     if quiet:
@@ -165,6 +158,13 @@ def measure(video, tracker="dlib", measures=("procrustes",), out=None, *, overwr
     if not report:
         args.append("--no-report")
     args += _option_args(options, _MEASURE_NAMED)
+    temporary = None
+    if out is None:
+        temporary = tempfile.mkdtemp(prefix="hemiface-")
+        out = temporary
+    else:
+        out = _path("out", out)
+    args += ["--out", out]
     try:
         code, stdout, stderr, table = _hemiface._measure(args)
         with open(os.path.join(out, "summary.json"), encoding="utf-8") as f:

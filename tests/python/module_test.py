@@ -15,6 +15,7 @@ import os
 import shutil
 import subprocess
 import sys
+import tempfile
 import threading
 import time
 
@@ -220,10 +221,12 @@ def test_no_face_in_any_frame_raises_with_the_table(monkeypatch):
      "--procrustes-regions applies to measure 'procrustes', which is not selected"),
     (lambda: hemiface.Tracker("dlib", model="/no/such/model.dat"), hemiface.ModelError, "/no/such/model.dat"),
 ])
-def test_bad_arguments_are_clear_exceptions(call, error, message):
+def test_bad_arguments_are_clear_exceptions(call, error, message, tmp_path, monkeypatch):
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
     with pytest.raises(error) as caught:
         call()
     assert message in str(caught.value)
+    assert os.listdir(tmp_path) == [], "a refused call leaves no temporary folder"
 
 
 def test_tracker_on_a_numpy_image_equals_the_cli(photo_png):
