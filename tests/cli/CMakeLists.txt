@@ -23,3 +23,6 @@ hemiface_add_test(FOLDER cli UNIT annotate_browser LINK hemiface_framework PkgCo
                   EXTRA_SRCS annotate_test_support.cc browser_test_support.cc)
 hemiface_add_test(FOLDER cli UNIT report_browser LINK hemiface_framework EXTRA_SRCS browser_test_support.cc
                   FIXTURES_REQUIRED demo_video)
+if(HEMIFACE_BUILD_MAN)
+  add_test(NAME cli/man_page COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/man_page_test.sh ${PROJECT_BINARY_DIR}/cli/hemiface.1)
+endif()
