@@ -19,31 +19,11 @@
 
 const fs = require('fs');
 const path = require('path');
-const { openPage, sleep } = require(path.join(__dirname, 'chromium_devtools.js'));
-
-function parseArgs(argv) {
-  const args = { chromium: process.env.HEMIFACE_CHROMIUM || '/usr/bin/chromium', point: 48, dx: 6, dy: -4, checkUnload: false };
-  for (let i = 0; i < argv.length; ++i) {
-    const name = argv[i];
-    const value = () => {
-      if (i + 1 >= argv.length) throw new Error(name + ' needs a value');
-      return argv[++i];
-    };
-    if (name === '--url') args.url = value();
-    else if (name === '--out') args.out = value();
-    else if (name === '--chromium') args.chromium = value();
-    else if (name === '--point') args.point = Number(value());
-    else if (name === '--dx') args.dx = Number(value());
-    else if (name === '--dy') args.dy = Number(value());
-    else if (name === '--check-unload') args.checkUnload = true;
-    else throw new Error('unknown option ' + name);
-  }
-  if (!args.url || !args.out) throw new Error('usage: annotate_browser.js --url URL --out DIR [--chromium PATH] [--point N] [--dx X] [--dy Y] [--check-unload]');
-  return args;
-}
+const { openPage, parseDriverArgs, sleep } = require(path.join(__dirname, 'chromium_devtools.js'));
 
 async function main() {
-  const args = parseArgs(process.argv.slice(2));
+  const args = parseDriverArgs(process.argv.slice(2), { numbers: { point: 48, dx: 6, dy: -4 }, switches: ['checkUnload'] },
+                               'annotate_browser.js --url URL --out DIR [--chromium PATH] [--point N] [--dx X] [--dy Y] [--check-unload]');
   fs.mkdirSync(args.out, { recursive: true });
   const log = (text) => process.stdout.write(text + '\n');
   const fail = (text) => { throw new Error(text); };

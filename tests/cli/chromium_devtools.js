@@ -64,6 +64,32 @@ class DevTools {
 
 const sleep = (ms) => new Promise((resolve) => setTimeout(resolve, ms));
 
+// A driver's command line: `--url URL --out DIR [--chromium PATH]` (both required) and, for each
+// key of `numbers`, `--key N` (its value there the default; a camelCase key is spelt with a dash,
+// checkUnload as --check-unload), and for each name in `switches`, `--name` alone (true when given).
+// Throws with `usage` on a missing value, an unknown option, or no --url or --out.
+function parseDriverArgs(argv, { numbers = {}, switches = [] }, usage) {
+  const dashed = (key) => '--' + key.replace(/[A-Z]/g, (c) => '-' + c.toLowerCase());
+  const args = Object.assign({ chromium: process.env.HEMIFACE_CHROMIUM || '/usr/bin/chromium' }, numbers);
+  for (const name of switches) args[name] = false;
+  const strings = { '--url': 'url', '--out': 'out', '--chromium': 'chromium' };
+  const numeric = Object.fromEntries(Object.keys(numbers).map((key) => [dashed(key), key]));
+  const flags = Object.fromEntries(switches.map((key) => [dashed(key), key]));
+  for (let i = 0; i < argv.length; ++i) {
+    const name = argv[i];
+    const value = () => {
+      if (i + 1 >= argv.length) throw new Error(name + ' needs a value');
+      return argv[++i];
+    };
+    if (name in strings) args[strings[name]] = value();
+    else if (name in numeric) args[numeric[name]] = Number(value());
+    else if (name in flags) args[flags[name]] = true;
+    else throw new Error('unknown option ' + name);
+  }
+  if (!args.url || !args.out) throw new Error('usage: ' + usage);
+  return args;
+}
+
 // Starts chromium with a fresh temporary profile and opens one page of width x height CSS px.
 async function openPage({ chromium = process.env.HEMIFACE_CHROMIUM || '/usr/bin/chromium', width = 960, height = 660 } = {}) {
   const profile = fs.mkdtempSync(path.join(os.tmpdir(), 'hemiface-chromium-'));
@@ -140,4 +166,4 @@ async function openPage({ chromium = process.env.HEMIFACE_CHROMIUM || '/usr/bin/
   }
 }
 
-module.exports = { openPage, sleep };
+module.exports = { openPage, parseDriverArgs, sleep };

@@ -13,29 +13,11 @@
 
 const fs = require('fs');
 const path = require('path');
-const { openPage } = require(path.join(__dirname, 'chromium_devtools.js'));
-
-function parseArgs(argv) {
-  const args = { chromium: process.env.HEMIFACE_CHROMIUM || '/usr/bin/chromium', width: 1200, height: 900 };
-  for (let i = 0; i < argv.length; ++i) {
-    const name = argv[i];
-    const value = () => {
-      if (i + 1 >= argv.length) throw new Error(name + ' needs a value');
-      return argv[++i];
-    };
-    if (name === '--url') args.url = value();
-    else if (name === '--out') args.out = value();
-    else if (name === '--chromium') args.chromium = value();
-    else if (name === '--width') args.width = Number(value());
-    else if (name === '--height') args.height = Number(value());
-    else throw new Error('unknown option ' + name);
-  }
-  if (!args.url || !args.out) throw new Error('usage: report_browser.js --url URL --out DIR [--chromium PATH] [--width W] [--height H]');
-  return args;
-}
+const { openPage, parseDriverArgs } = require(path.join(__dirname, 'chromium_devtools.js'));
 
 async function main() {
-  const args = parseArgs(process.argv.slice(2));
+  const args = parseDriverArgs(process.argv.slice(2), { numbers: { width: 1200, height: 900 } },
+                               'report_browser.js --url URL --out DIR [--chromium PATH] [--width W] [--height H]');
   fs.mkdirSync(args.out, { recursive: true });
   const browser = await openPage({ chromium: args.chromium, width: args.width, height: args.height });
   const { page, evaluate, waitFor, problems } = browser;
