@@ -3,6 +3,7 @@
 # (the built CLI: $BUILD_DIR, default build/), data ($HEMIFACE_DATA, default ../shared/data)
 # and out (OUT_DIR, default a fresh /tmp/hemiface_NAME.XXXXXX), exits 2 with one line when
 # the CLI is not built, and prints the run's header line: date, commit, CPU, cpus, out.
+# The helpers after it: cli_bench_need_videos, cli_bench_video_or_demo, cli_bench_median.
 cli_bench_setup() {
   local name=$1
   root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -14,3 +15,22 @@ cli_bench_setup() {
   echo "$name: $(date -u +%Y-%m-%dT%H:%MZ), commit $(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo unknown)," \
     "$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(nproc) cpus; results in $out"
 }
+
+# cli_bench_need_videos NAME...: exits 0 with a SKIPPED line unless every $data/videos/NAME exists.
+cli_bench_need_videos() {
+  local v
+  for v in "$@"; do
+    [ -f "$data/videos/$v" ] || { echo "SKIPPED: $data/videos/$v is absent"; exit 0; }
+  done
+}
+
+# cli_bench_video_or_demo NAME: sets video to $data/videos/NAME, else to the demo video; exits 0
+# with a SKIPPED line when neither exists.
+cli_bench_video_or_demo() {
+  video=$data/videos/$1
+  [ -f "$video" ] || video=$root/build/demo/demo.mp4
+  [ -f "$video" ] || { echo "SKIPPED: neither $data/videos/$1 nor the demo video (scripts/make_demo_video.sh) exists"; exit 0; }
+}
+
+# cli_bench_median: the median of the numbers on stdin, one a line, to 3 decimals.
+cli_bench_median() { sort -g | awk '{ v[NR] = $1 } END { printf "%.3f", v[int((NR + 1) / 2)] }'; }

@@ -12,9 +12,7 @@
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/cli_bench.sh"
 cli_bench_setup confirmation_cost ""
-video=$data/videos/webcam_move.mp4
-[ -f "$video" ] || video=$root/build/demo/demo.mp4
-[ -f "$video" ] || { echo "SKIPPED: neither $data/videos/webcam_move.mp4 nor the demo video (scripts/make_demo_video.sh) exists"; exit 0; }
+cli_bench_video_or_demo webcam_move.mp4
 baseline=${1:-}
 [ -z "$baseline" ] || [ -x "$baseline" ] || { echo "confirmation_cost: BASELINE '$baseline' is not an executable" >&2; exit 2; }
 export HEMIFACE_CACHE_DIR=$out/cache
@@ -29,7 +27,6 @@ user_seconds() {
 counts() {
   python3 -c 'import json, sys; c = json.load(open(sys.argv[1]))["tracker"]["settings"]["run_counts"]; print(c["verifications"], c["verifications_failed"])' "$out/run/summary.json"
 }
-median() { sort -g | awk '{ v[NR] = $1 } END { printf "%.3f", v[int((NR + 1) / 2)] }'; }
 "$hemiface" measure "$video" --out "$out/run" --quiet --no-report >/dev/null 2>&1  # fills the cache
 echo "video: $(basename "$video")"
 binaries=("$hemiface")
@@ -45,8 +42,8 @@ done
 for b in "${binaries[@]}"; do
   label="this build"
   [ "$b" = "$hemiface" ] || label="BASELINE"
-  e=$(printf "%s" "${every[$b]}" | median)
-  f=$(printf "%s" "${few[$b]}" | median)
+  e=$(printf "%s" "${every[$b]}" | cli_bench_median)
+  f=$(printf "%s" "${few[$b]}" | cli_bench_median)
   read -r confirmations failed <<<"${verdicts[$b]}"
   printf "%-10s user CPU %s s confirming every frame, %s s almost never; %s confirmations (%s failed): %.2f ms each\n" \
     "$label" "$e" "$f" "$confirmations" "$failed" "$(echo "($e - $f) * 1000 / $confirmations" | bc -l)"

@@ -17,9 +17,7 @@
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/cli_bench.sh"
 cli_bench_setup startup_speed ""
-video=$data/videos/webcam_move.mp4
-[ -f "$video" ] || video=$root/build/demo/demo.mp4
-[ -f "$video" ] || { echo "SKIPPED: neither $data/videos/webcam_move.mp4 nor the demo video (scripts/make_demo_video.sh) exists"; exit 0; }
+cli_bench_video_or_demo webcam_move.mp4
 ffmpeg -loglevel error -y -i "$video" -frames:v 1 -c:v libx264 "$out/one_frame.mp4"
 ffmpeg -loglevel error -y -stream_loop 2 -i "$video" -c copy "$out/looped3.mp4"
 frames=$(ffprobe -v error -count_frames -select_streams v -show_entries stream=nb_read_frames -of csv=p=0 "$out/looped3.mp4")
@@ -35,7 +33,7 @@ median_seconds() {
     "$@" >/dev/null 2>&1 || { echo "failed: $*" >&2; exit 1; }
     end=$(date +%s.%N)
     echo "$end - $start" | bc
-  done | sort -g | awk '{ v[NR] = $1 } END { printf "%.3f", v[int((NR + 1) / 2)] }'
+  done | cli_bench_median
 }
 measure_into() {
   rm -rf "$out/run"
@@ -55,7 +53,6 @@ seconds_of() {
   end=$(date +%s.%N)
   echo "$end - $start" | bc
 }
-median() { sort -g | awk '{ v[NR] = $1 } END { printf "%.3f", v[int((NR + 1) / 2)] }'; }
 baseline=${1:-}
 [ -z "$baseline" ] || [ -x "$baseline" ] || { echo "startup_speed: BASELINE '$baseline' is not an executable" >&2; exit 2; }
 decode_runs="" base_runs="" one_runs="" two_runs=""
@@ -70,12 +67,12 @@ for _ in 1 2 3; do
   cp "$out/run/frames.csv" "$out/frames_one_thread.csv"
   two_runs+="$(HEMIFACE_CACHE_DIR=$cache HEMIFACE_PIPELINE_THREADS=2 seconds_of measure_into "$out/looped3.mp4")"$'\n'
 done
-decode=$(printf "%s" "$decode_runs" | median)
-one=$(printf "%s" "$one_runs" | median)
-two=$(printf "%s" "$two_runs" | median)
+decode=$(printf "%s" "$decode_runs" | cli_bench_median)
+one=$(printf "%s" "$one_runs" | cli_bench_median)
+two=$(printf "%s" "$two_runs" | cli_bench_median)
 printf "%-62s %s s\n" "decode-only (ffmpeg -threads 1), looped 3x" "$decode"
 if [ -n "$baseline" ]; then
-  base=$(printf "%s" "$base_runs" | median)
+  base=$(printf "%s" "$base_runs" | cli_bench_median)
   printf "%-62s %s s\n" "measure, looped 3x, BASELINE" "$base"
   printf "measure / decode-only speed, BASELINE: %.3fx\n" "$(echo "$decode / $base" | bc -l)"
 fi

@@ -11,9 +11,7 @@ source "$(dirname "${BASH_SOURCE[0]}")/cli_bench.sh"
 cli_bench_setup study_report_screenshot ""
 png=${1:-$root/docs/images/study_report.png}
 videos=(talking_face.mp4 webcam_move.mp4 onesided_grimaces.mp4)
-for v in "${videos[@]}"; do
-  [ -f "$data/videos/$v" ] || { echo "SKIPPED: $data/videos/$v is absent"; exit 0; }
-done
+cli_bench_need_videos "${videos[@]}"
 manifest=$out/manifest.csv
 echo "subject,session,condition,video" > "$manifest"
 for v in "${videos[@]}"; do
