@@ -287,6 +287,11 @@ PYBIND11_MODULE(_hemiface, m) {
   using namespace hemiface::python;
   m.doc() = "C++ side of the hemiface package; use `import hemiface`.";
   m.attr("__version__") = hemiface::kVersion;
+  // The exit codes of runs that ended with incomplete results (framework/errors.h), which
+  // measure() turns into a warning, NoFaceError or KeyboardInterrupt.
+  m.attr("_EXIT_TRUNCATED") = hemiface::kExitTruncated;
+  m.attr("_EXIT_NO_FACE") = hemiface::kExitNoFace;
+  m.attr("_EXIT_INTERRUPTED") = hemiface::kExitInterrupted;
 
   g_exceptions.base = NewException(m, "Error", PyExc_Exception,
                                    "A hemiface error: the message is the line the CLI prints after 'hemiface: '.");

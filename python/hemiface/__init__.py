@@ -21,6 +21,9 @@ import warnings
 
 from . import _hemiface
 from ._hemiface import (  # noqa: F401  (the exceptions are part of the API)
+    _EXIT_INTERRUPTED,  # the exit codes of runs with incomplete results (framework/errors.h)
+    _EXIT_NO_FACE,
+    _EXIT_TRUNCATED,
     DataError,
     Error,
     InputError,
@@ -36,10 +39,6 @@ __all__ = [
     "ModelError", "OutputError", "DataError", "NoFaceError", "TruncatedInputWarning", "__version__",
 ]
 
-# Exit codes of runs that finished with results that are not complete (framework/errors.h).
-_EXIT_TRUNCATED = 7
-_EXIT_NO_FACE = 8
-_EXIT_INTERRUPTED = 130
 
 Measurement = collections.namedtuple("Measurement", ["table", "summary"])
 Measurement.__doc__ = """measure()'s result: the per-frame table and summary.json as a dict."""
