@@ -2,7 +2,7 @@
 //     [--expression-sd S] [--expressions all|A,B,...] [--contour-weight W]
 //     [--identity-contour-weight W] [--max-iterations N] [--focal-length PX]
 //     [--contour-radius-scale S] [--contour circle|strip] [--strip-softness MM] [--truth TRUTH_CSV]
-//     [--tracker-bias auto|none|dlib68] [--dump FILE]
+//     [--tracker-bias auto|none|dlib68] [--turn-calibration all|jaw|none] [--dump FILE]
 //
 // The pose step on a real video's landmarks (the frames.csv and summary.json that `hemiface
 // measure` wrote in MEASURE_DIR): the identity fitted on the first 3 s, as `measure` does,
@@ -128,6 +128,10 @@ int Run(int argc, char** argv) {
       tracker_bias = argv[i + 1];
       continue;
     }
+    if (key == "--turn-calibration") {
+      options.turn_calibration = argv[i + 1];
+      continue;
+    }
     if (key == "--contour") {
       options.fit.contour_model = argv[i + 1];
       continue;
@@ -140,6 +144,7 @@ int Run(int argc, char** argv) {
     else if (key == "--contour-weight") options.fit.contour_weight = value;
     else if (key == "--identity-contour-weight") options.fit.identity_contour_weight = value;
     else if (key == "--max-iterations") options.fit.max_iterations = static_cast<int>(value);
+    else if (key == "--turn-max-expression") options.turn_calibration_max_expression = value;
     else if (key == "--strip-softness") options.fit.strip_softness_mm = value;
     else throw Error(ErrorKind::kUsage, "unknown option " + key);
   }
@@ -232,6 +237,7 @@ int Run(int argc, char** argv) {
             << tracked << " tracked, " << fitted << " fitted\n"
             << "identity: " << used << " frames of the first 3 s, weights norm " << bench::Fixed(stage.Describe()["identity"]["weights"].size() ? Eigen::Map<const Eigen::VectorXd>(stage.Describe()["identity"]["weights"].get<std::vector<double>>().data(), stage.Describe()["identity"]["weights"].size()).norm() : 0.0, 2) << ", " << bench::Fixed(1000 * identity_s, 1) << " ms\n"
             << "tracker bias removed: " << (options.tracker_bias ? options.tracker_bias->name : std::string("none")) << "\n"
+            << "turn calibration: " << (stage.RunCounts().contains("turn_calibration") ? stage.RunCounts()["turn_calibration"]["frames"].dump() + " frames in its slopes" : std::string("none")) << "\n"
             << "pose step: " << bench::Fixed(1000 * fit_s / std::max<int64_t>(1, tracked), 3) << " ms per tracked frame\n"
             << "|yaw| deg: median " << bench::Fixed(Percentile(sorted, 0.5) * 57.29578, 1) << ", p95 "
             << bench::Fixed(Percentile(sorted, 0.95) * 57.29578, 1) << ", max " << bench::Fixed(sorted.back() * 57.29578, 1) << "\n"

@@ -20,7 +20,7 @@ for video in talking_face.mp4 webcam_move.mp4; do
   "$pose_bench" "$out/${video%.*}" | tail -n +4
 done
 echo "== default phantom, ground truth replayed (a 2-D warp of a photo)"
-"$hemiface" phantom --out "$out/phantom" >/dev/null
+"$hemiface" phantom --out "$out/phantom" --overwrite >/dev/null
 "$hemiface" measure "$out/phantom/video.avi" --tracker replay --landmarks "$out/phantom/landmarks.csv" --out "$out/phantom/truth" \
   --quiet --no-report --overwrite >/dev/null
 "$pose_bench" "$out/phantom/truth" --truth "$out/phantom/truth.csv" | grep -E "injected|yaw deg"

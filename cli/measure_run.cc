@@ -513,6 +513,7 @@ MeasureRun::MeasureRun(const MeasureSettings& s, const std::string& tracker_name
                                           "); choose another neutral face, or give --pose-correction none");
       measure_config.movement.neutral = neutral.frontal;
       measure_config.movement.neutral_px_per_mm = neutral.px_per_mm;
+      measure_config.movement.neutral_yaw = neutral.euler.y();
       measure_config.movement.pose_corrected = true;
       measure_config.movement.neutral_origin["head_pose"] = {{"pose_Rx", neutral.euler.x()}, {"pose_Ry", neutral.euler.y()},
                                                              {"pose_Rz", neutral.euler.z()}};
@@ -652,6 +653,15 @@ int64_t MeasureRun::Resume() {
     }
     statistics_->Consume(frame, track, results);
     done_success_ += track.success ? 1 : 0;
+    // The pose step carries on from these frames as the uninterrupted run did (its turn
+    // calibration covers every frame so far).
+    if (pose_ && track.success) {
+      frame.starts_sequence = row == 0;
+      track.landmarks = Landmarks::AllVisible(done.landmarks[row]);
+      for (Eigen::Index i = 0; i < done.landmarks[row].rows(); ++i)
+        track.landmarks.visible[static_cast<size_t>(i)] = done.landmarks[row].row(i).allFinite();
+      pose_->Replay(frame, &track);
+    }
   }
   done_frames_ = static_cast<int64_t>(done.frame.size());
   if (status == "interrupted" && earlier.contains("frames")) {

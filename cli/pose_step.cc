@@ -17,7 +17,8 @@ po::options_description PoseOptions(PoseSettings* s) {
       ("focal-length", po::value(&s->focal_length_px), "camera focal length in pixels (default 500 * width / 640, as OpenFace)")
       ("image-size", po::value(&s->image_size), "WIDTHxHEIGHT of the video the landmarks came from, for inputs without images")
       ("write-3d", po::bool_switch(&s->write_3d), "also write the fitted 3-D landmarks X_0..X_N, Y_, Z_ (mm, camera frame)")
-      ("tracker-bias", po::value(&s->tracker_bias)->default_value(s->tracker_bias), "remove the tracker's own pose-dependent landmark placement from the frontal view: auto (the pretrained dlib model's, when the landmarks are its), dlib68 (that table, whatever the tracker), none");
+      ("tracker-bias", po::value(&s->tracker_bias)->default_value(s->tracker_bias), "remove the tracker's own pose-dependent landmark placement from the frontal view: auto (the pretrained dlib model's, when the landmarks are its), dlib68 (that table, whatever the tracker), none")
+      ("turn-calibration", po::value(&s->turn_calibration)->default_value(s->turn_calibration), "remove from the frontal view each landmark's displacement in proportion to the yaw, measured on this video's frames so far: all (every landmark), jaw (the jaw outline only), none");
   return pose;
 }
 
@@ -29,8 +30,10 @@ void CheckPoseOptions(const po::variables_map& vm, const PoseSettings& s) {
   if (!(s.max_yaw_deg > 0 && s.max_yaw_deg <= 90)) throw Error(ErrorKind::kUsage, "--max-yaw must be in (0, 90] degrees");
   if (s.tracker_bias != "auto" && s.tracker_bias != "none" && s.tracker_bias != "dlib68")
     throw Error(ErrorKind::kUsage, "--tracker-bias: expected auto, none or dlib68, got '" + s.tracker_bias + "'");
+  if (s.turn_calibration != "all" && s.turn_calibration != "jaw" && s.turn_calibration != "none")
+    throw Error(ErrorKind::kUsage, "--turn-calibration: expected all, jaw or none, got '" + s.turn_calibration + "'");
   if (s.enabled()) return;
-  for (const char* name : {"max-yaw", "focal-length", "image-size", "write-3d", "texture-max-angle", "tracker-bias"})
+  for (const char* name : {"max-yaw", "focal-length", "image-size", "write-3d", "texture-max-angle", "tracker-bias", "turn-calibration"})
     if (Given(vm, name))
       throw Error(ErrorKind::kUsage, std::string("--") + name + " applies to the pose step, which --pose-correction none turns off");
 }
@@ -100,6 +103,7 @@ std::unique_ptr<HeadPoseStage> CreatePoseStage(const PoseSettings& s, const Land
   options.max_yaw_deg = s.max_yaw_deg;
   options.focal_length_px = s.focal_length_px;
   options.tracker_bias = ResolveTrackerBias(s.tracker_bias, scheme, tracker, tracker_settings);
+  options.turn_calibration = s.turn_calibration;
   return std::make_unique<HeadPoseStage>(*model, options, width, height);
 }
 

@@ -1,6 +1,6 @@
 #pragma once
 // The pose step's options (--pose-correction, --max-yaw, --focal-length, --image-size,
-// --write-3d, --tracker-bias) and its construction for a run.
+// --write-3d, --tracker-bias, --turn-calibration) and its construction for a run.
 
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -20,6 +20,7 @@ struct PoseSettings {
   std::string image_size;  // WIDTHxHEIGHT, for inputs without images
   bool write_3d = false;
   std::string tracker_bias = "auto";  // auto | none | dlib68
+  std::string turn_calibration = "all";  // all | jaw | none
 
   bool enabled() const { return correction != "none"; }
 };

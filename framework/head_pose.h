@@ -62,6 +62,11 @@ struct HeadPose {
   // it matches the image up to translation.
   Points frontal;
   double px_per_mm = 0;  // the scale of `frontal`: fx / pose_Tz
+  // What the pose stage's turn calibration removed from `frontal`: per point (N x 2), this
+  // much of the frontal inter-ocular distance per radian of pose_Ry (0 for points it does
+  // not calibrate); empty when none. A measure that compares the frame with another face seen at another yaw (the
+  // movement measure's neutral) removes the same from that face.
+  Points turn_per_radian;
 };
 
 // A pose another tool estimated for the frame, read with its landmarks (the replay tracker

@@ -64,6 +64,11 @@ bool HeadPoseStageOptions::Check(const FaceModel3d& model, std::string* error) c
   };
   if (!(focal_length_px >= 0 && std::isfinite(focal_length_px))) return fail("the focal length must be > 0 pixels");
   if (!(max_yaw_deg > 0 && max_yaw_deg <= 90)) return fail("the yaw limit must be in (0, 90] degrees");
+  if (turn_calibration != "all" && turn_calibration != "jaw" && turn_calibration != "none")
+    return fail("the turn calibration must be all, jaw or none, not '" + turn_calibration + "'");
+  if (!(turn_calibration_prior_rad2 > 0 && std::isfinite(turn_calibration_prior_rad2)))
+    return fail("the turn calibration's prior must be > 0 rad^2");
+  if (!(turn_calibration_max_expression > 0)) return fail("the turn calibration's expression limit must be > 0");
   if (identity_frames < 1 || identity_frames > 1000) return fail("identity_frames must be in [1, 1000]");
   if (tracker_bias && tracker_bias->per_radian.rows() != model.num_points)
     return fail("the tracker bias '" + tracker_bias->name + "' has " + std::to_string(tracker_bias->per_radian.rows()) +
@@ -80,6 +85,53 @@ HeadPoseStage::HeadPoseStage(const FaceModel3d& model, const HeadPoseStageOption
                 "the pose step needs the image size, and this input has no images: give --image-size WIDTHxHEIGHT, or "
                 "--pose-correction none");
   camera_ = Camera::ForImage(width, height, options.focal_length_px);
+  if (options.turn_calibration == "all")
+    for (int i = 0; i < model.num_points; ++i) turn_points_.push_back(i);
+  if (options.turn_calibration == "jaw" && model.num_points == 68)
+    for (int i = 0; i <= 16; ++i) turn_points_.push_back(i);
+  const std::vector<std::string>& expressions = fitter_.expression_names();
+  for (size_t k = 0; k < expressions.size(); ++k) {
+    const std::string& e = expressions[k];
+    if (e.size() > 2 && (e.compare(e.size() - 2, 2, "_L") == 0 || e.compare(e.size() - 2, 2, "_R") == 0))
+      one_sided_.push_back(static_cast<Eigen::Index>(k));
+  }
+  turn_sum_ = Points::Zero(static_cast<Eigen::Index>(turn_points_.size()), 2);
+  turn_sum_yaw_x_ = turn_sum_;
+}
+
+void HeadPoseStage::CalibrateTurn(int64_t frame_index, HeadPose* pose) {
+  if (turn_points_.empty()) return;
+  Points& f = pose->frontal;
+  const Eigen::RowVector2d centre = 0.5 * (f.row(model_.normalisation_a) + f.row(model_.normalisation_b));
+  const double iod = (f.row(model_.normalisation_a) - f.row(model_.normalisation_b)).norm();
+  if (!(iod > 0)) return;
+  const double yaw = pose->euler.y();
+  double one_sided = 0;
+  for (Eigen::Index k : one_sided_)
+    if (k < pose->expression.size()) one_sided = std::max(one_sided, pose->expression(k));
+  const bool add = frame_index > turn_last_frame_ && one_sided < options_.turn_calibration_max_expression;
+  if (frame_index > turn_last_frame_) turn_last_frame_ = frame_index;
+  if (add) {
+    ++turn_frames_;
+    turn_sum_yaw_ += yaw;
+    turn_sum_yaw2_ += yaw * yaw;
+    for (size_t k = 0; k < turn_points_.size(); ++k) {
+      const Eigen::RowVector2d x = (f.row(turn_points_[k]) - centre) / iod;
+      turn_sum_.row(static_cast<Eigen::Index>(k)) += x;
+      turn_sum_yaw_x_.row(static_cast<Eigen::Index>(k)) += yaw * x;
+    }
+  }
+  const Points slopes = TurnSlopes();
+  pose->turn_per_radian = Points::Zero(f.rows(), 2);
+  for (Eigen::Index k = 0; k < slopes.rows(); ++k) pose->turn_per_radian.row(turn_points_[static_cast<size_t>(k)]) = slopes.row(k);
+  f -= (yaw * iod) * pose->turn_per_radian;
+}
+
+Points HeadPoseStage::TurnSlopes() const {
+  if (turn_frames_ == 0) return Points();
+  const double n = static_cast<double>(turn_frames_);
+  const double yaw_ss = turn_sum_yaw2_ - turn_sum_yaw_ * turn_sum_yaw_ / n + options_.turn_calibration_prior_rad2;
+  return (turn_sum_yaw_x_ - turn_sum_ * (turn_sum_yaw_ / n)) / yaw_ss;
 }
 
 int HeadPoseStage::FitIdentity(const std::vector<Landmarks>& frames) {
@@ -121,7 +173,11 @@ HeadPose HeadPoseStage::FitAsInSequence(const std::vector<const Landmarks*>& fra
   return pose;
 }
 
-void HeadPoseStage::Process(const Frame& frame, TrackResult* track) {
+void HeadPoseStage::Process(const Frame& frame, TrackResult* track) { Run(frame, track, true); }
+
+void HeadPoseStage::Replay(const Frame& frame, TrackResult* track) { Run(frame, track, false); }
+
+void HeadPoseStage::Run(const Frame& frame, TrackResult* track, bool count) {
   track->pose.reset();
   if (!track->success) {
     state_.valid = false;
@@ -132,11 +188,13 @@ void HeadPoseStage::Process(const Frame& frame, TrackResult* track) {
       frame.image.empty() ? camera_ : Camera::ForImage(frame.image.cols, frame.image.rows, options_.focal_length_px);
   HeadPose pose = Fit(track->landmarks, camera, &state_);
   if (!pose.success) {
-    ++failed_;
-    ++failure_reasons_[pose.message];
+    if (count) {
+      ++failed_;
+      ++failure_reasons_[pose.message];
+    }
   } else {
-    ++fitted_;
-    if (track->reported_pose)
+    if (count) ++fitted_;
+    if (count && track->reported_pose)
       for (int k = 0; k < 3; ++k) {
         fitted_angles_[k].push_back(pose.euler(k) * kDegPerRad);
         reported_angles_[k].push_back(track->reported_pose->euler(k) * kDegPerRad);
@@ -147,7 +205,9 @@ void HeadPoseStage::Process(const Frame& frame, TrackResult* track) {
       std::snprintf(text, sizeof(text), "head turned %.0f deg, limit %g deg", yaw, options_.max_yaw_deg);
       pose.excluded = true;
       pose.message = text;
-      ++excluded_;
+      if (count) ++excluded_;
+    } else {
+      CalibrateTurn(frame.index, &pose);
     }
   }
   track->pose = std::move(pose);
@@ -165,6 +225,12 @@ nlohmann::json HeadPoseStage::Describe() const {
                                                                    {"model_sha256", options_.tracker_bias->model_sha256},
                                                                    {"faces", options_.tracker_bias->faces}})
                                                  : nlohmann::json("none")},
+          {"turn_calibration", turn_points_.empty() ? nlohmann::json("none")
+                                                     : nlohmann::json({{"points", options_.turn_calibration},
+                                                                       {"rule", "each frontal point's slope on pose_Ry over the video's "
+                                                                                "fitted frames so far, removed"},
+                                                                       {"prior_rad2", options_.turn_calibration_prior_rad2},
+                                                                       {"max_one_sided_expression", options_.turn_calibration_max_expression}})},
           {"identity", {{"weights", identity}, {"frames_given", identity_frames_given_}, {"frames_used", identity_frames_used_}}},
           {"fit", {{"identity_modes", f.identity_modes}, {"identity_prior_per_frame", f.identity_prior_per_frame},
                    {"noise_mm", f.noise_mm}, {"expression_sd", f.expression_sd},
@@ -179,6 +245,16 @@ nlohmann::json HeadPoseStage::RunCounts() const {
   std::snprintf(reason, sizeof(reason), "head turned beyond the yaw limit (%g deg)", options_.max_yaw_deg);
   nlohmann::json counts = {{"fitted", fitted_}, {"excluded", excluded_}, {"failed", failed_},
                            {"failure_reasons", failure_reasons_}, {"excluded_reason", reason}};
+  if (!turn_points_.empty()) {
+    // The slopes the last frame was corrected with (over the inter-ocular distance per radian).
+    const double n = static_cast<double>(turn_frames_);
+    const Points slope = TurnSlopes();
+    nlohmann::json slopes = nlohmann::json::array();
+    for (Eigen::Index k = 0; k < slope.rows(); ++k) slopes.push_back({slope(k, 0), slope(k, 1)});
+    counts["turn_calibration"] = {{"frames", turn_frames_},
+                                 {"yaw_sd_deg", n > 1 ? std::sqrt(std::max(0.0, (turn_sum_yaw2_ - turn_sum_yaw_ * turn_sum_yaw_ / n) / n)) * kDegPerRad : 0.0},
+                                 {"slopes_per_radian", slopes}};
+  }
   if (!fitted_angles_[0].empty()) {
     nlohmann::json agreement = {{"frames", fitted_angles_[0].size()},
                                 {"what", "the fitted pose against the pose the landmark file reports, frames with both"}};

@@ -37,6 +37,25 @@ struct HeadPoseStageOptions {
   // frame's frontal view (framework/tracker_pose_bias.h); null: none. Not owned: it must
   // outlive the stage (the built-in tables are static).
   const TrackerPoseBias* tracker_bias = nullptr;
+  // The landmarks' turn, measured on the video itself. Where a tracker puts a landmark in the
+  // frontal view can still move with the yaw, in a way that differs from face to face and
+  // that neither the 3-D model nor one tracker table for all faces follows: the jaw points lie
+  // on the visible outline, which slides over the face (even the true silhouette does not
+  // follow the model's outline exactly), and an identity fitted near the mean face puts the
+  // other points at a depth that is not quite theirs (docs/pose.md). So each fitted frame's
+  // frontal points have removed from them their displacement in proportion to the yaw
+  // (pose_Ry): a least-squares slope per point and axis over this video's fitted frames so
+  // far, the frame itself included (causal: the output streams), shrunk toward 0 by
+  // `turn_calibration_prior_rad2` (added to the sum of squared yaw deviations). A constant
+  // asymmetry is kept, as is one that does not go with the turn's direction; one that the
+  // subject shows only when turned to one side is partly taken for the turn. Frames beyond
+  // the yaw limit do not enter the slope. "all" (the 68 points), "jaw" (0-16), "none".
+  std::string turn_calibration = "all";
+  double turn_calibration_prior_rad2 = 0.01;
+  // Frames whose fitted one-sided expressions (the fit's expressions named *_L or *_R) reach
+  // this weight do not enter the slope (they are still corrected): a one-sided expression
+  // shown while the head is turned is then not taken for the turn. 1 or more: every frame.
+  double turn_calibration_max_expression = 0.5;
 
   bool Check(const FaceModel3d& model, std::string* error) const;
 };
@@ -65,6 +84,11 @@ class HeadPoseStage {
   // Sets track->pose when track->success (unset otherwise). A frame with starts_sequence, or
   // after a frame without a fit, starts afresh. Not thread safe: one stage per pipeline lane.
   void Process(const Frame& frame, TrackResult* track);
+  // As Process, for a frame an earlier run measured (a resumed run's frames done, with their
+  // landmarks from frames.csv, in order from the first): the fit's warm start and the turn
+  // calibration (HeadPoseStageOptions) carry on from it as in the uninterrupted run; the
+  // counts are not changed.
+  void Replay(const Frame& frame, TrackResult* track);
 
   const Camera& camera() const { return camera_; }
   // The camera, model, identity and options, for summary.json.
@@ -79,8 +103,25 @@ class HeadPoseStage {
   // The fitter's fit, with the tracker bias removed from its frontal view.
   HeadPose Fit(const Landmarks& landmarks, const Camera& camera, PoseFitState* state) const;
 
+  void Run(const Frame& frame, TrackResult* track, bool count);
+  // Removes the video's turn slopes from `pose->frontal` after adding the frame to them (see
+  // HeadPoseStageOptions::turn_calibration). A frame whose index is not beyond the last one
+  // added (a resumed run's warm-up, replaying frames added already) is corrected without
+  // being added again.
+  void CalibrateTurn(int64_t frame_index, HeadPose* pose);
+  // The calibrated points' slopes on the yaw so far (rows: turn_points_; over the
+  // inter-ocular distance per radian); empty before any frame.
+  Points TurnSlopes() const;
+
   const FaceModel3d& model_;
   HeadPoseStageOptions options_;
+  // The turn slopes' sums, over the inter-ocular distance, centred on the outer eye corners'
+  // midpoint: frames, yaw, yaw^2, and per calibrated point x and y and their products with the yaw.
+  std::vector<int> turn_points_;
+  std::vector<Eigen::Index> one_sided_;  // the fit's one-sided expressions, by index
+  int64_t turn_frames_ = 0, turn_last_frame_ = -1;
+  double turn_sum_yaw_ = 0, turn_sum_yaw2_ = 0;
+  Points turn_sum_, turn_sum_yaw_x_;
   HeadPoseFitter fitter_;
   Camera camera_;
   PoseFitState state_;

@@ -58,9 +58,20 @@ class MovementImpl final : public Measure {
       scaled = track.pose->frontal * (options_.neutral_px_per_mm / track.pose->px_per_mm);
       points = &scaled;
     }
+    const Points* neutral_left = &neutral_left_;
+    const Points* neutral_right = &neutral_right_;
+    Points turned_left, turned_right;
+    if (points == &scaled && track.pose->turn_per_radian.rows() == options_.neutral.rows()) {
+      // The turn calibration the frame had, at the neutral's yaw (see MovementOptions).
+      const Points turned = options_.neutral - (options_.neutral_yaw * neutral_iod_) * track.pose->turn_per_radian;
+      turned_left = Rows(turned, left_);
+      turned_right = Rows(turned, right_);
+      neutral_left = &turned_left;
+      neutral_right = &turned_right;
+    }
     // Current half aligned onto the neutral half: residuals are in the neutral face's pixels.
-    const double left = AlignProcrustes(Rows(*points, left_), neutral_left_, {}, alignment_).rms;
-    const double right = AlignProcrustes(Rows(*points, right_), neutral_right_, {}, alignment_).rms;
+    const double left = AlignProcrustes(Rows(*points, left_), *neutral_left, {}, alignment_).rms;
+    const double right = AlignProcrustes(Rows(*points, right_), *neutral_right, {}, alignment_).rms;
     const double overall = 0.5 * (left + right);
     // Without movement (below numerical noise) laterality is undefined, not 0.
     const bool moved = left + right > kStillFraction * neutral_iod_;

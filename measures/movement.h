@@ -37,6 +37,9 @@ struct MovementOptions {
   // scale. A frame without a pose, or one the pose stage excluded, gets no values.
   bool pose_corrected = false;
   double neutral_px_per_mm = 0;
+  // The neutral frame's yaw (pose_Ry, radians): a frame's HeadPose::turn_per_radian is
+  // removed from the neutral at this yaw too, so that the neutral frame's own movement is 0.
+  double neutral_yaw = 0;
 
   bool Check(const LandmarkScheme& scheme, std::string* error) const;
 };

@@ -380,6 +380,10 @@ TEST_CASE("SIGINT mid-run leaves a valid prefix and an interrupted summary; --re
   CHECK(summary["statistics"]["procrustes_asym"]["mean"].get<double>() ==
         doctest::Approx(whole_summary["statistics"]["procrustes_asym"]["mean"].get<double>()).epsilon(0.01));
   CHECK(summary["measures"] == whole_summary["measures"]);  // the same neutral face
+  // The pose step refitted the frames done, so its turn calibration covers every frame, as
+  // the uninterrupted run's did.
+  CHECK(summary["pose"]["run_counts"]["turn_calibration"]["frames"] ==
+        whole_summary["pose"]["run_counts"]["turn_calibration"]["frames"]);
   ExpectOneLineError(Measure(video, out, "-m all --resume"), 2, "is complete, not interrupted; nothing to resume");
   ExpectOneLineError(Measure(video, dir + "/nothing", "--resume"), 2, "holds no run to resume");
   ExpectOneLineError(Measure(video, out, "-m all --resume --overwrite"), 2, "--resume and --overwrite exclude each other");
