@@ -162,6 +162,15 @@ TEST_CASE("bad landmarks: NaN, collapsed, too few, wrong count fail the frame wi
   CHECK(HeadPoseFitOptions().Check(model, &error));
 }
 
+// Person `person` (0-3) of the sweeps: a random identity (1.5 SD for the last), placed at random.
+SyntheticFace3d Person(int person, std::mt19937* rng) {
+  std::uniform_real_distribution<double> distance(500, 1200), shift(-60, 60);
+  SyntheticFace3d face;
+  face.identity = RandomIdentity(rng, person == 3 ? 1.5 : 1.0);
+  face.position_mm = Eigen::Vector3d(shift(*rng), shift(*rng), distance(*rng));
+  return face;
+}
+
 struct SweepResult {
   double yaw_mae = 0, pitch_mae = 0, roll_mae = 0;  // degrees, all yaws
   double worst_symmetric = 0;  // corrected procrustes_asym of the symmetric faces, |yaw| <= 30
@@ -184,9 +193,7 @@ SweepResult Sweep(const HeadPoseFitOptions& options, double noise, const char* l
   SweepResult result;
   int fits = 0;
   for (int person = 0; person < 4; ++person) {
-    SyntheticFace3d base;
-    base.identity = RandomIdentity(&rng, person == 3 ? 1.5 : 1.0);
-    base.position_mm = Eigen::Vector3d(shift(rng), shift(rng), distance(rng));
+    const SyntheticFace3d base = Person(person, &rng);
     HeadPoseFitter fitter(model, options);
     REQUIRE(fitter.FitIdentity(IdentityFrames(base, camera, noise, &rng), camera) == 12);
     for (int kind = 0; kind < 2; ++kind) {  // 0: symmetric face, 1: one-sided smile
@@ -248,14 +255,12 @@ SweepResult VideoSweep(double noise) {
   const Camera camera = Camera::ForImage(640, 480);
   const std::vector<int> partner = LandmarkScheme::IBug68().MirrorPartners();
   std::mt19937 rng(20261216);
-  std::uniform_real_distribution<double> tilt(-20 * kDeg, 20 * kDeg), distance(500, 1200), shift(-60, 60);
+  std::uniform_real_distribution<double> tilt(-20 * kDeg, 20 * kDeg);
   constexpr int kRounds = 12, kYaws = 9;
   SweepResult result;
   int fits = 0;
   for (int person = 0; person < 4; ++person) {
-    SyntheticFace3d base;
-    base.identity = RandomIdentity(&rng, person == 3 ? 1.5 : 1.0);
-    base.position_mm = Eigen::Vector3d(shift(rng), shift(rng), distance(rng));
+    const SyntheticFace3d base = Person(person, &rng);
     HeadPoseStage stage(model, HeadPoseStageOptions(), 640, 480);
     REQUIRE(stage.FitIdentity(IdentityFrames(base, camera, noise, &rng)) == 12);
     SyntheticFace3d faces[2] = {base, base};
