@@ -13,6 +13,7 @@ hemiface_add_library(
     ${embedded_face3d_mesh}
     ${embedded_dlib68_pose_bias}
     agreement.cc
+    asymmetric_augment.cc
     annotation_folder.cc
     csv.cc
     face_mesh_3d.cc

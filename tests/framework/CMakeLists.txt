@@ -1,4 +1,4 @@
-foreach(unit agreement annotation_folder csv face_mesh_3d frames_csv keyframes landmark_scheme phantom phantom_3d piecewise_affine pipeline procrustes pts_io registry shape_model statistics tracker_pose_bias video_source)
+foreach(unit agreement annotation_folder asymmetric_augment csv face_mesh_3d frames_csv keyframes landmark_scheme phantom phantom_3d piecewise_affine pipeline procrustes pts_io registry shape_model statistics tracker_pose_bias video_source)
   hemiface_add_test(FOLDER framework UNIT ${unit} LINK hemiface_framework)
 endforeach()
 hemiface_add_test(FOLDER framework UNIT head_pose LINK hemiface_framework hemiface_measures)
