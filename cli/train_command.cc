@@ -1,6 +1,7 @@
 // `hemiface train --tracker aam|asm|dlib --images DIR --out MODEL`: a model from annotated
 // images (NAME.jpg/.png/... with NAME.pts beside it), generic or person-specific (the frames of
-// `hemiface select-frames --annotate dlib`). For dlib, a shape predictor in dlib's own format.
+// `hemiface select-frames --annotate dlib`). For dlib, a shape predictor in dlib's own format,
+// optionally trained on the images' mirrors and one-sided deformations too (--augment, issue 18).
 
 #include <chrono>
 #include <cstring>
@@ -17,7 +18,10 @@
 #include "cli/json_file.h"
 #include "cli/option_parsing.h"
 #include "framework/annotation_folder.h"
+#include "framework/asymmetric_augment.h"
 #include "framework/errors.h"
+#include "framework/face_mesh_3d.h"
+#include "framework/face_model_3d.h"
 #include "framework/file_hash.h"
 #include "framework/landmark_scheme.h"
 #include "framework/pts_io.h"
@@ -36,7 +40,65 @@ struct Settings {
   AamTrainingOptions aam;
   AsmTrainingOptions asm_;
   DlibTrainingOptions dlib;
+  std::string augment = "none", face3d;
+  std::vector<std::string> augment_shapes;
+  AsymmetricAugmentOptions augmentation;
 };
+
+// What --augment added to the training images.
+struct AugmentationCounts {
+  int mirrors = 0, deformations = 0;
+  int unfitted_photos = 0;   // photos whose landmarks the 3-D model could not be fitted to (no deformations)
+  int outside_image = 0;     // deformations dropped because a landmark left the image
+};
+
+// Adds the mirror of every image (--augment mirror, asymmetric) and, for asymmetric,
+// s.augmentation.deformations one-sided deformations of it, to `images` and `shapes`.
+AugmentationCounts Augment(const Settings& s, const LandmarkScheme& scheme, std::vector<cv::Mat>* images,
+                           std::vector<Points>* shapes) {
+  AugmentationCounts counts;
+  if (s.augment == "none") return counts;
+  FaceMesh3d mesh;
+  if (s.augment == "asymmetric") {
+    mesh = BuiltinFaceMesh3d();
+    if (!s.face3d.empty()) AddFace3dExpressions(s.face3d, &mesh);
+    std::string error;
+    if (!CheckShapesInMesh(s.augmentation, mesh, &error))
+      throw Error(ErrorKind::kUsage, error + (s.face3d.empty() ? "; pass --face3d DIR" : ""));
+  }
+  const size_t photos = images->size();
+  for (size_t i = 0; i < photos; ++i) {
+    AugmentedFace mirrored = MirroredFace((*images)[i], (*shapes)[i], scheme);
+    images->push_back(std::move(mirrored.image));
+    shapes->push_back(std::move(mirrored.landmarks));
+    ++counts.mirrors;
+    if (s.augment != "asymmetric") continue;
+    std::vector<AugmentedFace> deformed;
+    try {
+      deformed = OneSidedDeformations((*images)[i], (*shapes)[i], mesh, BuiltinFaceModel3d(), s.augmentation, i);
+    } catch (const Error& e) {
+      if (e.kind() != ErrorKind::kData) throw;
+      ++counts.unfitted_photos;
+    }
+    for (AugmentedFace& face : deformed) {
+      const Points& p = face.landmarks;
+      if ((p.array() < 0).any() || (p.col(0).array() > face.image.cols - 1).any() || (p.col(1).array() > face.image.rows - 1).any()) {
+        ++counts.outside_image;
+        continue;
+      }
+      images->push_back(std::move(face.image));
+      shapes->push_back(std::move(face.landmarks));
+      ++counts.deformations;
+    }
+  }
+  return counts;
+}
+
+std::string JoinNames(const std::vector<std::string>& names) {
+  std::string joined;
+  for (const std::string& name : names) joined += (joined.empty() ? "" : ",") + name;
+  return joined;
+}
 
 // Options of one trainable tracker ("aam-..." for aam) given for another.
 void CheckTrackerOptions(const po::variables_map& vm, const std::string& tracker) {
@@ -138,6 +200,8 @@ nlohmann::json TrainDlib(const std::vector<cv::Mat>& images, const std::vector<P
 
 int RunTrain(const std::vector<std::string>& args) {
   Settings s;
+  const std::string shapes_help =
+      "asymmetric: the one-sided blendshapes drawn from, comma-separated (default: " + JoinNames(DefaultAsymmetricShapes()) + ")";
   po::options_description options("Options");
   options.add_options()
       ("help,h", "show this help")
@@ -158,7 +222,18 @@ int RunTrain(const std::vector<std::string>& args) {
       ("dlib-trees", po::value(&s.dlib.trees_per_level)->default_value(s.dlib.trees_per_level), "regression trees per cascade level")
       ("dlib-oversampling", po::value(&s.dlib.oversampling)->default_value(s.dlib.oversampling), "initial shapes per training sample")
       ("dlib-boxes", po::value(&s.dlib.boxes_per_image)->default_value(s.dlib.boxes_per_image), "boxes per image: the landmarks' box and jittered copies")
-      ("dlib-box-jitter", po::value(&s.dlib.box_jitter)->default_value(s.dlib.box_jitter), "largest shift and scale change of a jittered box, share of its side");
+      ("dlib-box-jitter", po::value(&s.dlib.box_jitter)->default_value(s.dlib.box_jitter), "largest shift and scale change of a jittered box, share of its side")
+      ("dlib-tree-depth", po::value(&s.dlib.tree_depth)->default_value(s.dlib.tree_depth), "splits from a regression tree's root to a leaf")
+      ("dlib-feature-pool", po::value(&s.dlib.feature_pool_size)->default_value(s.dlib.feature_pool_size), "candidate pixels per cascade level")
+      ("dlib-nu", po::value(&s.dlib.nu)->default_value(s.dlib.nu), "shrinkage of each tree's step, in (0, 1]")
+      ("augment", po::value(&s.augment)->default_value(s.augment), "dlib: none; mirror (every image also mirrored, points relabelled); asymmetric (mirrors and one-sided 3-D deformations)")
+      ("augment-count", po::value(&s.augmentation.deformations)->default_value(s.augmentation.deformations), "asymmetric: one-sided deformations per image")
+      ("augment-seed", po::value(&s.augmentation.seed)->default_value(s.augmentation.seed), "asymmetric: seed of the deformations' draws")
+      ("augment-shapes", po::value<std::vector<std::string>>(&s.augment_shapes)->multitoken()->composing(), shapes_help.c_str())
+      ("augment-max-shapes", po::value(&s.augmentation.max_shapes)->default_value(s.augmentation.max_shapes), "asymmetric: a deformation combines 1..N shapes of one side")
+      ("augment-min-weight", po::value(&s.augmentation.min_weight)->default_value(s.augmentation.min_weight), "asymmetric: least weight of a shape (1: its full extent)")
+      ("augment-max-weight", po::value(&s.augmentation.max_weight)->default_value(s.augmentation.max_weight), "asymmetric: greatest weight of a shape")
+      ("face3d", po::value(&s.face3d), "asymmetric: a face3d folder (ICT-FaceKit, ../shared/data/face3d) for its 57 blendshapes; the defaults need it");
   po::variables_map vm;
   ParseStrict("train", args, options, po::positional_options_description(), &vm);
   if (vm.count("help")) {
@@ -168,6 +243,9 @@ int RunTrain(const std::vector<std::string>& args) {
                  "the landmarks is measured on the same images, so tracking starts where the detector puts faces.\n"
                  "dlib: a shape predictor (dlib's trainer, dlib's file format) for --tracker dlib --model MODEL,\n"
                  "trained from the dlib tracker's own boxes; about 10 s for 20 images with the defaults.\n"
+                 "--augment asymmetric --face3d DIR adds every image's mirror and --augment-count one-sided\n"
+                 "deformations of it (the 3-D face model's blendshapes, none of the phantoms' own), so that the\n"
+                 "model sees asymmetric faces (docs/asymmetric_model.md).\n"
               << options << "\n";
     return 0;
   }
@@ -175,12 +253,21 @@ int RunTrain(const std::vector<std::string>& args) {
   if (s.tracker != "aam" && s.tracker != "asm" && s.tracker != "dlib")
     throw Error(ErrorKind::kUsage, "cannot train tracker '" + s.tracker + "'; trainable: aam, asm, dlib");
   CheckTrackerOptions(vm, s.tracker);
+  if (s.augment != "none" && s.augment != "mirror" && s.augment != "asymmetric")
+    throw Error(ErrorKind::kUsage, "unknown --augment '" + s.augment + "'; known: none, mirror, asymmetric");
+  if (s.augment != "none" && s.tracker != "dlib") throw Error(ErrorKind::kUsage, "--augment applies to tracker 'dlib', not '" + s.tracker + "'");
+  for (const auto& [name, value] : vm)
+    if (!value.defaulted() && (name.rfind("augment-", 0) == 0 || name == "face3d") && s.augment != "asymmetric")
+      throw Error(ErrorKind::kUsage, "--" + name + " applies to --augment asymmetric");
+  if (!s.augment_shapes.empty()) s.augmentation.shapes = SplitList(s.augment_shapes);
   s.asm_.shape = s.aam.shape;
   if (s.images.empty()) throw Error(ErrorKind::kUsage, "missing --images DIR (see 'hemiface train --help')");
   if (s.out.empty()) throw Error(ErrorKind::kUsage, "missing --out MODEL (see 'hemiface train --help')");
   std::string error;
   const bool valid = s.tracker == "aam" ? s.aam.Check(&error) : s.tracker == "asm" ? s.asm_.Check(&error) : s.dlib.Check(&error);
   if (!valid) throw Error(ErrorKind::kUsage, error);
+  if (s.augment == "asymmetric" && !s.augmentation.Check(&error)) throw Error(ErrorKind::kUsage, error);
+  if (!s.face3d.empty() && !fs::is_directory(s.face3d)) throw Error(ErrorKind::kInput, "--face3d '" + s.face3d + "' is not a folder");
   if (!fs::is_directory(s.images)) throw Error(ErrorKind::kInput, "--images '" + s.images + "' is not a folder");
   if (fs::exists(s.out) && !s.overwrite)
     throw Error(ErrorKind::kOutput, "model '" + s.out + "' already exists; pass --overwrite to replace it");
@@ -209,6 +296,9 @@ int RunTrain(const std::vector<std::string>& args) {
   }
 
   const auto start = std::chrono::steady_clock::now();
+  const size_t annotated_images = images.size();
+  const AugmentationCounts augmented = Augment(s, scheme, &images, &shapes);
+  const double augment_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   FaceBoxRelation relation;
   std::string line;
   nlohmann::json model;
@@ -230,13 +320,27 @@ int RunTrain(const std::vector<std::string>& args) {
       {"created", NowIso8601()},
       {"tracker", s.tracker},
       {"images", {{"folder", s.images},
-                  {"annotated", images.size()},
+                  {"annotated", annotated_images},
                   {"without_pts", without_pts},
                   {"reviewed", reviewed},
                   {"corrected", corrected},
                   {"review_note", "from annotations.json: images saved in 'hemiface annotate', and those with points moved "
                                   "from the original"}}},
       {"options", OptionsToJson(options, vm)},
+      {"augmentation",
+       {{"mode", s.augment},
+        {"mirrors", augmented.mirrors},
+        {"deformations", augmented.deformations},
+        {"unfitted_photos", augmented.unfitted_photos},
+        {"deformations_outside_image", augmented.outside_image},
+        {"training_images", images.size()},
+        {"seconds", augment_seconds},
+        {"shapes", s.augment == "asymmetric" ? nlohmann::json(s.augmentation.shapes) : nlohmann::json::array()},
+        {"note", s.augment == "asymmetric"
+                     ? "mirrors relabelled with the iBUG mirror pairs; deformations: the photo's own face rendered by the 3-D "
+                       "phantom renderer at its own pose with 1..max_shapes one-sided blendshapes of one side at uniform weights, "
+                       "landmarks = annotations + the render's landmark displacement"
+                     : s.augment == "mirror" ? "mirrors relabelled with the iBUG mirror pairs" : "none"}}},
       {"model", model},
       {"box_relation", {{"faces", relation.faces}, {"dx", relation.dx}, {"dy", relation.dy}, {"side", relation.side},
                         {"note", s.tracker == "dlib"       ? "the dlib tracker's fixed 300-W relation (it uses no other)"
@@ -244,8 +348,13 @@ int RunTrain(const std::vector<std::string>& args) {
                                                        : "measured on the training images"}}},
       {"seconds", seconds}};
   WriteJsonFile(summary, s.out + ".json");
-  std::cout << "trained " << s.tracker << " on " << images.size() << " images (" << without_pts << " without .pts skipped) in "
-            << seconds << " s: " << line << "\nreviewed in 'hemiface annotate': " << reviewed << " of " << images.size()
+  std::cout << "trained " << s.tracker << " on " << annotated_images << " images (" << without_pts << " without .pts skipped) in "
+            << seconds << " s: " << line;
+  if (s.augment != "none")
+    std::cout << "\naugmented (" << s.augment << "): " << augmented.mirrors << " mirrors, " << augmented.deformations
+              << " one-sided deformations (" << augmented.unfitted_photos << " photos not fitted, " << augmented.outside_image
+              << " deformations with a point outside the image dropped), " << images.size() << " training images";
+  std::cout << "\nreviewed in 'hemiface annotate': " << reviewed << " of " << annotated_images
             << " images, " << corrected << " corrected (points moved)\nmodel: " << s.out << "\nsummary: " << s.out << ".json\n";
   return 0;
 }

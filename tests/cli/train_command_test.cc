@@ -256,3 +256,69 @@ TEST_CASE("train reports how many of its images were reviewed and corrected in h
   ExpectOneLineError("train --tracker dlib --dlib-trees 5 --images '" + dir + "' --out '" + dir + "/face2.dat'", 6,
                      "annotations.json' is not a valid annotations record");
 }
+
+TEST_CASE("train --augment: bad values are one-line errors with exit 2 (a missing --face3d folder 3)") {
+  const std::string dir = hemiface::testing::FreshDir("cli_train_augment_bad");
+  auto train = [&](const std::string& extra) {
+    return "train --tracker dlib --dlib-trees 5 " + extra + " --images '" + DemoKeys() + "' --out '" + dir + "/m.dat'";
+  };
+  const struct {
+    const char* extra;
+    int code;
+    const char* text;
+  } cases[] = {
+      {"--augment bogus", 2, "unknown --augment 'bogus'; known: none, mirror, asymmetric"},
+      {"--augment-count 3", 2, "--augment-count applies to --augment asymmetric"},
+      {"--augment mirror --face3d /tmp", 2, "--face3d applies to --augment asymmetric"},
+      {"--augment asymmetric --augment-count -1", 2, "deformations must be in 0..100, got -1"},
+      {"--augment asymmetric --augment-count 101", 2, "deformations must be in 0..100, got 101"},
+      {"--augment asymmetric --augment-min-weight 0", 2, "0 < min_weight <= max_weight <= 1"},
+      {"--augment asymmetric --augment-max-weight 1.5", 2, "0 < min_weight <= max_weight <= 1"},
+      {"--augment asymmetric --augment-max-shapes 0", 2, "max_shapes must be in 1..5"},
+      {"--augment asymmetric --augment-shapes jawOpen", 2, "shape 'jawOpen' is not one-sided"},
+      {"--augment asymmetric --augment-shapes mouthSmile_L,noSuchShape_R", 2, "the face mesh has no blendshape 'noSuchShape_R'"},
+      {"--augment asymmetric", 2, "the face mesh has no blendshape 'mouthDimple_L' (a face3d folder adds 57); pass --face3d DIR"},
+      {"--augment asymmetric --face3d /absent/face3d", 3, "--face3d '/absent/face3d' is not a folder"},
+  };
+  for (const auto& c : cases) {
+    ExpectOneLineError(train(c.extra), c.code, c.text);
+    CHECK_FALSE(std::filesystem::exists(dir + "/m.dat"));
+  }
+  ExpectOneLineError("train --tracker aam --augment mirror --images '" + DemoKeys() + "' --out '" + dir + "/m.aam'", 2,
+                     "--augment applies to tracker 'dlib', not 'aam'");
+}
+
+TEST_CASE("train --augment asymmetric: every image, its mirror and its deformations train the model, reproducibly") {
+  const std::string dir = hemiface::testing::FreshDir("cli_train_augment");
+  // The built-in mesh's one-sided shapes: no face3d folder needed.
+  auto train = [&](const std::string& extra, const std::string& model) {
+    const auto r = RunHemiface("train --tracker dlib --dlib-trees 5 --images '" + DemoKeys() + "' " + extra + " --out '" + dir + "/" +
+                               model + "'");
+    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+    return ReadJson(dir + "/" + model + ".json");
+  };
+  const std::string asymmetric = "--augment asymmetric --augment-count 2 --augment-shapes mouthSmile_L,mouthSmile_R,eyeBlink_L,eyeBlink_R";
+  const nlohmann::json a = train(asymmetric, "a.dat");
+  const int images = a["images"]["annotated"].get<int>();
+  const nlohmann::json& augmentation = a["augmentation"];
+  MESSAGE("augmentation: " << augmentation.dump());
+  CHECK(augmentation["mode"] == "asymmetric");
+  CHECK(augmentation["mirrors"] == images);
+  CHECK(augmentation["unfitted_photos"] == 0);
+  CHECK(augmentation["deformations"].get<int>() + augmentation["deformations_outside_image"].get<int>() == 2 * images);
+  CHECK(augmentation["deformations"].get<int>() >= images);
+  const int training = augmentation["training_images"].get<int>();
+  CHECK(training == 2 * images + augmentation["deformations"].get<int>());
+  CHECK(a["model"]["samples"] == 10 * training);
+  CHECK(augmentation["shapes"].size() == 4);
+
+  CHECK(train(asymmetric, "again.dat")["model"]["sha256"] == a["model"]["sha256"]);
+  CHECK(train(asymmetric + " --augment-seed 2", "seed2.dat")["model"]["sha256"] != a["model"]["sha256"]);
+  const nlohmann::json mirror = train("--augment mirror", "mirror.dat");
+  CHECK(mirror["augmentation"]["mirrors"] == images);
+  CHECK(mirror["augmentation"]["deformations"] == 0);
+  CHECK(mirror["model"]["samples"] == 10 * 2 * images);
+  const nlohmann::json none = train("", "none.dat");
+  CHECK(none["augmentation"]["mode"] == "none");
+  CHECK(none["model"]["samples"] == 10 * images);
+}
