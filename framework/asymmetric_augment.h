@@ -44,8 +44,10 @@ AugmentedFace MirroredFace(const cv::Mat& image, const Points& landmarks, const 
 
 // The face mesh's one-sided blendshapes used by default, both sides of each: mouthDimple,
 // mouthFrown, mouthPress, mouthUpperUp, mouthLowerDown, cheekSquint, noseSneer, eyeSquint,
-// browDown and mouthLeft / mouthRight. All are in ../shared/data/face3d (AddFace3dExpressions);
-// none is in the built-in mesh, and none is one of the phantoms' expressions.
+// browDown, each moving its own side's landmarks most; and mouthLeft / mouthRight, which move the
+// whole mouth sideways toward that side (at weight 1, 15 px on a near-frontal faces68 photo).
+// All are in ../shared/data/face3d (AddFace3dExpressions); none is in the built-in mesh, and none
+// is one of the phantoms' expressions.
 std::vector<std::string> DefaultAsymmetricShapes();
 
 // The subject's side a blendshape acts on, from its name: +1 left ("..._L", "...Left"), -1 right

@@ -8,7 +8,13 @@
 #include <algorithm>
 #include <filesystem>
 
+#include <opencv2/imgcodecs.hpp>
+
+#include "framework/asymmetric_augment.h"
 #include "framework/csv.h"
+#include "framework/face_mesh_3d.h"
+#include "framework/face_model_3d.h"
+#include "framework/landmark_scheme.h"
 #include "framework/pts_io.h"
 #include "framework/shape_model.h"
 #include "tests/support/test_support.h"
@@ -142,4 +148,41 @@ TEST_CASE("faces68: a shape model from 300-W ground truth keeps 98% of the varia
   CHECK(model.num_modes() >= 5);
   CHECK(model.num_modes() <= 40);
   CHECK(error < 0.05);
+}
+
+TEST_CASE("face3d: each default augmentation shape moves its own side of a faces68 photo's landmarks most") {
+  const std::string face3d = hemiface::testing::SharedDataOrSkip("face3d");
+  const std::string faces = hemiface::testing::SharedDataOrSkip("faces68/train");
+  hemiface::FaceMesh3d mesh = hemiface::BuiltinFaceMesh3d();
+  hemiface::AddFace3dExpressions(face3d, &mesh);
+  const std::string photo = faces + "/helen_107288942_1";  // near-frontal (bench/phantom_validation.sh)
+  const cv::Mat image = cv::imread(photo + ".jpg", cv::IMREAD_COLOR);
+  REQUIRE_FALSE(image.empty());
+  const hemiface::Points landmarks = hemiface::ReadPts(photo + ".pts", 68);
+  const hemiface::LandmarkScheme scheme = hemiface::LandmarkScheme::IBug68();
+  for (const std::string& shape : hemiface::DefaultAsymmetricShapes()) {
+    hemiface::AsymmetricAugmentOptions options;
+    options.shapes = {shape};
+    options.deformations = 1;
+    options.min_weight = options.max_weight = 1;
+    const std::vector<hemiface::AugmentedFace> faces3d =
+        hemiface::OneSidedDeformations(image, landmarks, mesh, hemiface::BuiltinFaceModel3d(), options, 0);
+    REQUIRE(faces3d.size() == 1);
+    // Mean movement of the subject's left points (higher x in this unmirrored photo) and right ones.
+    double left = 0, right = 0;
+    for (const hemiface::MirrorPair& pair : scheme.pairs) {
+      left += (faces3d[0].landmarks.row(pair.left) - landmarks.row(pair.left)).norm() / 29.0;
+      right += (faces3d[0].landmarks.row(pair.right) - landmarks.row(pair.right)).norm() / 29.0;
+    }
+    const int side = hemiface::BlendshapeSide(shape);
+    const double own = side > 0 ? left : right, other = side > 0 ? right : left;
+    // mouthLeft and mouthRight move the whole mouth sideways, toward the subject's left (higher x) or right.
+    const double mouth_dx = (faces3d[0].landmarks - landmarks).block(48, 0, 20, 1).mean();
+    MESSAGE(shape << " at 1: own side's points move " << own << " px on average, the other side's " << other
+                  << " px; the mouth moves by " << mouth_dx << " px in x");
+    if (shape == "mouthLeft" || shape == "mouthRight")
+      CHECK(mouth_dx * side > 2);
+    else
+      CHECK(own > 3 * other);
+  }
 }
