@@ -6,6 +6,9 @@
 #             holds the true pose, which the replay compares with the fit)
 #   dlib      the pretrained dlib model
 #   personal  a dlib model trained on 20 evenly spaced frames annotated with the truth
+#   personal_augmented  the same frames, trained with --augment asymmetric --augment-count 6
+#             (their mirrors and 6 one-sided 3-D deformations of each, with blendshapes the
+#             phantom does not use; needs ../shared/data/face3d)
 #             (select-frames --rule even --annotate replay, then train --tracker dlib)
 # each with the default pose step (pose-corrected procrustes_asym) and on the 51 inner points;
 # then the same script on the near-frontal faces68 photos of bench/phantom_validation.sh (from
@@ -39,6 +42,9 @@ measured dlib
   --out "$ph/personal_keys" --overwrite >/dev/null
 "$hemiface" train --tracker dlib --images "$ph/personal_keys" --out "$ph/personal.dat" --overwrite >/dev/null
 measured personal --model "$ph/personal.dat"
+"$hemiface" train --tracker dlib --images "$ph/personal_keys" --out "$ph/personal_augmented.dat" --augment asymmetric \
+  --augment-count 6 --face3d "$data/face3d" --overwrite >/dev/null
+measured personal_augmented --model "$ph/personal_augmented.dat"
 
 report() {
 python3 - "$@" <<'PY'
@@ -86,7 +92,7 @@ PY
 }
 printf '%-34s %7s %-20s %-15s %-15s %-12s %-12s\n' "phantom, landmarks" "face" "pose MAE p/y/r deg" "corrected r/slope" \
   "image r/slope" "neutral corr" "neutral image"
-report "$ph" truth truth_inner dlib dlib_inner personal personal_inner
+report "$ph" truth truth_inner dlib dlib_inner personal personal_inner personal_augmented personal_augmented_inner
 # Near-frontal, closed-mouth faces68 photos (as bench/phantom_validation.sh chooses them).
 photos=(helen_107288942_1 helen_1422700214_1 helen_212409770_1 lfpw_image_0017 lfpw_image_0327 lfpw_image_0568)
 if [ -d "$data/faces68/train" ]; then
