@@ -61,19 +61,6 @@ train() {
   echo "trained $name: $(( SECONDS - start )) s, $(python3 -c "import json,sys; j=json.load(open(sys.argv[1])); a=j['augmentation']; print(a['training_images'], 'training images,', a['mirrors'], 'mirrors,', a['deformations'], 'deformations,', a['unfitted_photos'], 'unfitted,', a['deformations_outside_image'], 'outside; augmentation', round(a['seconds'], 1), 's')" "$out/$name.dat.json")"
 }
 
-# pearson_slope TRUTH_CSV FRAMES_CSV (bench/phantom_validation.sh's).
-pearson_slope() {
-  paste -d, "$1" "$2" | awk -F, '
-    NR == 1 { for (i = 1; i <= NF; ++i) { if ($i == "injected_asym" && !x) x = i; if ($i == "procrustes_asym") y = i } next }
-    $y == "" { missing++; next }
-    { n++; sx += $x; sy += $y; sxx += $x * $x; syy += $y * $y; sxy += $x * $y }
-    END {
-      cov = sxy - sx * sy / n; vx = sxx - sx * sx / n; vy = syy - sy * sy / n
-      printf "%.3f %.3f", cov / sqrt(vx * vy), cov / vx
-      if (missing) printf " (%d without a face)", missing
-    }'
-}
-
 # share TRUTH_SLOPE "PEARSON SLOPE ...": the line with the slope as a share of the truth's appended.
 share() { echo "$2" | awk -v t="$1" '{ printf "%s (%.0f%%)", $0, 100 * $2 / t }'; }
 

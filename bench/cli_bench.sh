@@ -34,3 +34,17 @@ cli_bench_video_or_demo() {
 
 # cli_bench_median: the median of the numbers on stdin, one a line, to 3 decimals.
 cli_bench_median() { sort -g | awk '{ v[NR] = $1 } END { printf "%.3f", v[int((NR + 1) / 2)] }'; }
+
+# pearson_slope TRUTH_CSV FRAMES_CSV: "pearson slope" of procrustes_asym on injected_asym over
+# the frames with a value, followed by "(N without a face)" when some have none.
+pearson_slope() {
+  paste -d, "$1" "$2" | awk -F, '
+    NR == 1 { for (i = 1; i <= NF; ++i) { if ($i == "injected_asym" && !x) x = i; if ($i == "procrustes_asym") y = i } next }
+    $y == "" { missing++; next }
+    { n++; sx += $x; sy += $y; sxx += $x * $x; syy += $y * $y; sxy += $x * $y }
+    END {
+      cov = sxy - sx * sy / n; vx = sxx - sx * sx / n; vy = syy - sy * sy / n
+      printf "%.3f %.3f", cov / sqrt(vx * vy), cov / vx
+      if (missing) printf " (%d without a face)", missing
+    }'
+}

@@ -23,20 +23,6 @@ inner=brows,eyes,nose,mouth
 # inner lips within 5% of the IOD: every 26th of the 159 such faces68 photos.
 photos=(helen_107288942_1 helen_1422700214_1 helen_212409770_1 lfpw_image_0017 lfpw_image_0327 lfpw_image_0568)
 
-# pearson_slope TRUTH_CSV FRAMES_CSV: "pearson slope" of procrustes_asym on injected_asym over
-# the frames with a value, followed by "(N without a face)" when some have none.
-pearson_slope() {
-  paste -d, "$1" "$2" | awk -F, '
-    NR == 1 { for (i = 1; i <= NF; ++i) { if ($i == "injected_asym" && !x) x = i; if ($i == "procrustes_asym") y = i } next }
-    $y == "" { missing++; next }
-    { n++; sx += $x; sy += $y; sxx += $x * $x; syy += $y * $y; sxy += $x * $y }
-    END {
-      cov = sxy - sx * sy / n; vx = sxx - sx * sx / n; vy = syy - sy * sy / n
-      printf "%.3f %.3f", cov / sqrt(vx * vy), cov / vx
-      if (missing) printf " (%d without a face)", missing
-    }'
-}
-
 # measured PHANTOM_DIR NAME MEASURE_ARGS...: measures the phantom's video with MEASURE_ARGS into
 # PHANTOM_DIR/NAME, and the 51 inner points of those landmarks, replayed, into NAME_inner. It
 # stops the script when a run fails; trackers are called as `measured ... || true`, since one
