@@ -127,6 +127,13 @@ void HeadPoseStage::CalibrateTurn(int64_t frame_index, HeadPose* pose) {
   f -= (yaw * iod) * pose->turn_per_radian;
 }
 
+void HeadPoseStage::ResetTurnCalibration() {
+  turn_frames_ = 0;
+  turn_sum_yaw_ = turn_sum_yaw2_ = 0;
+  turn_sum_.setZero();
+  turn_sum_yaw_x_.setZero();
+}
+
 Points HeadPoseStage::TurnSlopes() const {
   if (turn_frames_ == 0) return Points();
   const double n = static_cast<double>(turn_frames_);
@@ -183,7 +190,13 @@ void HeadPoseStage::Run(const Frame& frame, TrackResult* track, bool count) {
     state_.valid = false;
     return;
   }
-  if (frame.starts_sequence) state_.valid = false;
+  if (frame.starts_sequence) {
+    state_.valid = false;
+    // A new sequence (the first frame; each photo of --stills): the turn calibration starts
+    // again, since its slopes are one face's. Not for a resumed run's warm-up, whose first
+    // frame starts a sequence but was added already (Replay).
+    if (frame.index > turn_last_frame_) ResetTurnCalibration();
+  }
   const Camera camera =
       frame.image.empty() ? camera_ : Camera::ForImage(frame.image.cols, frame.image.rows, options_.focal_length_px);
   HeadPose pose = Fit(track->landmarks, camera, &state_);

@@ -49,7 +49,8 @@ struct HeadPoseStageOptions {
   // `turn_calibration_prior_rad2` (added to the sum of squared yaw deviations). A constant
   // asymmetry is kept, as is one that does not go with the turn's direction; one that the
   // subject shows only when turned to one side is partly taken for the turn. Frames beyond
-  // the yaw limit do not enter the slope. "all" (the 68 points), "jaw" (0-16), "none".
+  // the yaw limit do not enter the slope; a frame that starts a sequence (each photo of an
+  // image folder of stills) starts it again. "all" (the 68 points), "jaw" (0-16), "none".
   std::string turn_calibration = "all";
   double turn_calibration_prior_rad2 = 0.01;
   // Frames whose fitted one-sided expressions (the fit's expressions named *_L or *_R) reach
@@ -112,6 +113,7 @@ class HeadPoseStage {
   // The calibrated points' slopes on the yaw so far (rows: turn_points_; over the
   // inter-ocular distance per radian); empty before any frame.
   Points TurnSlopes() const;
+  void ResetTurnCalibration();
 
   const FaceModel3d& model_;
   HeadPoseStageOptions options_;

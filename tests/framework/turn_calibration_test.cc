@@ -2,8 +2,8 @@
 // placed with a face-specific displacement in proportion to the yaw, as trackers place it,
 // is removed from the frontal view once the video has turned; so is the inner points' turn
 // from an identity fitted near the mean face; an expression held at turns to both sides
-// keeps its shape; the slope is causal, frames beyond the yaw limit do not enter it, and a
-// resumed run's replayed frames rebuild it exactly.
+// keeps its shape; the slope is causal, frames beyond the yaw limit do not enter it, a
+// resumed run's replayed frames rebuild it exactly, and independent photos get none.
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -176,7 +176,7 @@ TEST_CASE("a one-sided smile held at turns to both sides keeps its jaw") {
   CHECK(turned_with < 0.25 * smile_moves);
 }
 
-TEST_CASE("the slope is causal, frames beyond the yaw limit stay out, and replayed frames rebuild it") {
+TEST_CASE("the slope is causal, frames beyond the yaw limit stay out, replayed frames rebuild it, stills have none") {
   const FaceModel3d& model = BuiltinFaceModel3d();
   Sequence s;
   AddSweep(&s, 60);
@@ -222,6 +222,24 @@ TEST_CASE("the slope is causal, frames beyond the yaw limit stay out, and replay
     if (f >= 90 && reference[f].size()) CHECK((Normalised(track.pose->frontal) - reference[f]).cwiseAbs().maxCoeff() < 1e-9);
   }
   CHECK(resumed.RunCounts()["turn_calibration"]["frames"] == whole.RunCounts()["turn_calibration"]["frames"]);
+
+  // Independent photos (--stills: every frame starts a sequence): nothing is calibrated.
+  HeadPoseStageOptions off;
+  off.turn_calibration = "none";
+  HeadPoseStage stills(model, options, kWidth, kHeight), plain(model, off, kWidth, kHeight);
+  for (size_t f = 0; f < 60; ++f) {
+    Frame frame = frame_of(f);
+    frame.starts_sequence = true;
+    TrackResult a, b;
+    a.success = b.success = true;
+    a.landmarks = b.landmarks = FrameLandmarks(model, s, f, true);
+    stills.Process(frame, &a);
+    plain.Process(frame, &b);
+    REQUIRE(a.pose);
+    REQUIRE(b.pose);
+    CHECK((a.pose->frontal - b.pose->frontal).cwiseAbs().maxCoeff() < 1e-12);
+  }
+  CHECK(stills.RunCounts()["turn_calibration"]["frames"] == 1);
 
   HeadPoseStageOptions bad;
   bad.turn_calibration_prior_rad2 = 0;
