@@ -525,6 +525,7 @@ MeasureRun::MeasureRun(const MeasureSettings& s, const std::string& tracker_name
     columns_.push_back(measures_.back()->ColumnNames());
   }
   overwrite_ = s.overwrite;
+  stills_ = s.stills;
   csv_path_ = (fs::path(out) / "frames.csv").string();
   summary_path_ = (fs::path(out) / "summary.json").string();
 
@@ -654,12 +655,14 @@ int64_t MeasureRun::Resume() {
     statistics_->Consume(frame, track, results);
     done_success_ += track.success ? 1 : 0;
     // The pose step carries on from these frames as the uninterrupted run did (its turn
-    // calibration covers every frame so far).
-    if (pose_ && track.success) {
-      frame.starts_sequence = row == 0;
-      track.landmarks = Landmarks::AllVisible(done.landmarks[row]);
-      for (Eigen::Index i = 0; i < done.landmarks[row].rows(); ++i)
-        track.landmarks.visible[static_cast<size_t>(i)] = done.landmarks[row].row(i).allFinite();
+    // calibration covers every frame so far; a frame without a face breaks the warm start).
+    if (pose_) {
+      frame.starts_sequence = row == 0 || stills_;
+      if (track.success) {
+        track.landmarks = Landmarks::AllVisible(done.landmarks[row]);
+        for (Eigen::Index i = 0; i < done.landmarks[row].rows(); ++i)
+          track.landmarks.visible[static_cast<size_t>(i)] = done.landmarks[row].row(i).allFinite();
+      }
       pose_->Replay(frame, &track);
     }
   }

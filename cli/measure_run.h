@@ -142,6 +142,7 @@ class MeasureRun {
  private:
   std::string out_, csv_path_, summary_path_;
   bool overwrite_ = false;
+  bool stills_ = false;  // --stills: every frame starts a sequence
   std::vector<std::vector<std::string>> columns_;
   std::function<std::unique_ptr<Tracker>()> create_tracker_;
   std::unique_ptr<Tracker> tracker_;
