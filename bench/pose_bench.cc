@@ -2,7 +2,8 @@
 //     [--expression-sd S] [--expressions all|A,B,...] [--contour-weight W]
 //     [--identity-contour-weight W] [--max-iterations N] [--focal-length PX]
 //     [--contour-radius-scale S] [--contour circle|strip] [--strip-softness MM] [--truth TRUTH_CSV]
-//     [--tracker-bias auto|none|dlib68] [--turn-calibration all|jaw|none] [--dump FILE]
+//     [--tracker-bias auto|none|dlib68] [--turn-calibration all|jaw|none]
+//     [--turn-max-expression W] [--dump FILE]
 //
 // The pose step on a real video's landmarks (the frames.csv and summary.json that `hemiface
 // measure` wrote in MEASURE_DIR): the identity fitted on the first 3 s, as `measure` does,
@@ -18,7 +19,8 @@
 // for Pearson and slope against its injected asymmetry; --dump: per frame, the yaw and the
 // frontal points over their inter-ocular distance; --contour-radius-scale: every jaw circle
 // scaled about its frontal outline point; --tracker-bias: as measure's (auto: the pretrained
-// dlib model's table when summary.json says the landmarks are its). Asserts nothing.
+// dlib model's table when summary.json says the landmarks are its); --turn-calibration and
+// --turn-max-expression: the stage's turn calibration (HeadPoseStageOptions). Asserts nothing.
 
 #include <algorithm>
 #include <chrono>
