@@ -658,11 +658,7 @@ int64_t MeasureRun::Resume() {
     // calibration covers every frame so far; a frame without a face breaks the warm start).
     if (pose_) {
       frame.starts_sequence = row == 0 || stills_;
-      if (track.success) {
-        track.landmarks = Landmarks::AllVisible(done.landmarks[row]);
-        for (Eigen::Index i = 0; i < done.landmarks[row].rows(); ++i)
-          track.landmarks.visible[static_cast<size_t>(i)] = done.landmarks[row].row(i).allFinite();
-      }
+      if (track.success) track.landmarks = Landmarks::AllVisible(done.landmarks[row]);  // all finite (ReadFramesCsv)
       pose_->Replay(frame, &track);
     }
   }

@@ -137,8 +137,12 @@ void HeadPoseStage::ResetTurnCalibration() {
 Points HeadPoseStage::TurnSlopes() const {
   if (turn_frames_ == 0) return Points();
   const double n = static_cast<double>(turn_frames_);
-  const double yaw_ss = turn_sum_yaw2_ - turn_sum_yaw_ * turn_sum_yaw_ / n + options_.turn_calibration_prior_rad2;
-  return (turn_sum_yaw_x_ - turn_sum_ * (turn_sum_yaw_ / n)) / yaw_ss;
+  return (turn_sum_yaw_x_ - turn_sum_ * (turn_sum_yaw_ / n)) / (TurnYawSquares() + options_.turn_calibration_prior_rad2);
+}
+
+double HeadPoseStage::TurnYawSquares() const {
+  if (turn_frames_ == 0) return 0;
+  return std::max(0.0, turn_sum_yaw2_ - turn_sum_yaw_ * turn_sum_yaw_ / static_cast<double>(turn_frames_));
 }
 
 int HeadPoseStage::FitIdentity(const std::vector<Landmarks>& frames) {
@@ -265,7 +269,7 @@ nlohmann::json HeadPoseStage::RunCounts() const {
     nlohmann::json slopes = nlohmann::json::array();
     for (Eigen::Index k = 0; k < slope.rows(); ++k) slopes.push_back({slope(k, 0), slope(k, 1)});
     counts["turn_calibration"] = {{"frames", turn_frames_},
-                                 {"yaw_sd_deg", n > 1 ? std::sqrt(std::max(0.0, (turn_sum_yaw2_ - turn_sum_yaw_ * turn_sum_yaw_ / n) / n)) * kDegPerRad : 0.0},
+                                 {"yaw_sd_deg", n > 1 ? std::sqrt(TurnYawSquares() / n) * kDegPerRad : 0.0},
                                  {"slopes_per_radian", slopes}};
   }
   if (!fitted_angles_[0].empty()) {

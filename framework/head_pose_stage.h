@@ -87,8 +87,8 @@ class HeadPoseStage {
   void Process(const Frame& frame, TrackResult* track);
   // As Process, for a frame an earlier run measured (a resumed run's frames done, with their
   // landmarks from frames.csv, in order from the first): the fit's warm start and the turn
-  // calibration (HeadPoseStageOptions) carry on from it as in the uninterrupted run; the
-  // counts are not changed.
+  // calibration (HeadPoseStageOptions) carry on from it as in the uninterrupted run (up to
+  // the landmarks' rounding in frames.csv); the counts are not changed.
   void Replay(const Frame& frame, TrackResult* track);
 
   const Camera& camera() const { return camera_; }
@@ -113,6 +113,8 @@ class HeadPoseStage {
   // The calibrated points' slopes on the yaw so far (rows: turn_points_; over the
   // inter-ocular distance per radian); empty before any frame.
   Points TurnSlopes() const;
+  // The sum of squared deviations of the added frames' yaws from their mean (rad^2).
+  double TurnYawSquares() const;
   void ResetTurnCalibration();
 
   const FaceModel3d& model_;
