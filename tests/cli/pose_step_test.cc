@@ -242,6 +242,10 @@ TEST_CASE("the tracker bias: the pretrained dlib model's for its landmarks, repl
                      "--tracker-bias: expected auto, none or dlib68, got 'openface'");
   ExpectOneLineError("measure '" + csv + "' --tracker replay --pose-correction none --tracker-bias none" + out, kUsage,
                      "--tracker-bias applies to the pose step, which --pose-correction none turns off");
+  ExpectOneLineError("measure '" + csv + "' --tracker replay --image-size 640x480 --turn-calibration inner" + out, kUsage,
+                     "--turn-calibration: expected all, jaw or none, got 'inner'");
+  ExpectOneLineError("measure '" + csv + "' --tracker replay --pose-correction none --turn-calibration jaw" + out, kUsage,
+                     "--turn-calibration applies to the pose step, which --pose-correction none turns off");
 }
 
 TEST_CASE("pose options: bad values, options of a step that is off, a scheme without a 3-D model") {
