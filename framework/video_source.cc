@@ -87,6 +87,16 @@ class VideoFileSource final : public VideoSource {
     return true;
   }
 
+  bool Skip() override {
+    if (!first_.empty()) {
+      first_.release();
+    } else if (!capture_.grab()) {
+      return false;
+    }
+    ++next_index_;
+    return true;
+  }
+
   const VideoInfo& info() const override { return info_; }
 
  private:
@@ -217,6 +227,11 @@ class SkippingSource final : public VideoSource {
 };
 
 }  // namespace
+
+bool VideoSource::Skip() {
+  Frame frame;
+  return Next(&frame);
+}
 
 bool VideoSourceOptions::Check(std::string* error) const {
   if (!(folder_fps > 0 && folder_fps <= 1000)) {

@@ -33,6 +33,10 @@ class VideoSource {
   // with an empty image and decode_error set; a video stops at its first undecodable frame.
   virtual bool Next(Frame* frame) = 0;
 
+  // Passes over the next frame without giving it out: true if there was one. A video decodes
+  // it but does not convert it to BGR (the default is Next, for sources without a cheaper way).
+  virtual bool Skip();
+
   virtual const VideoInfo& info() const = 0;
 };
 

@@ -138,3 +138,28 @@ TEST_CASE("prefetching gives the same frames in the same order, and stops early 
   auto abandoned = CreatePrefetchingSource(OpenVideoSource(path, VideoSourceOptions()), 2);
   REQUIRE(abandoned->Next(&b));  // destroyed while its thread waits on a full queue
 }
+
+TEST_CASE("Skip passes over frames: the next frame given out is the one after them") {
+  const std::string path = WriteTestVideo("video_source_skip", 9, 20.0, cv::Size(64, 48), 25);
+  for (const bool from_folder : {false, true}) {
+    std::string input = path;
+    if (from_folder) {  // the default Skip (Next) of a source without a cheaper way
+      input = testing::FreshDir("video_source_skip_folder");
+      auto all = OpenVideoSource(path, VideoSourceOptions());
+      Frame f;
+      while (all->Next(&f)) cv::imwrite(input + "/frame_" + std::to_string(f.index) + ".png", f.image);
+    }
+    auto source = OpenVideoSource(input, VideoSourceOptions());
+    Frame frame;
+    CHECK(source->Skip());  // the first frame, decoded when the video was opened
+    CHECK(source->Skip());
+    REQUIRE(source->Next(&frame));
+    CHECK(frame.index == 2);
+    CHECK(frame.image.at<cv::Vec3b>(10, 10)[0] == doctest::Approx(50).epsilon(0.1));
+    for (int k = 3; k < 8; ++k) CHECK(source->Skip());
+    REQUIRE(source->Next(&frame));
+    CHECK(frame.index == 8);
+    CHECK_FALSE(source->Skip());  // the end
+    CHECK_FALSE(source->Next(&frame));
+  }
+}
