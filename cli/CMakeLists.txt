@@ -11,6 +11,7 @@ hemiface_add_library(
     overlay.cc
     pose_step.cc
     report.cc
+    report_thumbnails.cc
   PUBLIC_LINK
     hemiface_backends
     hemiface_measures

@@ -118,17 +118,20 @@ int MeasureVideo(const std::vector<std::string>& args, const MeasureVideoContext
     if (context.progress) context.progress(p);
   };
   PipelineLane lane = measure_run.Lane();
+  std::vector<std::vector<std::string>> columns;
+  for (const Measure* m : lane.measures) columns.push_back(m->ColumnNames());
   std::unique_ptr<OverlayWriter> overlay;
   if (!c.overlay_path.empty()) {
-    std::vector<std::vector<std::string>> columns;
-    for (const Measure* m : lane.measures) columns.push_back(m->ColumnNames());
     overlay = std::make_unique<OverlayWriter>(c.overlay_path, source->info().fps, measure_run.tracker().scheme(), columns);
     lane.sinks.push_back(overlay.get());
   }
-  if (context.add_sink) {
-    std::vector<std::vector<std::string>> columns;
-    for (const Measure* m : lane.measures) columns.push_back(m->ColumnNames());
+  if (context.add_sink)
     if (FrameSink* sink = context.add_sink(measure_run.tracker().scheme(), columns)) lane.sinks.push_back(sink);
+  // The report's thumbnails, kept as the frames go by instead of decoded again after.
+  std::unique_ptr<ThumbnailKeeper> keeper;
+  if (!c.no_report) {
+    keeper = std::make_unique<ThumbnailKeeper>(columns, PeakGap(source->info().fps));
+    lane.sinks.push_back(keeper.get());
   }
   nlohmann::json summary;
   try {
@@ -152,7 +155,7 @@ int MeasureVideo(const std::vector<std::string>& args, const MeasureVideoContext
   if (overlay) out << "overlay: " << c.overlay_path << " (" << overlay->frames_written() << " frames)\n";
   const int outcome = RunOutcome(summary, s.out, err);
   if (!c.no_report && (outcome == 0 || outcome == kExitTruncated)) {
-    const ReportResult report = WriteReport(s.out);
+    const ReportResult report = WriteReport(s.out, keeper.get());
     PrintReport(report, std::to_string(report.plots.size()) + " plots, " + std::to_string(report.thumbnails.size()) + " thumbnails",
                 out, err);
   }

@@ -1,9 +1,11 @@
 #include "cli/report.h"
 
+#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -17,7 +19,7 @@
 #include <sstream>
 
 #include "cli/json_file.h"
-#include "cli/overlay.h"
+#include "cli/report_thumbnails.h"
 #include "cli/shell_quote.h"
 #include "framework/errors.h"
 #include "framework/frames_csv.h"
@@ -59,7 +61,6 @@ std::string GnuplotQuoted(const std::string& text) {
 
 namespace {
 
-constexpr int kMaxThumbnails = 4;
 
 // "procrustes, texture, ..." from summary.json's measures.
 std::string MeasureNames(const nlohmann::json& summary) {
@@ -123,48 +124,32 @@ bool PlotDrawn(const std::string& dir, const std::string& name) {
 
 // Runs gnuplot in `dir` on the scripts NAME.gp of `names`, in one process (gnuplot runs its
 // file arguments in turn), output to `log`; true if it exited with 0.
+// Starts gnuplot in `dir` on the scripts NAME.gp of `names`, in one process (gnuplot runs
+// its file arguments in turn), output to `log`, through /bin/sh; its pid, or -1.
+pid_t SpawnGnuplot(const std::string& gnuplot, const std::string& dir, const std::vector<std::string>& names,
+                   const std::string& log) {
+  std::string command = "cd " + ShellQuoted(fs::absolute(dir).string()) + " && exec " + ShellQuoted(gnuplot);
+  for (const std::string& name : names) command += " " + ShellQuoted(name + ".gp");
+  command += " > " + ShellQuoted(log) + " 2>&1 < /dev/null";
+  const char* argv[] = {"sh", "-c", command.c_str(), nullptr};
+  pid_t pid = -1;
+  if (posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char* const*>(argv), environ) != 0) return -1;
+  return pid;
+}
+
+// Waits for `pid`; true if it exited with 0.
+bool WaitFor(pid_t pid) {
+  if (pid <= 0) return false;
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) return false;
+  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
+
+// SpawnGnuplot and WaitFor.
 bool RunGnuplotOn(const std::string& gnuplot, const std::string& dir, const std::vector<std::string>& names,
                   const std::string& log) {
-  std::string command = "cd " + ShellQuoted(fs::absolute(dir).string()) + " && " + ShellQuoted(gnuplot);
-  for (const std::string& name : names) command += " " + ShellQuoted(name + ".gp");
-  command += " > " + ShellQuoted(log) + " 2>&1";
-  const int status = std::system(command.c_str());
-  return status != -1 && WIFEXITED(status) && WEXITSTATUS(status) == 0;
-}
-
-// Frames of the highest procrustes_asym, at least `min_gap` frames apart, highest first.
-std::vector<size_t> PeakRows(const FramesTable& table, int64_t min_gap) {
-  const auto it = std::find(table.value_columns.begin(), table.value_columns.end(), "procrustes_asym");
-  if (it == table.value_columns.end()) return {};
-  const std::vector<double>& v = table.values[static_cast<size_t>(it - table.value_columns.begin())];
-  std::vector<size_t> order;
-  for (size_t r = 0; r < v.size(); ++r)
-    if (std::isfinite(v[r]) && table.success[r]) order.push_back(r);
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return v[a] > v[b]; });
-  std::vector<size_t> chosen;
-  for (size_t r : order) {
-    bool far = true;
-    for (size_t c : chosen) far = far && std::llabs(table.frame[r] - table.frame[c]) >= min_gap;
-    if (far) chosen.push_back(r);
-    if (static_cast<int>(chosen.size()) == kMaxThumbnails) break;
-  }
-  return chosen;
-}
-
-// The face of `image` with its landmarks, cut out and scaled to 240 px wide.
-cv::Mat Thumbnail(const cv::Mat& image, const Points& points, const LandmarkScheme& scheme) {
-  cv::Mat canvas = image.clone();
-  DrawLandmarks(&canvas, points, scheme);
-  const double size = std::max(2.0, (points.colwise().maxCoeff() - points.colwise().minCoeff()).maxCoeff());
-  const Eigen::RowVector2d centre = 0.5 * (points.colwise().maxCoeff() + points.colwise().minCoeff());
-  const double half = 0.8 * size;
-  cv::Rect box(static_cast<int>(centre.x() - half), static_cast<int>(centre.y() - half), static_cast<int>(2 * half),
-               static_cast<int>(2 * half));
-  box &= cv::Rect(0, 0, canvas.cols, canvas.rows);
-  if (box.width < 2 || box.height < 2) box = cv::Rect(0, 0, canvas.cols, canvas.rows);
-  cv::Mat face = canvas(box), out;
-  cv::resize(face, out, cv::Size(240, std::max(1, 240 * face.rows / std::max(1, face.cols))), 0, 0, cv::INTER_AREA);
-  return out;
+  return WaitFor(SpawnGnuplot(gnuplot, dir, names, log));
 }
 
 }  // namespace
@@ -356,7 +341,7 @@ ReportResult WriteCompareReport(const std::string& folder, const nlohmann::json&
   return result;
 }
 
-ReportResult WriteReport(const std::string& folder) {
+ReportResult WriteReport(const std::string& folder, const ThumbnailKeeper* kept) {
   const std::string summary_path = (fs::path(folder) / "summary.json").string();
   if (!fs::exists(summary_path))
     throw Error(ErrorKind::kInput, "no summary.json in '" + folder + "' (not a hemiface measure folder)");
@@ -415,13 +400,33 @@ ReportResult WriteReport(const std::string& folder) {
                                                  degrees("pose_Rx") + " with lines lw 1 title 'pitch (pose\\_Rx)', '' using 1:" +
                                                  degrees("pose_Rz") + " with lines lw 1 title 'roll (pose\\_Rz)'");
   }
-  RunGnuplot(plots, plots_dir.string(), &result, &notes);
-  if (plots.empty()) notes.push_back("no plotted column has values (no tracked frame?)");
+  // gnuplot draws while the thumbnails are cut.
+  GnuplotRun gnuplot(plots, plots_dir.string());
+  std::vector<std::string> thumbnail_notes;
 
-  // Thumbnails of the asymmetry peaks, from the input decoded again.
-  const std::vector<size_t> peaks = PeakRows(table, std::max<int64_t>(1, static_cast<int64_t>(std::lround(fps > 0 ? fps : 1))));
+  // Thumbnails of the asymmetry peaks: from what `kept` holds, else from the input decoded again.
   std::vector<std::pair<size_t, std::string>> thumbs;  // row, file name
-  if (!peaks.empty()) {
+  std::map<int64_t, size_t> wanted;                    // frame, row: those still to decode
+  auto write_thumbnail = [&](size_t row, const cv::Mat& pixels, const cv::Rect& box) {
+    const std::string name = "frame_" + std::to_string(table.frame[row]) + ".jpg";
+    const std::string path = (fs::path(folder) / "thumbnails" / name).string();
+    if (!cv::imwrite(path, Thumbnail(pixels, box, table.landmarks[row], scheme)))
+      throw Error(ErrorKind::kOutput, "cannot write '" + path + "'");
+    thumbs.emplace_back(row, name);
+  };
+  const std::vector<size_t> peaks = PeakRows(table, PeakGap(fps));
+  if (!peaks.empty()) fs::create_directories(fs::path(folder) / "thumbnails", ec);
+  for (size_t r : peaks) {
+    cv::Mat pixels;
+    cv::Rect box;
+    if (kept && kept->Find(table.frame[r], table.landmarks[r], &pixels, &box)) {
+      write_thumbnail(r, pixels, box);
+      ++result.thumbnails_kept;
+    } else {
+      wanted[table.frame[r]] = r;
+    }
+  }
+  if (!wanted.empty()) {
     const std::string input = summary.value("/input/path"_json_pointer, std::string());
     const std::string kind = summary.value("/input/kind"_json_pointer, std::string());
     try {
@@ -430,26 +435,28 @@ ReportResult WriteReport(const std::string& folder) {
       options.stills = kind == "stills";
       if (fps > 0) options.folder_fps = fps;
       std::unique_ptr<VideoSource> source = OpenVideoSource(input, options);
-      std::map<int64_t, size_t> wanted;
-      for (size_t r : peaks) wanted[table.frame[r]] = r;
-      const int64_t last = wanted.rbegin()->first;
-      fs::create_directories(fs::path(folder) / "thumbnails", ec);
+      // The frames between the peaks are passed over (decoded, not converted).
       Frame frame;
-      while (source->Next(&frame) && frame.index <= last) {
-        const auto it = wanted.find(frame.index);
-        if (it == wanted.end() || frame.image.empty()) continue;
-        const std::string name = "frame_" + std::to_string(frame.index) + ".jpg";
-        const std::string path = (fs::path(folder) / "thumbnails" / name).string();
-        if (!cv::imwrite(path, Thumbnail(frame.image, table.landmarks[it->second], scheme)))
-          throw Error(ErrorKind::kOutput, "cannot write '" + path + "'");
-        thumbs.emplace_back(it->second, name);
-        result.thumbnails.push_back(path);
+      int64_t next = 0;  // the index of the source's next frame
+      for (auto it = wanted.begin(); it != wanted.end(); ++it) {
+        while (next < it->first && source->Skip()) ++next;
+        if (next < it->first || !source->Next(&frame)) break;
+        next = frame.index + 1;
+        if (frame.index != it->first || frame.image.empty()) continue;
+        const cv::Rect box = ThumbnailBox(table.landmarks[it->second], frame.image.cols, frame.image.rows);
+        write_thumbnail(it->second, ThumbnailPixels(frame.image, box), box);
       }
     } catch (const Error& e) {
       if (e.kind() == ErrorKind::kOutput) throw;
-      notes.push_back(std::string("no thumbnails: ") + e.what());
+      thumbnail_notes.push_back(std::string("no thumbnails: ") + e.what());
     }
   }
+  // In the order of the frames.
+  std::sort(thumbs.begin(), thumbs.end(), [&](const auto& a, const auto& b) { return table.frame[a.first] < table.frame[b.first]; });
+  for (const auto& t : thumbs) result.thumbnails.push_back((fs::path(folder) / "thumbnails" / t.second).string());
+  gnuplot.Finish(&result, &notes);
+  if (plots.empty()) notes.push_back("no plotted column has values (no tracked frame?)");
+  notes.insert(notes.end(), thumbnail_notes.begin(), thumbnail_notes.end());
 
   // report.html
   std::ostringstream html;
@@ -509,30 +516,50 @@ ReportResult WriteReport(const std::string& folder) {
 
 void RunGnuplot(const std::vector<std::pair<std::string, std::string>>& plots, const std::string& dir, ReportResult* result,
                 std::vector<std::string>* notes) {
-  const std::string gnuplot = FindGnuplot();
-  if (gnuplot.empty()) {
+  GnuplotRun(plots, dir).Finish(result, notes);
+}
+
+GnuplotRun::GnuplotRun(const std::vector<std::pair<std::string, std::string>>& plots, const std::string& dir)
+    : dir_(dir), gnuplot_(FindGnuplot()) {
+  if (gnuplot_.empty()) return;
+  // One gnuplot process for all the plots (each start costs tens of milliseconds); only if it
+  // fails is each plot run on its own, to tell which failed.
+  for (const auto& [name, body] : plots) {
+    WritePlotScript(dir, name, body);
+    names_.push_back(name);
+  }
+  if (!names_.empty()) pid_ = SpawnGnuplot(gnuplot_, dir_, names_, (fs::absolute(dir_) / "gnuplot.log").string());
+}
+
+GnuplotRun::~GnuplotRun() {
+  if (pid_ > 0) Wait();
+}
+
+bool GnuplotRun::Wait() {
+  const bool ok = WaitFor(pid_);
+  pid_ = -1;
+  return ok;
+}
+
+void GnuplotRun::Finish(ReportResult* result, std::vector<std::string>* notes) {
+  if (finished_) return;
+  finished_ = true;
+  if (gnuplot_.empty()) {
     notes->push_back("gnuplot not found (install gnuplot-nox, or set HEMIFACE_GNUPLOT): no plots");
     return;
   }
-  // One gnuplot process for all the plots (each start costs tens of milliseconds); only if it
-  // fails is each plot run on its own, to tell which failed.
-  std::vector<std::string> names;
-  for (const auto& [name, body] : plots) {
-    WritePlotScript(dir, name, body);
-    names.push_back(name);
-  }
-  const bool all_ok = !names.empty() && RunGnuplotOn(gnuplot, dir, names, (fs::absolute(dir) / "gnuplot.log").string());
-  for (const std::string& name : names) {
-    const std::string log = (fs::absolute(dir) / (name + ".log")).string();
-    if ((all_ok && PlotDrawn(dir, name)) || (RunGnuplotOn(gnuplot, dir, {name}, log) && PlotDrawn(dir, name))) {
-      result->plots.push_back((fs::path(dir) / (name + ".png")).string());
+  const bool all_ok = pid_ > 0 && Wait();
+  for (const std::string& name : names_) {
+    const std::string log = (fs::absolute(dir_) / (name + ".log")).string();
+    if ((all_ok && PlotDrawn(dir_, name)) || (RunGnuplotOn(gnuplot_, dir_, {name}, log) && PlotDrawn(dir_, name))) {
+      result->plots.push_back((fs::path(dir_) / (name + ".png")).string());
       fs::remove(log);
     } else {
       notes->push_back("gnuplot failed on " + name + ".gp (see " + log + ")");
     }
   }
   std::error_code ec;
-  fs::remove(fs::path(dir) / "gnuplot.log", ec);
+  fs::remove(fs::path(dir_) / "gnuplot.log", ec);
 }
 
 void PrintReport(const ReportResult& report, const std::string& detail, std::ostream& os, std::ostream& err) {

@@ -11,6 +11,8 @@
 // thumbnails of the frames at the highest asymmetry peaks (at most 4, at least 1 s apart)
 // with the landmarks drawn: the subject's left side blue, right side orange, midline green.
 
+#include <sys/types.h>
+
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -18,6 +20,7 @@
 #include <utility>
 #include <vector>
 
+#include "cli/report_thumbnails.h"
 #include "framework/frames_csv.h"
 
 namespace hemiface::cli {
@@ -26,6 +29,7 @@ struct ReportResult {
   std::string html;                  // path of report.html
   std::vector<std::string> plots;    // PNG files written (an SVG beside each)
   std::vector<std::string> thumbnails;
+  int thumbnails_kept = 0;           // of those, cut from a ThumbnailKeeper's pixels (not decoded again)
   std::string note;                  // why plots or thumbnails are missing, or ""
 };
 
@@ -36,8 +40,10 @@ std::string FindGnuplot();
 // Writes DIR/plots/*.png|svg|tsv|gp, DIR/thumbnails/*.jpg and DIR/report.html. Without
 // gnuplot the report is written without plots and `note` says why. Throws Error(kInput)
 // or Error(kData) for a folder without a readable frames.csv and summary.json,
-// Error(kOutput) when it cannot write.
-ReportResult WriteReport(const std::string& folder);
+// Error(kOutput) when it cannot write. The thumbnails' pixels come from `kept` (the
+// keeper that watched the run which wrote the folder) where it holds them, else from the
+// input decoded again: the same thumbnails either way.
+ReportResult WriteReport(const std::string& folder, const ThumbnailKeeper* kept = nullptr);
 
 // The report of a `compare` folder: first every tracker's own report (WriteReport of
 // DIR/TRACKER; their notes join this one's), then DIR/plots/asymmetry_by_tracker (procrustes_asym of every
@@ -53,6 +59,27 @@ ReportResult WriteCompareReport(const std::string& folder, const nlohmann::json&
 // report->plots, failures and a missing gnuplot to *notes.
 void RunGnuplot(const std::vector<std::pair<std::string, std::string>>& plots, const std::string& dir, ReportResult* report,
                 std::vector<std::string>* notes);
+
+// RunGnuplot in two halves, so that the caller can go on while gnuplot draws: the constructor
+// writes the scripts and starts one gnuplot process on all of them (posix_spawn: no signal of
+// this process is ignored meanwhile, as std::system would); Finish waits for it, redraws each
+// plot alone if that process failed, and adds the PNGs and notes as RunGnuplot does. The
+// destructor waits if Finish was not called.
+class GnuplotRun {
+ public:
+  GnuplotRun(const std::vector<std::pair<std::string, std::string>>& plots, const std::string& dir);
+  ~GnuplotRun();
+  GnuplotRun(const GnuplotRun&) = delete;
+  GnuplotRun& operator=(const GnuplotRun&) = delete;
+  void Finish(ReportResult* report, std::vector<std::string>* notes);
+
+ private:
+  bool Wait();
+  std::string dir_, gnuplot_;
+  std::vector<std::string> names_;
+  pid_t pid_ = -1;
+  bool finished_ = false;
+};
 
 // "report:  PATH (DETAIL)" on stdout, and the note, if any, as "hemiface: report: ..." on stderr.
 void PrintReport(const ReportResult& report, const std::string& detail, std::ostream& os = std::cout,

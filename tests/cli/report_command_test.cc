@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <opencv2/videoio.hpp>
 #include <regex>
 
@@ -69,13 +70,23 @@ TEST_CASE("measure writes the plots and a report whose every file exists; report
   CHECK(html.find("pearson_asymmetry_movement") != std::string::npos);
   CHECK(html.find("procrustes_asym") != std::string::npos);
 
-  // Rebuilt from the folder alone.
+  // Rebuilt from the folder alone, the thumbnails from the input decoded again: the same as
+  // those measure cut from the frames as they went by.
+  std::map<std::string, std::string> thumbnail_files;
+  for (const auto& entry : std::filesystem::directory_iterator(dir + "/run/thumbnails"))
+    thumbnail_files[entry.path().filename().string()] = ReadTextFile(entry.path().string());
+  CHECK(thumbnail_files.size() == 4);
   std::filesystem::remove_all(dir + "/run/plots");
+  std::filesystem::remove_all(dir + "/run/thumbnails");
   std::filesystem::remove(dir + "/run/report.html");
   r = RunHemiface("report '" + dir + "/run'");
   REQUIRE_MESSAGE(r.exit_code == 0, r.output);
   CHECK(std::filesystem::exists(dir + "/run/plots/movement_left_right.svg"));
   CHECK(ReadTextFile(dir + "/run/report.html") == html);
+  for (const auto& [name, bytes] : thumbnail_files) {
+    CAPTURE(name);
+    CHECK(ReadTextFile(dir + "/run/thumbnails/" + name) == bytes);
+  }
 }
 
 TEST_CASE("without gnuplot the report says so and names no plot") {
