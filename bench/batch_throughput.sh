@@ -4,7 +4,9 @@
 # (throughput ratio; the issue's goal >= 1.7x on 2 cores) and the per-video overhead, the
 # batch's wall time less the rows' tracking time over the rows (goal <= 0.1 s): tracking is
 # the main pass (summary.json wall_time_s) and the pre-pass over the first 3 s for the pose
-# step's identity (pre_pass.seconds). With and without the per-video report (gnuplot plots).
+# step's identity (pre_pass.seconds) and the identity's fit on them
+# (pre_pass.identity_fit_seconds; the overhead is also printed with it counted as overhead).
+# With and without the per-video report (gnuplot plots).
 # Warm model cache.
 # Asserts nothing.
 # usage: bench/batch_throughput.sh
@@ -40,20 +42,21 @@ import json, pathlib, sys
 folder, wall = pathlib.Path(sys.argv[1]), float(sys.argv[2])
 rows = [json.loads(p.read_text()) for p in folder.glob("*/*/summary.json")]
 pipeline = sum(r["wall_time_s"] + r.get("pre_pass", {}).get("seconds", 0) for r in rows)
+identity = sum(r.get("pre_pass", {}).get("identity_fit_seconds", 0) for r in rows)
 frames = sum(r["frames"]["total"] for r in rows)
-print(f"{wall:.3f} {pipeline:.3f} {frames} {len(rows)}")
+print(f"{wall:.3f} {pipeline:.3f} {identity:.3f} {frames} {len(rows)}")
 PY
 }
 for report in no-report report; do
   extra=()
   [ "$report" = no-report ] && extra=(--no-report)
-  read -r wall1 pipe1 frames rows < <(run "j1_$report" --jobs 1 "${extra[@]}")
-  read -r wall2 pipe2 _ _ < <(run "j2_$report" --jobs 2 "${extra[@]}")
+  read -r wall1 pipe1 identity1 frames rows < <(run "j1_$report" --jobs 1 "${extra[@]}")
+  read -r wall2 pipe2 _ _ _ < <(run "j2_$report" --jobs 2 "${extra[@]}")
   label="with reports"
   [ "$report" = no-report ] && label="without reports"
   echo "-- $rows clips, $frames frames, $label --"
   printf "  --jobs 1: %.3f s (%.1f fps)   --jobs 2: %.3f s (%.1f fps)   throughput ratio %.2fx (goal >= 1.7x)\n" \
     "$wall1" "$(echo "$frames / $wall1" | bc -l)" "$wall2" "$(echo "$frames / $wall2" | bc -l)" "$(echo "$wall1 / $wall2" | bc -l)"
-  printf "  per-video overhead at --jobs 1: (%.3f s - %.3f s tracking) / %d = %.3f s (goal <= 0.1 s)\n" \
-    "$wall1" "$pipe1" "$rows" "$(echo "($wall1 - $pipe1) / $rows" | bc -l)"
+  printf "  per-video overhead at --jobs 1: (%.3f s - %.3f s tracking - %.3f s the pose step's identity fits) / %d = %.3f s (goal <= 0.1 s); counting the identity fits as overhead: %.3f s\n" \
+    "$wall1" "$pipe1" "$identity1" "$rows" "$(echo "($wall1 - $pipe1 - $identity1) / $rows" | bc -l)" "$(echo "($wall1 - $pipe1) / $rows" | bc -l)"
 done

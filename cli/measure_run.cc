@@ -489,7 +489,10 @@ MeasureRun::MeasureRun(const MeasureSettings& s, const std::string& tracker_name
     std::vector<Landmarks> identity_frames;
     for (const TrackedFrame& f : first_frames)
       if (f.track.success && f.timestamp_s < kIdentityWindowS - 1e-9) identity_frames.push_back(f.track.landmarks);
+    const auto start = std::chrono::steady_clock::now();
     pose_->FitIdentity(identity_frames);
+    if (!pre_pass_.is_null())
+      pre_pass_["identity_fit_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     pose_columns_ = CreatePoseColumns(s.pose.write_3d, measure_config.scheme.num_points);
     columns_.push_back(pose_columns_->ColumnNames());
   }

@@ -480,7 +480,9 @@ int HeadPoseFitter::FitIdentity(const std::vector<Landmarks>& frames, const Came
       b.pose_inverse = app.inverse();
       b.pose_identity = jp.transpose() * ja;
       b.pose_gradient = jp.transpose() * lin.residuals;
-      schur.noalias() += ja.transpose() * ja - b.pose_identity.transpose() * b.pose_inverse * b.pose_identity;
+      // Only the lower triangle: the LDLT below reads no other.
+      schur.selfadjointView<Eigen::Lower>().rankUpdate(ja.transpose());
+      schur.noalias() -= b.pose_identity.transpose() * (b.pose_inverse * b.pose_identity);
       rhs.noalias() += ja.transpose() * lin.residuals - b.pose_identity.transpose() * b.pose_inverse * b.pose_gradient;
     }
     const Eigen::VectorXd step = -schur.ldlt().solve(rhs);
