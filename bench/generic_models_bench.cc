@@ -1,7 +1,7 @@
 // hemiface_generic_models_bench [--faces DIR] [--train N] [--test N] [--models aam,asm,dlib]
 //     [--levels L] [--reference-size PX] [--texture-variance V]            (the AAM)
 //     [--asm-reference-size PX] [--asm-levels L] [--asm-profile K] [--asm-search M]
-//     [--asm-iterations N] [--asm-temperature T] [--peer-faces N] [--start box|truth]
+//     [--asm-iterations N] [--asm-temperature T] [--peer-faces N] [--start box|truth|dlib]
 //
 // Generic (many-person) models' accuracy and speed on ../shared/data/faces68/train: the
 // sorted image list is split by index, every 5th image (index % 5 == 4) held out for
@@ -14,7 +14,9 @@
 // baseline any model must beat. "dlib" is the pretrained dlib tracker on each image as a
 // still (its own detection; it was trained on 300-W, which these images come from, so its
 // numbers are optimistic; its time includes the detection). `--start truth` starts every
-// model from the true shape instead (a diagnostic: how far each drifts from the truth).
+// model from the true shape instead (a diagnostic: how far each drifts from the truth);
+// `--start dlib` from the pretrained dlib tracker's landmarks on the photo (as `measure
+// --init dlib` does; from the box where dlib finds no face): what refining them does.
 // The peer, OpenCV's cv::face::FacemarkAAM (bench/facemark_aam_peer.h), is trained on the same
 // images and started from the same boxes through the same measured box relation; it takes
 // ~4 s per face, so it fits only the first --peer-faces detected faces (default 60; 0 skips
@@ -154,10 +156,23 @@ int main(int argc, char** argv) {
     boxes_used.push_back(*best);
     starts.push_back(start_from == "truth" ? test_shapes[i] : relation.Place(*best, shape_model.mean()));
   }
+  if (start_from == "dlib") {
+    const auto tracker = hemiface::CreateDlibTracker(hemiface::DlibTrackerOptions());
+    int from_box = 0;
+    for (size_t k = 0; k < detected.size(); ++k) {
+      hemiface::Frame frame;
+      frame.image = test_images[static_cast<size_t>(detected[k])];
+      frame.starts_sequence = true;
+      const hemiface::TrackResult r = tracker->Track(frame);
+      if (r.success) starts[k] = r.landmarks.points;
+      else ++from_box;
+    }
+    std::printf("start: the pretrained dlib tracker's landmarks (from the box on %d faces dlib did not find)\n", from_box);
+  }
   std::printf("detector missed %d of %zu held-out faces; they are not scored\n", missed, test_images.size());
 
   // Our fits of every detected face, by fitter (the baseline: the start itself).
-  std::vector<std::pair<std::string, std::vector<Points>>> results = {{"detector box only", starts}};
+  std::vector<std::pair<std::string, std::vector<Points>>> results = {{start_from == "dlib" ? "the start (dlib)" : "detector box only", starts}};
   std::vector<double> seconds = {0};
   auto fit_all = [&](const std::string& name, const std::function<Points(const cv::Mat&, const Points&)>& fit) {
     std::vector<Points> fitted(detected.size());

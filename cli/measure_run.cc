@@ -74,6 +74,10 @@ po::options_description TrackerAndMeasureOptions(MeasureSettings* s, bool model_
       ("aam-max-residual", po::value(&a.max_residual)->default_value(a.max_residual), "lose the face above this many times the model's training residual (p95)")
       ("aam-iterations", po::value(&a.max_iterations)->default_value(a.max_iterations), "fit iterations per pyramid level at most");
   AsmTrackerOptions& m = s->tracker_config.asm_;
+  po::options_description start("Trackers aam and asm");
+  start.add_options()("init", po::value(&a.init)->default_value(a.init),
+                      "where each fit starts: box (the detector's box, then the previous frame) or dlib (every frame "
+                      "from the dlib tracker's landmarks, refined)");
   po::options_description asm_options("Tracker asm");
   asm_options.add_options()
       ("asm-max-distance", po::value(&m.max_distance)->default_value(m.max_distance), "lose the face above this many times the model's training profile distance (p95)")
@@ -104,7 +108,7 @@ po::options_description TrackerAndMeasureOptions(MeasureSettings* s, bool model_
       ("movement-scale", po::bool_switch(&s->movement_scale), "also allow scale when aligning a half to the neutral half")
       ("movement-no-midline", po::bool_switch(&s->movement_no_midline), "leave the midline points out of both halves");
   po::options_description all;
-  all.add(detection).add(dlib).add(aam).add(asm_options).add(replay).add(procrustes).add(texture).add(movement);
+  all.add(detection).add(dlib).add(aam).add(asm_options).add(start).add(replay).add(procrustes).add(texture).add(movement);
   return all;
 }
 
@@ -169,9 +173,9 @@ void CheckOptionConflicts(const po::variables_map& vm, const std::vector<std::st
   CheckOwnedOptions(vm, "tracker",
                     {{"dlib", {"model", "face", "verify-interval", "detect-upsample", "detect-threshold", "detect-every-frame", "dlib-box-samples"}},
                      {"aam", {"model", "face", "verify-interval", "detect-upsample", "detect-threshold", "aam-fitter",
-                              "aam-max-residual", "aam-iterations"}},
+                              "aam-max-residual", "aam-iterations", "init"}},
                      {"asm", {"model", "face", "verify-interval", "detect-upsample", "detect-threshold", "asm-max-distance",
-                              "asm-iterations", "asm-search"}},
+                              "asm-iterations", "asm-search", "init"}},
                      {"replay", {"landmarks", "scheme"}}},
                     trackers);
   CheckOwnedOptions(vm, "measure",
@@ -440,6 +444,10 @@ void ShareDetectionOptions(MeasureSettings* s) {
   a.detector.upsample = m.detector.upsample = d.detect_upsample;
   a.detector.threshold = m.detector.threshold = d.detect_threshold;
   a.verify_interval = m.verify_interval = d.verify_interval;
+  // --init dlib: the dlib tracker with the detection options and its default model (--model is
+  // the AAM's or ASM's).
+  m.init = a.init;
+  a.init_dlib = m.init_dlib = d;
   if (!s->model.empty()) s->tracker_config.dlib.model_path = a.model_path = m.model_path = s->model;
 }
 

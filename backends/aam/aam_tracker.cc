@@ -25,6 +25,7 @@ class AamTrackerImpl final : public Tracker {
     fit.max_iterations = options.max_iterations;
     fitter_ = CreateAamFitter(options.fitter, *model_, fit);
     model_sha256_ = Sha256OfFile(options.model_path);
+    if (options.init == "dlib") tracking_.StartFrom(CreateDlibTracker(options.init_dlib), "dlib");
   }
 
   TrackResult Track(const Frame& frame) override {
@@ -62,6 +63,8 @@ class AamTrackerImpl final : public Tracker {
             {"residual_limit", options_.max_residual * top.residual_p95},
             {"max_iterations", options_.max_iterations},
             {"confidence", "min(1, training residual p95 / residual); residual = mean |texture - model texture|"},
+            {"init", options_.init},
+            {"init_tracker", tracking_.StartDescription()},
             {"run_counts", tracking_.RunCounts()}};
   }
 
@@ -87,6 +90,8 @@ bool AamTrackerOptions::Check(std::string* error) const {
   if (verify_interval < 1) return fail("verify_interval must be >= 1, got " + std::to_string(verify_interval));
   if (!(max_residual > 0 && std::isfinite(max_residual))) return fail("max_residual must be > 0");
   if (max_iterations < 1 || max_iterations > 1000) return fail("max_iterations must be in [1, 1000]");
+  if (init != "box" && init != "dlib") return fail("--init must be box or dlib, not '" + init + "'");
+  if (init == "dlib" && !init_dlib.Check(error)) return false;
   return detector.Check(error, "aam");
 }
 

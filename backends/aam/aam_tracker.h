@@ -12,6 +12,7 @@
 #include <string>
 
 #include "backends/common/face_detector.h"
+#include "backends/dlib/dlib_tracker.h"
 #include "framework/tracker.h"
 
 namespace hemiface {
@@ -23,6 +24,12 @@ struct AamTrackerOptions {
   int verify_interval = 10;           // frames between detector confirmations (1 = every frame)
   double max_residual = 8.0;          // loss above this many times the training residual p95
   int max_iterations = 20;            // per pyramid level
+
+  // Where each fit starts: "box" (the model's mean shape in the detector's box on the first
+  // frame and after a loss, else the previous frame's landmarks) or "dlib" (every frame from
+  // the dlib tracker's landmarks, with `init_dlib`: the model refines them).
+  std::string init = "box";
+  DlibTrackerOptions init_dlib;
 
   bool Check(std::string* error) const;
 };

@@ -28,7 +28,9 @@ class AsmTrackerImpl final : public Tracker {
         fit_options_(FitOptions(options)),
         model_sha256_(Sha256OfFile(options.model_path)),
         tracking_(scheme_, ModelTrackingOptions::For(model_, options.detector, options.verify_interval,
-                                                     model_.levels()[0].distance_p95, options.max_distance)) {}
+                                                     model_.levels()[0].distance_p95, options.max_distance)) {
+    if (options.init == "dlib") tracking_.StartFrom(CreateDlibTracker(options.init_dlib), "dlib");
+  }
 
   TrackResult Track(const Frame& frame) override {
     return tracking_.Track(frame, [&](const cv::Mat& image, const Points& start, bool) {
@@ -62,6 +64,8 @@ class AsmTrackerImpl final : public Tracker {
             {"search_half_length", options_.search_half_length},
             {"confidence",
              "min(1, training distance p95 / distance); distance = mean Mahalanobis distance of the landmarks' profiles"},
+            {"init", options_.init},
+            {"init_tracker", tracking_.StartDescription()},
             {"run_counts", tracking_.RunCounts()}};
   }
 
@@ -85,6 +89,8 @@ bool AsmTrackerOptions::Check(std::string* error) const {
   if (verify_interval < 1) return fail("verify_interval must be >= 1, got " + std::to_string(verify_interval));
   if (!(max_distance > 0 && std::isfinite(max_distance))) return fail("max_distance must be > 0");
   if (!FitOptions(*this).Check(error)) return false;
+  if (init != "box" && init != "dlib") return fail("--init must be box or dlib, not '" + init + "'");
+  if (init == "dlib" && !init_dlib.Check(error)) return false;
   return detector.Check(error, "asm");
 }
 

@@ -17,6 +17,7 @@ TrackResult ModelTracking::Track(const Frame& frame, const FitFunction& fit_mode
     result.message = "no image to track";
     return result;
   }
+  if (start_) return TrackFromStart(frame, fit_model);
   auto too_large = [&](const ModelFit& fit) { return !std::isfinite(fit.error) || fit.error > options_.error_limit; };
   std::string lost;
   if (tracking_ && !frame.starts_sequence) {
@@ -48,6 +49,32 @@ TrackResult ModelTracking::Track(const Frame& frame, const FitFunction& fit_mode
   return Succeed(fit);
 }
 
+void ModelTracking::StartFrom(std::unique_ptr<Tracker> start, const std::string& name) {
+  start_ = std::move(start);
+  start_name_ = name;
+}
+
+nlohmann::json ModelTracking::StartDescription() const { return start_ ? start_->Describe() : nlohmann::json(); }
+
+TrackResult ModelTracking::TrackFromStart(const Frame& frame, const FitFunction& fit_model) {
+  TrackResult start = start_->Track(frame);
+  if (!start.success) {
+    ++counts_.starts_failed;
+    TrackResult result;
+    result.message = start_name_ + " start: " + start.message;
+    return result;
+  }
+  ++counts_.starts;
+  const ModelFit fit = fit_model(frame.image, start.landmarks.points, false);
+  if (!std::isfinite(fit.error) || fit.error > options_.error_limit) {
+    ++counts_.fits_rejected;
+    TrackResult result;
+    result.message = "the model did not fit from " + start_name_ + "'s landmarks (error above the loss limit)";
+    return result;
+  }
+  return Succeed(fit);
+}
+
 TrackResult ModelTracking::Succeed(const ModelFit& fit) {
   TrackResult result;
   result.success = true;
@@ -59,6 +86,10 @@ TrackResult ModelTracking::Succeed(const ModelFit& fit) {
 }
 
 nlohmann::json ModelTracking::RunCounts() const {
+  if (start_)
+    return {{"starts_from_" + start_name_, counts_.starts},
+            {start_name_ + "_failed", counts_.starts_failed},
+            {"fits_rejected", counts_.fits_rejected}};
   return {{"full_frame_detections", counts_.full_detections},
           {"detections_with_several_faces", detector_.detections_with_several_faces()},
           {"verifications", confirmation_.counts().verifications},

@@ -10,8 +10,12 @@
 //     once when the face patch changes. On loss the same frame is re-detected; if no face
 //     is found, or the fit from the detection fails the error check, the frame is success = 0.
 //   * confidence = min(1, error_reference / this frame's error).
+// Or, with a start tracker (--init dlib), every frame is fitted from that tracker's landmarks
+// on it: the start tracker finds, follows and loses the face by its own rules, and a frame
+// whose fit's error passes `error_limit` fails, saying so.
 
 #include <functional>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -65,19 +69,28 @@ class ModelTracking {
 
   TrackResult Track(const Frame& frame, const FitFunction& fit);
 
+  // From now on every frame starts from `start`'s landmarks (see above); `name` names it in
+  // messages ("dlib").
+  void StartFrom(std::unique_ptr<Tracker> start, const std::string& name);
+  // The start tracker's Describe(), or null without one.
+  nlohmann::json StartDescription() const;
+
   // Counts of detections, confirmations and losses so far, for Describe().
   nlohmann::json RunCounts() const;
 
  private:
   TrackResult Succeed(const ModelFit& fit);
+  TrackResult TrackFromStart(const Frame& frame, const FitFunction& fit);
 
   ModelTrackingOptions options_;
   FaceDetector detector_;
   FaceConfirmation confirmation_;
   bool tracking_ = false;
   Points previous_;
+  std::unique_ptr<Tracker> start_;
+  std::string start_name_;
   struct {
-    int64_t full_detections = 0, losses = 0, fits_rejected = 0;
+    int64_t full_detections = 0, losses = 0, fits_rejected = 0, starts = 0, starts_failed = 0;
   } counts_;
 };
 

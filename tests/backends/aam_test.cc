@@ -8,6 +8,7 @@
 
 #include "backends/aam/aam_fitter.h"
 #include "backends/aam/aam_model.h"
+#include "backends/common/model_tracking.h"
 #include "framework/errors.h"
 #include "framework/phantom.h"
 #include "framework/procrustes.h"
@@ -158,4 +159,67 @@ TEST_CASE("fitter names and options are checked") {
 }
 
 }  // namespace
+}  // namespace hemiface
+
+namespace hemiface {
+namespace {
+
+// A start tracker that finds the face on even frames only, always at `shape`.
+class EvenFramesStart final : public Tracker {
+ public:
+  explicit EvenFramesStart(Points shape) : shape_(std::move(shape)) {}
+  TrackResult Track(const Frame& frame) override {
+    TrackResult r;
+    if (frame.index % 2) {
+      r.message = "no face detected";
+      return r;
+    }
+    r.success = true;
+    r.landmarks = Landmarks::AllVisible(shape_);
+    return r;
+  }
+  const LandmarkScheme& scheme() const override { return scheme_; }
+  nlohmann::json Describe() const override { return {{"name", "even frames"}}; }
+
+ private:
+  Points shape_;
+  LandmarkScheme scheme_ = LandmarkScheme::IBug68();
+};
+
+}  // namespace
+
+TEST_CASE("--init dlib's tracking: each frame fitted from the start tracker's landmarks; its misses and a bad fit say so") {
+  const Faces faces = PhantomTrainingFaces();
+  ModelTracking tracking(LandmarkScheme::IBug68(), ModelTrackingOptions::For(Model(), FaceDetectorOptions(), 10, 1.0, 8.0));
+  tracking.StartFrom(std::make_unique<EvenFramesStart>(faces.shapes[0]), "dlib");
+  CHECK(tracking.StartDescription()["name"] == "even frames");
+  std::vector<Points> starts;
+  auto fit = [&](const cv::Mat&, const Points& start, bool from_detection) {
+    CHECK_FALSE(from_detection);
+    starts.push_back(start);
+    return ModelFit{start.array() + 1.0, starts.size() == 3 ? 100.0 : 0.5};  // the third fit: error above the limit (8)
+  };
+  std::vector<TrackResult> results;
+  for (int i = 0; i < 6; ++i) {
+    Frame frame;
+    frame.index = i;
+    frame.image = faces.images[0];
+    results.push_back(tracking.Track(frame, fit));
+  }
+  REQUIRE(starts.size() == 3);  // frames 0, 2, 4
+  CHECK(starts[0] == faces.shapes[0]);
+  CHECK(results[0].success);
+  CHECK(results[0].landmarks.points == (faces.shapes[0].array() + 1.0).matrix());
+  CHECK(results[0].confidence == doctest::Approx(1.0));
+  CHECK_FALSE(results[1].success);
+  CHECK(results[1].message == "dlib start: no face detected");
+  CHECK(results[2].success);
+  CHECK_FALSE(results[4].success);
+  CHECK(results[4].message == "the model did not fit from dlib's landmarks (error above the loss limit)");
+  const nlohmann::json counts = tracking.RunCounts();
+  CHECK(counts["starts_from_dlib"] == 3);
+  CHECK(counts["dlib_failed"] == 3);
+  CHECK(counts["fits_rejected"] == 1);
+}
+
 }  // namespace hemiface

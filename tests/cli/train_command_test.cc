@@ -123,6 +123,19 @@ TEST_CASE("a person-specific AAM from 10 dlib-annotated keyframes tracks every f
     CHECK(a.mean < 0.03);
     CHECK(a.worst < 0.08);
   }
+
+  // --init dlib: every frame fitted from the dlib tracker's landmarks.
+  const auto r = RunHemiface("measure " + Demo() + " --tracker aam --model '" + dir + "/face.aam' --init dlib -q --no-report --out '" +
+                             dir + "/aam_init_dlib'");
+  REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+  const nlohmann::json settings = ReadJson(dir + "/aam_init_dlib/summary.json")["tracker"]["settings"];
+  CHECK(settings["init"] == "dlib");
+  CHECK(settings["init_tracker"]["model_path"] == "/usr/share/dlib/shape_predictor_68_face_landmarks.dat");
+  CHECK(settings["run_counts"]["starts_from_dlib"] == 250);
+  const Agreement from_dlib = AgreementOnUnseen(DemoKeys(), dir + "/aam_init_dlib/frames.csv", PretrainedDlibOnDemo());
+  MESSAGE("AAM from dlib's landmarks vs dlib: mean NME " << from_dlib.mean << ", max " << from_dlib.worst);
+  CHECK(from_dlib.mean > 0);  // refined, not dlib's landmarks passed through
+  CHECK(from_dlib.mean < 0.03);
 }
 
 TEST_CASE("a person-specific ASM from 10 dlib-annotated keyframes tracks every frame of the demo video") {
@@ -146,6 +159,19 @@ TEST_CASE("a person-specific ASM from 10 dlib-annotated keyframes tracks every f
   MESSAGE("ASM vs dlib on " << a.frames << " frames not in training: mean NME " << a.mean << ", max " << a.worst);
   CHECK(a.mean < 0.04);
   CHECK(a.worst < 0.1);
+
+  // --init dlib, and its errors.
+  const auto from = RunHemiface("measure " + Demo() + " --tracker asm --model '" + dir + "/face.asm' --init dlib -q --no-report --out '" +
+                                dir + "/asm_init_dlib'");
+  REQUIRE_MESSAGE(from.exit_code == 0, from.output);
+  CHECK(ReadJson(dir + "/asm_init_dlib/summary.json")["tracker"]["settings"]["run_counts"]["starts_from_dlib"] == 250);
+  const Agreement from_dlib = AgreementOnUnseen(DemoKeys(), dir + "/asm_init_dlib/frames.csv", PretrainedDlibOnDemo());
+  MESSAGE("ASM from dlib's landmarks vs dlib: mean NME " << from_dlib.mean << ", max " << from_dlib.worst);
+  CHECK(from_dlib.mean > 0);
+  CHECK(from_dlib.mean < 0.04);
+  ExpectOneLineError("measure " + Demo() + " --tracker asm --model '" + dir + "/face.asm' --init head --out '" + dir + "/x'", 2,
+                     "asm: --init must be box or dlib, not 'head'");
+  ExpectOneLineError("measure " + Demo() + " --init dlib --out '" + dir + "/x'", 2, "--init applies to tracker 'aam' or 'asm', not 'dlib'");
 }
 
 TEST_CASE("a person-specific dlib shape predictor from 10 dlib-annotated keyframes tracks every frame of the demo video") {
