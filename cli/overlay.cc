@@ -21,15 +21,21 @@ void DrawLandmarks(cv::Mat* image, const Points& points, const LandmarkScheme& s
     cv::circle(*image, cv::Point2d(points(i, 0), points(i, 1)), radius, colour[static_cast<size_t>(i)], cv::FILLED, cv::LINE_AA);
 }
 
+void FindMeasureColumn(const std::vector<std::vector<std::string>>& measure_columns, const std::string& name, int* measure,
+                       int* column) {
+  *measure = *column = -1;
+  for (size_t k = 0; k < measure_columns.size(); ++k)
+    for (size_t c = 0; c < measure_columns[k].size(); ++c)
+      if (measure_columns[k][c] == name) {
+        *measure = static_cast<int>(k);
+        *column = static_cast<int>(c);
+      }
+}
+
 OverlayWriter::OverlayWriter(const std::string& path, double fps, const LandmarkScheme& scheme,
                              const std::vector<std::vector<std::string>>& measure_columns)
     : path_(path), fps_(fps > 0 ? fps : 25.0), scheme_(scheme) {
-  for (size_t k = 0; k < measure_columns.size(); ++k)
-    for (size_t c = 0; c < measure_columns[k].size(); ++c)
-      if (measure_columns[k][c] == "procrustes_asym") {
-        measure_ = static_cast<int>(k);
-        column_ = static_cast<int>(c);
-      }
+  FindMeasureColumn(measure_columns, "procrustes_asym", &measure_, &column_);
 }
 
 void OverlayWriter::Consume(const Frame& frame, const TrackResult& track, const std::vector<MeasureResult>& measures) {

@@ -17,6 +17,11 @@ namespace hemiface::cli {
 // others grey; dots sized to the face.
 void DrawLandmarks(cv::Mat* image, const Points& points, const LandmarkScheme& scheme);
 
+// Where the column `name` is among the measures' columns (`measure_columns[k]`: the k-th
+// measure's): *measure and *column, or both -1 if no measure has it (the last one wins).
+void FindMeasureColumn(const std::vector<std::vector<std::string>>& measure_columns, const std::string& name, int* measure,
+                       int* column);
+
 // The input video with each frame's landmarks and its shape asymmetry (procrustes_asym, if
 // measured) drawn, or "no face: <reason>" on frames without one. MPEG-4 part 2 (mp4v) at the
 // input's frame rate and size.

@@ -72,12 +72,7 @@ int MostApart(const std::vector<int64_t>& indexes, int64_t gap) {
 
 ThumbnailKeeper::ThumbnailKeeper(const std::vector<std::vector<std::string>>& measure_columns, int64_t gap, size_t max_bytes)
     : gap_(std::max<int64_t>(1, gap)), max_bytes_(max_bytes) {
-  for (size_t k = 0; k < measure_columns.size(); ++k)
-    for (size_t c = 0; c < measure_columns[k].size(); ++c)
-      if (measure_columns[k][c] == "procrustes_asym") {
-        measure_ = static_cast<int>(k);
-        column_ = static_cast<int>(c);
-      }
+  FindMeasureColumn(measure_columns, "procrustes_asym", &measure_, &column_);
 }
 
 void ThumbnailKeeper::Consume(const Frame& frame, const TrackResult& track, const std::vector<MeasureResult>& measures) {
