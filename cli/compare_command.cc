@@ -139,9 +139,15 @@ int RunCompare(const std::vector<std::string>& args) {
 
   for (const auto& run : runs) run->CheckOutput();
   std::vector<PipelineLane> lanes;
+  std::vector<std::unique_ptr<ThumbnailKeeper>> keepers;  // each tracker's report's thumbnails
   for (const auto& run : runs) {
     run->Start();
     lanes.push_back(run->Lane());
+    if (no_report) continue;
+    std::vector<std::vector<std::string>> columns;
+    for (const Measure* m : lanes.back().measures) columns.push_back(m->ColumnNames());
+    keepers.push_back(std::make_unique<ThumbnailKeeper>(columns, PeakGap(source->info().fps)));
+    lanes.back().sinks.push_back(keepers.back().get());
   }
   ProgressPrinter progress(!s.quiet);
   PipelineCallbacks callbacks;
@@ -215,7 +221,9 @@ int RunCompare(const std::vector<std::string>& args) {
   std::cout << "results: " << agreement_json << "\n         " << agreement_csv << "\n";
   const int outcome = RunOutcome(first_summary, s.out);
   if (!no_report && (outcome == 0 || outcome == kExitTruncated)) {
-    const ReportResult compared = WriteCompareReport(s.out, report, names, tables);
+    std::vector<const ThumbnailKeeper*> kept;
+    for (const auto& k : keepers) kept.push_back(k.get());
+    const ReportResult compared = WriteCompareReport(s.out, report, names, tables, kept);
     PrintReport(compared, std::to_string(compared.plots.size()) + " plots; each tracker's report in its folder");
   }
   return outcome;

@@ -233,11 +233,12 @@ std::string PlotsHtml(const std::vector<std::string>& plots) {
 }
 
 ReportResult WriteCompareReport(const std::string& folder, const nlohmann::json& agreement,
-                                const std::vector<std::string>& trackers, const std::vector<FramesTable>& tables) {
+                                const std::vector<std::string>& trackers, const std::vector<FramesTable>& tables,
+                                const std::vector<const ThumbnailKeeper*>& kept) {
   ReportResult result;
   std::vector<std::string> notes;
-  for (const std::string& t : trackers) {
-    const ReportResult own = WriteReport((fs::path(folder) / t).string());
+  for (size_t k = 0; k < trackers.size(); ++k) {
+    const ReportResult own = WriteReport((fs::path(folder) / trackers[k]).string(), k < kept.size() ? kept[k] : nullptr);
     if (!own.note.empty() && std::find(notes.begin(), notes.end(), own.note) == notes.end()) notes.push_back(own.note);
   }
   const fs::path plots_dir = CreatePlotsDir(folder);

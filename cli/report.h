@@ -50,9 +50,11 @@ ReportResult WriteReport(const std::string& folder, const ThumbnailKeeper* kept 
 // tracker over time) and bland_altman_A_B (per pair: difference against mean of the two
 // trackers' procrustes_asym, with the bias and the 95% limits), and DIR/report.html with the
 // trackers' and pairs' tables, the plots, and links to each tracker's own report.
-// `agreement` is agreement.json's content; tables[k] is trackers[k]'s frames.csv.
+// `agreement` is agreement.json's content; tables[k] is trackers[k]'s frames.csv; kept[k],
+// if given, the keeper that watched trackers[k]'s run (WriteReport).
 ReportResult WriteCompareReport(const std::string& folder, const nlohmann::json& agreement,
-                                const std::vector<std::string>& trackers, const std::vector<FramesTable>& tables);
+                                const std::vector<std::string>& trackers, const std::vector<FramesTable>& tables,
+                                const std::vector<const ThumbnailKeeper*>& kept = {});
 
 // Each (name, gnuplot script body) through gnuplot in `dir`, writing NAME.png and NAME.svg
 // there (the script reads its data files from `dir`); the PNGs made are added to

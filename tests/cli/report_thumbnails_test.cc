@@ -74,7 +74,10 @@ TEST_CASE("the keeper holds every peak PeakRows picks, for any course of the asy
         MeasureResult m;
         m.valid = track.success;
         const double v = track.success ? values[static_cast<size_t>(i)] : 1e9;
-        if (m.valid) m.values = std::vector<double>{0.0, v};
+        if (m.valid) {
+          m.values.push_back(0.0);
+          m.values.push_back(v);
+        }
         keeper.Consume(frame, track, {m});
         most_kept = std::max(most_kept, keeper.kept());
         table.frame.push_back(i);
@@ -113,7 +116,7 @@ TEST_CASE("past its memory bound the keeper drops the lowest frames; the report 
     track.landmarks = Landmarks::AllVisible(Face(80, 60));
     MeasureResult m;
     m.valid = true;
-    m.values = {static_cast<double>(i)};  // rising: the last frames rank highest
+    m.values.assign(1, static_cast<double>(i));  // rising: the last frames rank highest
     keeper.Consume(frame, track, {m});
     CHECK(keeper.bytes() <= 3 * one);
   }
@@ -151,7 +154,7 @@ TEST_CASE("a report cut from the kept frames is the report cut from the input de
     if (track.success) track.landmarks = Landmarks::AllVisible(table.landmarks[row]);
     MeasureResult m;
     m.valid = std::isfinite(values[row]);
-    m.values = {values[row]};
+    m.values.assign(1, values[row]);
     keeper.Consume(frame, track, {m});
   }
   for (const std::string& t : decoded.thumbnails) std::filesystem::remove(t);
