@@ -58,3 +58,9 @@ hemiface_add_executable(
   SRCS machine.cc pose_bench.cc
   LINK hemiface_measures
 )
+
+hemiface_add_executable(
+  NAME hemiface_regression_search_bench
+  SRCS regression_search_bench.cc machine.cc
+  LINK hemiface_backends
+)
