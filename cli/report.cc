@@ -61,7 +61,6 @@ std::string GnuplotQuoted(const std::string& text) {
 
 namespace {
 
-
 // "procrustes, texture, ..." from summary.json's measures.
 std::string MeasureNames(const nlohmann::json& summary) {
   std::string names;
@@ -122,8 +121,6 @@ bool PlotDrawn(const std::string& dir, const std::string& name) {
   return fs::exists(fs::path(dir) / (name + ".png")) && fs::exists(fs::path(dir) / (name + ".svg"));
 }
 
-// Runs gnuplot in `dir` on the scripts NAME.gp of `names`, in one process (gnuplot runs its
-// file arguments in turn), output to `log`; true if it exited with 0.
 // Starts gnuplot in `dir` on the scripts NAME.gp of `names`, in one process (gnuplot runs
 // its file arguments in turn), output to `log`, through /bin/sh; its pid, or -1.
 pid_t SpawnGnuplot(const std::string& gnuplot, const std::string& dir, const std::vector<std::string>& names,
