@@ -1,5 +1,5 @@
 // hemiface_regression_search_bench [--faces DIR] [--stages S] [--samples K] [--lambda L]
-//     [--cell PX] [--scale RMS]
+//     [--cell PX] [--scale RMS] [--test-start box|near]
 //
 // A measured prototype for issue 21 (generic models that work across people): a learnt,
 // discriminative search over gradient-orientation features (a supervised-descent cascade,
@@ -12,7 +12,10 @@
 // L2-normalised, clipped at 0.2, renormalised), and one ridge regression (--lambda) maps all
 // 68 of them to the shape's update in that frame. Training starts: each detected training
 // face's own start and --samples - 1 more, moved by 5% of the face's size, scaled by 5% and
-// rotated by 5 degrees (sd). Prints per stage the held-out faces' mean and median NME
+// rotated by 5 degrees (sd). `--test-start near` starts the held-out faces instead from their
+// true shape moved by 3% of the face's size, scaled by 3% and rotated by 3 degrees (sd), as
+// the previous frame's landmarks would start a tracker: whether stages trained from the box
+// keep a start that is already close. Prints per stage the held-out faces' mean and median NME
 // (mean point error / outer-eye-corner distance) and failure rate (NME > 0.08), and the
 // training and fit times. Not a tracker yet: it measures whether this search meets the
 // issue's bar (mean NME <= 0.06, failures <= 15%) before it becomes the ASM's search.
@@ -147,7 +150,7 @@ struct Sample {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string dir = "../shared/data/faces68/train";
+  std::string dir = "../shared/data/faces68/train", test_start = "box";
   Settings s;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i], value = argv[i + 1];
@@ -157,6 +160,7 @@ int main(int argc, char** argv) {
     else if (flag == "--lambda") s.lambda = std::stod(value);
     else if (flag == "--cell") s.cell = std::stoi(value);
     else if (flag == "--scale") s.scale = std::stod(value);
+    else if (flag == "--test-start" && (value == "box" || value == "near")) test_start = value;
     else {
       std::cerr << "unknown option " << flag << "\n";
       return 2;
@@ -213,21 +217,22 @@ int main(int argc, char** argv) {
       continue;
     }
     const Points start = relation.Place(*best, shape_model.mean());
+    // `shape` moved, scaled and rotated at random by `amount` (of its size, 1, radians) sd.
+    auto moved = [&](const Points& shape, double amount) {
+      const Eigen::RowVector2d centre = shape.colwise().mean();
+      const double size = std::sqrt((shape.rowwise() - centre).squaredNorm() / static_cast<double>(shape.rows()));
+      const double scale = 1 + amount * jitter(rng) / 0.05, theta = amount * angle(rng) / 0.05;
+      Eigen::Matrix2d r;
+      r << std::cos(theta), -std::sin(theta), std::sin(theta), std::cos(theta);
+      const Eigen::RowVector2d shift(amount * jitter(rng) / 0.05 * size, amount * jitter(rng) / 0.05 * size);
+      return Points(((shape.rowwise() - centre) * (scale * r).transpose()).rowwise() + (centre + shift));
+    };
     if (held_out[i]) {
-      test.push_back({static_cast<int>(i), start});
+      test.push_back({static_cast<int>(i), test_start == "near" ? moved(shapes[i], 0.03) : start});
       continue;
     }
     train.push_back({static_cast<int>(i), start});
-    const Eigen::RowVector2d centre = start.colwise().mean();
-    const double size = std::sqrt((start.rowwise() - centre).squaredNorm() / static_cast<double>(start.rows()));
-    for (int k = 1; k < s.samples; ++k) {
-      const double scale = 1 + jitter(rng), theta = angle(rng);
-      Eigen::Matrix2d r;
-      r << std::cos(theta), -std::sin(theta), std::sin(theta), std::cos(theta);
-      const Eigen::RowVector2d shift(jitter(rng) * size, jitter(rng) * size);
-      Points moved = ((start.rowwise() - centre) * (scale * r).transpose()).rowwise() + (centre + shift);
-      train.push_back({static_cast<int>(i), moved});
-    }
+    for (int k = 1; k < s.samples; ++k) train.push_back({static_cast<int>(i), moved(start, 0.05)});
   }
   std::printf("faces68: %zu training samples (%d training faces missed by the detector), %zu held-out faces (%d missed)\n",
               train.size(), missed[0], test.size(), missed[1]);
@@ -246,7 +251,7 @@ int main(int argc, char** argv) {
     std::printf("%-22s held-out faces %zu  mean NME %.4f  median %.4f  failures %5.1f%%  fit %.2f ms/face\n", label, nme.size(),
                 mean_nme, sorted[sorted.size() / 2], 100.0 * failures / static_cast<double>(nme.size()), ms);
   };
-  report("detector box (start)", test, 0);
+  report(test_start == "near" ? "near the truth (start)" : "detector box (start)", test, 0);
 
   const int d = s.Features(68);
   double fit_ms = 0;
