@@ -1,5 +1,5 @@
 // hemiface_regression_search_bench [--faces DIR] [--stages S] [--samples K] [--lambda L]
-//     [--cell PX] [--scale RMS] [--test-start box|near]
+//     [--cell PX] [--scale RMS] [--test-start box|near] [--train-near N]
 //
 // A measured prototype for issue 21 (generic models that work across people): a learnt,
 // discriminative search over gradient-orientation features (a supervised-descent cascade,
@@ -15,7 +15,8 @@
 // rotated by 5 degrees (sd). `--test-start near` starts the held-out faces instead from their
 // true shape moved by 3% of the face's size, scaled by 3% and rotated by 3 degrees (sd), as
 // the previous frame's landmarks would start a tracker: whether stages trained from the box
-// keep a start that is already close. Prints per stage the held-out faces' mean and median NME
+// keep a start that is already close; `--train-near N` adds N such starts per training face to
+// the training samples. Prints per stage the held-out faces' mean and median NME
 // (mean point error / outer-eye-corner distance) and failure rate (NME > 0.08), and the
 // training and fit times. Not a tracker yet: it measures whether this search meets the
 // issue's bar (mean NME <= 0.06, failures <= 15%) before it becomes the ASM's search.
@@ -151,6 +152,7 @@ struct Sample {
 
 int main(int argc, char** argv) {
   std::string dir = "../shared/data/faces68/train", test_start = "box";
+  int train_near = 0;
   Settings s;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i], value = argv[i + 1];
@@ -161,6 +163,7 @@ int main(int argc, char** argv) {
     else if (flag == "--cell") s.cell = std::stoi(value);
     else if (flag == "--scale") s.scale = std::stod(value);
     else if (flag == "--test-start" && (value == "box" || value == "near")) test_start = value;
+    else if (flag == "--train-near") train_near = std::stoi(value);
     else {
       std::cerr << "unknown option " << flag << "\n";
       return 2;
@@ -186,8 +189,8 @@ int main(int argc, char** argv) {
     held_out.push_back(i % 5 == 4);
   }
   std::printf("machine: %s, %u threads\n", hemiface::bench::CpuModel().c_str(), std::thread::hardware_concurrency());
-  std::printf("settings: %d stages, %d samples per training face, lambda %g, cells of %d px, mean shape at RMS %g px\n",
-              s.stages, s.samples, s.lambda, s.cell, s.scale);
+  std::printf("settings: %d stages, %d samples per training face and %d near its truth, lambda %g, cells of %d px, mean shape at RMS %g px\n",
+              s.stages, s.samples, train_near, s.lambda, s.cell, s.scale);
 
   std::vector<cv::Mat> train_images;
   std::vector<Points> train_shapes;
@@ -233,6 +236,7 @@ int main(int argc, char** argv) {
     }
     train.push_back({static_cast<int>(i), start});
     for (int k = 1; k < s.samples; ++k) train.push_back({static_cast<int>(i), moved(start, 0.05)});
+    for (int k = 0; k < train_near; ++k) train.push_back({static_cast<int>(i), moved(shapes[i], 0.03)});
   }
   std::printf("faces68: %zu training samples (%d training faces missed by the detector), %zu held-out faces (%d missed)\n",
               train.size(), missed[0], test.size(), missed[1]);
