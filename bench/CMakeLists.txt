@@ -38,6 +38,7 @@ hemiface_add_executable(
   NAME hemiface_generic_models_bench
   SRCS
     generic_models_bench.cc
+    faces68_split.cc
     facemark_aam_peer.cc
     machine.cc
   LINK hemiface_backends opencv_face opencv_objdetect
@@ -61,6 +62,6 @@ hemiface_add_executable(
 
 hemiface_add_executable(
   NAME hemiface_regression_search_bench
-  SRCS regression_search_bench.cc machine.cc
+  SRCS regression_search_bench.cc faces68_split.cc machine.cc
   LINK hemiface_backends
 )

@@ -25,11 +25,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <iostream>
-#include <opencv2/imgcodecs.hpp>
 #include <string>
 #include <thread>
 #include <vector>
@@ -40,22 +38,19 @@
 #include "backends/asm/asm_model.h"
 #include "backends/common/face_detector.h"
 #include "backends/dlib/dlib_tracker.h"
+#include "bench/faces68_split.h"
 #include "bench/facemark_aam_peer.h"
 #include "bench/machine.h"
 #include "framework/landmark_scheme.h"
-#include "framework/pts_io.h"
 
 namespace {
 
 using hemiface::Points;
 using hemiface::bench::CpuModel;
+using hemiface::bench::Nme;
 using Clock = std::chrono::steady_clock;
 
 double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
-
-double Nme(const Points& p, const Points& truth) {
-  return (p - truth).rowwise().norm().mean() / (truth.row(36) - truth.row(45)).norm();
-}
 
 struct Scores {
   std::vector<double> nme;
@@ -108,24 +103,13 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  if (!std::filesystem::is_directory(dir)) {
-    std::cerr << "SKIPPED: " << dir << " is absent (the shared faces68 data)\n";
-    return 77;
-  }
-  std::vector<std::string> names;
-  for (const auto& entry : std::filesystem::directory_iterator(dir))
-    if (entry.path().extension() == ".pts") names.push_back(entry.path().stem().string());
-  std::sort(names.begin(), names.end());
-
+  std::vector<hemiface::bench::Faces68Face> faces;
+  if (!hemiface::bench::LoadFaces68Split(dir, &faces, max_train, max_test)) return 77;
   std::vector<cv::Mat> train_images, test_images;
   std::vector<Points> train_shapes, test_shapes;
-  for (size_t i = 0; i < names.size(); ++i) {
-    const bool test = i % 5 == 4;
-    if (test ? static_cast<int>(test_images.size()) >= max_test : static_cast<int>(train_images.size()) >= max_train) continue;
-    cv::Mat image = cv::imread(dir + "/" + names[i] + ".jpg", cv::IMREAD_COLOR);
-    Points shape = hemiface::ReadPts(dir + "/" + names[i] + ".pts", 68);
-    (test ? test_images : train_images).push_back(image);
-    (test ? test_shapes : train_shapes).push_back(shape);
+  for (const hemiface::bench::Faces68Face& f : faces) {
+    (f.held_out ? test_images : train_images).push_back(f.image);
+    (f.held_out ? test_shapes : train_shapes).push_back(f.shape);
   }
   std::printf("machine: %s, %u threads\n", CpuModel().c_str(), std::thread::hardware_concurrency());
   std::printf("faces68: %zu training, %zu held-out faces (index %% 5 == 4)\n", train_images.size(), test_images.size());

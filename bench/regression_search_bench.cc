@@ -26,9 +26,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <iostream>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
 #include <string>
@@ -36,9 +34,9 @@
 #include <vector>
 
 #include "backends/common/face_detector.h"
+#include "bench/faces68_split.h"
 #include "bench/machine.h"
 #include "framework/landmark_scheme.h"
-#include "framework/pts_io.h"
 #include "framework/shape_model.h"
 
 #include <Eigen/Cholesky>
@@ -47,13 +45,10 @@
 namespace {
 
 using hemiface::Points;
+using hemiface::bench::Nme;
 using Clock = std::chrono::steady_clock;
 
 double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
-
-double Nme(const Points& p, const Points& truth) {
-  return (p - truth).rowwise().norm().mean() / (truth.row(36) - truth.row(45)).norm();
-}
 
 // dst ~ a * src + t, a = scale * rotation (least squares).
 struct Similarity {
@@ -169,24 +164,18 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  if (!std::filesystem::is_directory(dir)) {
-    std::cerr << "SKIPPED: " << dir << " is absent (the shared faces68 data)\n";
-    return 77;
-  }
-  std::vector<std::string> names;
-  for (const auto& entry : std::filesystem::directory_iterator(dir))
-    if (entry.path().extension() == ".pts") names.push_back(entry.path().stem().string());
-  std::sort(names.begin(), names.end());
+  std::vector<hemiface::bench::Faces68Face> faces;
+  if (!hemiface::bench::LoadFaces68Split(dir, &faces)) return 77;
   std::vector<cv::Mat> images, greys;
   std::vector<Points> shapes;
   std::vector<bool> held_out;
-  for (size_t i = 0; i < names.size(); ++i) {
-    images.push_back(cv::imread(dir + "/" + names[i] + ".jpg", cv::IMREAD_COLOR));
+  for (const hemiface::bench::Faces68Face& f : faces) {
+    images.push_back(f.image);
     cv::Mat grey;
-    cv::cvtColor(images.back(), grey, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(f.image, grey, cv::COLOR_BGR2GRAY);
     greys.push_back(grey);
-    shapes.push_back(hemiface::ReadPts(dir + "/" + names[i] + ".pts", 68));
-    held_out.push_back(i % 5 == 4);
+    shapes.push_back(f.shape);
+    held_out.push_back(f.held_out);
   }
   std::printf("machine: %s, %u threads\n", hemiface::bench::CpuModel().c_str(), std::thread::hardware_concurrency());
   std::printf("settings: %d stages, %d samples per training face and %d near its truth, lambda %g, cells of %d px, mean shape at RMS %g px\n",
