@@ -18,11 +18,10 @@ TrackResult ModelTracking::Track(const Frame& frame, const FitFunction& fit_mode
     return result;
   }
   if (start_) return TrackFromStart(frame, fit_model);
-  auto too_large = [&](const ModelFit& fit) { return !std::isfinite(fit.error) || fit.error > options_.error_limit; };
   std::string lost;
   if (tracking_ && !frame.starts_sequence) {
     const ModelFit fit = fit_model(frame.image, previous_, false);
-    if (too_large(fit)) {
+    if (TooLarge(fit)) {
       lost = "lost track: the model no longer fits";
     } else {
       lost = ImplausibleTrack(fit.shape, previous_, frame.image.size());
@@ -40,7 +39,7 @@ TrackResult ModelTracking::Track(const Frame& frame, const FitFunction& fit_mode
     return result;
   }
   const ModelFit fit = fit_model(frame.image, options_.box_relation.Place(box, options_.unit_mean), true);
-  if (too_large(fit)) {
+  if (TooLarge(fit)) {
     ++counts_.fits_rejected;
     result.message = "face detected but the model did not fit (error above the loss limit)";
     return result;
@@ -48,6 +47,8 @@ TrackResult ModelTracking::Track(const Frame& frame, const FitFunction& fit_mode
   confirmation_.Start(frame.image, fit.shape);
   return Succeed(fit);
 }
+
+bool ModelTracking::TooLarge(const ModelFit& fit) const { return !std::isfinite(fit.error) || fit.error > options_.error_limit; }
 
 void ModelTracking::StartFrom(std::unique_ptr<Tracker> start, const std::string& name) {
   start_ = std::move(start);
@@ -66,7 +67,7 @@ TrackResult ModelTracking::TrackFromStart(const Frame& frame, const FitFunction&
   }
   ++counts_.starts;
   const ModelFit fit = fit_model(frame.image, start.landmarks.points, false);
-  if (!std::isfinite(fit.error) || fit.error > options_.error_limit) {
+  if (TooLarge(fit)) {
     ++counts_.fits_rejected;
     TrackResult result;
     result.message = "the model did not fit from " + start_name_ + "'s landmarks (error above the loss limit)";

@@ -80,6 +80,8 @@ class ModelTracking {
 
  private:
   TrackResult Succeed(const ModelFit& fit);
+  // The fit failed or its error passes the loss limit.
+  bool TooLarge(const ModelFit& fit) const;
   TrackResult TrackFromStart(const Frame& frame, const FitFunction& fit);
 
   ModelTrackingOptions options_;
