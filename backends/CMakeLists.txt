@@ -7,6 +7,7 @@ hemiface_add_library(
     asm/asm_fitter.cc
     asm/asm_model.cc
     asm/asm_tracker.cc
+    asm/regression_search.cc
     builtin_trackers.cc
     common/face_crop.cc
     common/face_detector.cc

@@ -1,7 +1,8 @@
-// hemiface_generic_models_bench [--faces DIR] [--train N] [--test N] [--models aam,asm,dlib]
+// hemiface_generic_models_bench [--faces DIR] [--train N] [--test N] [--models aam,asm,asm-regression,dlib]
 //     [--levels L] [--reference-size PX] [--texture-variance V]            (the AAM)
 //     [--asm-reference-size PX] [--asm-levels L] [--asm-profile K] [--asm-search M]
-//     [--asm-iterations N] [--asm-temperature T] [--peer-faces N] [--start box|truth|dlib]
+//     [--asm-iterations N] [--asm-temperature T] [--regression-stages S] [--mirror 0|1]
+//     [--peer-faces N] [--start box|truth|dlib]
 //
 // Generic (many-person) models' accuracy and speed on ../shared/data/faces68/train: the
 // sorted image list is split by index, every 5th image (index % 5 == 4) held out for
@@ -10,7 +11,10 @@
 // misses are counted, not fitted) by each model, and scored by NME: mean point-to-point
 // error / distance between the outer eye corners (iBUG 36 and 45), failure when NME > 0.08.
 // Prints the machine, the training times and per model: mean and median NME, failure rate,
-// and fit time per face. The detector box alone (the mean shape placed in it) is the
+// and fit time per face. "asm regression" is the ASM trained with its learnt search
+// (`hemiface train --tracker asm --asm-search regression`, backends/asm/regression_search.h);
+// for both ASMs the bench also counts the fits a tracker would reject as lost. `--mirror 1`
+// adds every training photo's mirror (points relabelled), as `train --augment mirror` does. The detector box alone (the mean shape placed in it) is the
 // baseline any model must beat. "dlib" is the pretrained dlib tracker on each image as a
 // still (its own detection; it was trained on 300-W, which these images come from, so its
 // numbers are optimistic; its time includes the detection). `--start truth` starts every
@@ -36,11 +40,13 @@
 #include "backends/aam/aam_model.h"
 #include "backends/asm/asm_fitter.h"
 #include "backends/asm/asm_model.h"
+#include "backends/asm/asm_tracker.h"
 #include "backends/common/face_detector.h"
 #include "backends/dlib/dlib_tracker.h"
 #include "bench/faces68_split.h"
 #include "bench/facemark_aam_peer.h"
 #include "bench/machine.h"
+#include "framework/asymmetric_augment.h"
 #include "framework/landmark_scheme.h"
 
 namespace {
@@ -79,7 +85,8 @@ int main(int argc, char** argv) {
   hemiface::AamTrainingOptions options;
   hemiface::AsmTrainingOptions asm_options;
   hemiface::AsmFitOptions asm_fit;
-  std::string models = "aam,asm,dlib";
+  std::string models = "aam,asm,asm-regression,dlib";
+  bool mirror = false;
   std::string start_from = "box";  // or "truth": a diagnostic (how far each model drifts from the true shape)
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i], value = argv[i + 1];
@@ -98,6 +105,8 @@ int main(int argc, char** argv) {
     else if (flag == "--asm-search") asm_fit.search_half_length = std::stoi(value);
     else if (flag == "--asm-iterations") asm_fit.max_iterations = std::stoi(value);
     else if (flag == "--asm-temperature") asm_fit.offset_temperature = std::stod(value);
+    else if (flag == "--regression-stages") asm_options.regression.stages = std::stoi(value);
+    else if (flag == "--mirror") mirror = value == "1";
     else {
       std::cerr << "unknown option " << flag << "\n";
       return 2;
@@ -111,17 +120,26 @@ int main(int argc, char** argv) {
     (f.held_out ? test_images : train_images).push_back(f.image);
     (f.held_out ? test_shapes : train_shapes).push_back(f.shape);
   }
+  const hemiface::LandmarkScheme scheme = hemiface::LandmarkScheme::IBug68();
+  const size_t photos = train_images.size();
+  if (mirror)
+    for (size_t i = 0; i < photos; ++i) {
+      hemiface::AugmentedFace m = hemiface::MirroredFace(train_images[i], train_shapes[i], scheme);
+      train_images.push_back(m.image);
+      train_shapes.push_back(m.landmarks);
+    }
   std::printf("machine: %s, %u threads\n", CpuModel().c_str(), std::thread::hardware_concurrency());
-  std::printf("faces68: %zu training, %zu held-out faces (index %% 5 == 4)\n", train_images.size(), test_images.size());
+  std::printf("faces68: %zu training photos%s, %zu held-out faces (index %% 5 == 4)\n", photos,
+              mirror ? " and their mirrors" : "", test_images.size());
 
   hemiface::FaceDetector detector{hemiface::FaceDetectorOptions()};
   auto start = Clock::now();
-  const hemiface::FaceBoxRelation relation = hemiface::MeasureFaceBoxRelation(&detector, train_images, train_shapes);
+  std::vector<std::optional<hemiface::FaceBox>> detections;
+  const hemiface::FaceBoxRelation relation = hemiface::MeasureFaceBoxRelation(&detector, train_images, train_shapes, &detections);
   const double relation_seconds = Seconds(Clock::now() - start);
   std::printf("box relation on %d faces (%.1f s): dx %.3f dy %.3f side %.3f\n", relation.faces, relation_seconds, relation.dx,
               relation.dy, relation.side);
   auto wanted = [&](const std::string& name) { return ("," + models + ",").find("," + name + ",") != std::string::npos; };
-  const hemiface::LandmarkScheme scheme = hemiface::LandmarkScheme::IBug68();
   // Every model's shape model is this one (same shapes, same options): the starts use its mean.
   const hemiface::ShapeModel shape_model = hemiface::ShapeModel::Train(train_shapes, scheme, options.shape);
   // Detector boxes for the held-out faces: the one overlapping the truth's expected box.
@@ -179,13 +197,64 @@ int main(int argc, char** argv) {
       fit_all(std::string("aam ") + name, [&](const cv::Mat& image, const Points& s) { return fitter->Fit(image, s).shape; });
     }
   }
+  // The ASM's fits above its tracker's loss limit (profile distance > 4 x the training p95,
+  // AsmTrackerOptions::max_distance): the share a tracker would count as lost.
+  auto asm_fit_all = [&](const std::string& name, const hemiface::AsmModel& model) {
+    int above = 0, update_above = 0;
+    std::vector<double> ratios, update_ratios;
+    const double factor = hemiface::AsmTrackerOptions().max_distance, limit = factor * model.levels()[0].distance_p95;
+    fit_all(name, [&](const cv::Mat& image, const Points& s) {
+      const hemiface::AsmFitResult fit = hemiface::FitAsm(model, image, s, asm_fit);
+      above += !(fit.distance <= limit);
+      ratios.push_back(fit.distance / model.levels()[0].distance_p95);
+      if (const hemiface::RegressionSearch* r = model.regression()) {
+        update_above += !(fit.last_update <= factor * r->last_update_p95());
+        update_ratios.push_back(fit.last_update / r->last_update_p95());
+      }
+      return fit.shape;
+    });
+    std::sort(ratios.begin(), ratios.end());
+    std::printf("%s: %d of %zu fits above the tracker's loss limit (profile distance %.1f = %g x its training p95; the fits' "
+                "distance / p95: median %.2f, p95 %.2f)\n",
+                name.c_str(), above, detected.size(), limit, factor, ratios[ratios.size() / 2], ratios[ratios.size() * 95 / 100]);
+    // Loss detection: the same fits started one box side to the right of the face (mostly
+    // background, as a tracker that lost the face would start): the share each rule rejects.
+    int off_rejected = 0, off_update_rejected = 0;
+    for (size_t k = 0; k < detected.size(); ++k) {
+      hemiface::FaceBox off = boxes_used[k];
+      off.cx += off.side;
+      const hemiface::AsmFitResult fit =
+          hemiface::FitAsm(model, test_images[static_cast<size_t>(detected[k])], relation.Place(off, shape_model.mean()), asm_fit);
+      off_rejected += !(fit.distance <= limit);
+      if (model.regression()) off_update_rejected += !(fit.last_update <= factor * model.regression()->last_update_p95());
+    }
+    std::printf("%s: started one box side off the face, the profile rule rejects %d of %zu fits%s\n", name.c_str(), off_rejected,
+                detected.size(),
+                model.regression() ? (", the last-update rule " + std::to_string(off_update_rejected)).c_str() : "");
+    if (!update_ratios.empty()) {
+      std::sort(update_ratios.begin(), update_ratios.end());
+      std::printf("%s: %d fits whose last update passes %g x its training p95 (%.2f px; the fits' update / p95: median %.2f, "
+                  "p95 %.2f)\n",
+                  name.c_str(), update_above, factor, model.regression()->last_update_p95(), update_ratios[update_ratios.size() / 2],
+                  update_ratios[update_ratios.size() * 95 / 100]);
+    }
+  };
   if (wanted("asm")) {
     start = Clock::now();
     const hemiface::AsmModel model = hemiface::AsmModel::Train(train_images, train_shapes, scheme, relation, asm_options);
     std::printf("ASM trained in %.1f s: %d shape modes, %d levels from %.0f px, profiles of %d, search +-%d\n",
                 Seconds(Clock::now() - start), model.shape_model().num_modes(), static_cast<int>(model.levels().size()),
                 asm_options.reference_size, model.profile_length(), asm_fit.search_half_length);
-    fit_all("asm", [&](const cv::Mat& image, const Points& s) { return hemiface::FitAsm(model, image, s, asm_fit).shape; });
+    asm_fit_all("asm", model);
+  }
+  if (wanted("asm-regression")) {
+    hemiface::AsmTrainingOptions o = asm_options;
+    o.search = "regression";
+    start = Clock::now();
+    const hemiface::AsmModel model = hemiface::AsmModel::Train(train_images, train_shapes, scheme, relation, o, detections);
+    std::printf("ASM with the learnt search trained in %.1f s: %d stages on %d starts\n", Seconds(Clock::now() - start),
+                model.regression()->num_stages(), model.regression()->num_training_samples());
+    asm_fit_all("asm regression", model);
   }
   if (wanted("dlib")) {
     const auto tracker = hemiface::CreateDlibTracker(hemiface::DlibTrackerOptions());

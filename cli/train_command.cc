@@ -153,8 +153,10 @@ nlohmann::json TrainAam(const std::vector<cv::Mat>& images, const std::vector<Po
 }
 
 nlohmann::json TrainAsm(const std::vector<cv::Mat>& images, const std::vector<Points>& shapes, const LandmarkScheme& scheme,
-                        const FaceBoxRelation& relation, const Settings& s, std::string* line) {
-  const AsmModel model = AsmModel::Train(images, shapes, scheme, relation, s.asm_);
+                        const FaceBoxRelation& relation, const std::vector<std::optional<FaceBox>>& detections,
+                        const Settings& s, std::string* line) {
+  const AsmModel model = AsmModel::Train(images, shapes, scheme, relation, s.asm_, detections,
+                                         [](const std::string& progress) { std::cerr << "asm: " << progress << "\n"; });
   SaveModel(model, s.out);
   nlohmann::json levels = nlohmann::json::array();
   for (size_t l = 0; l < model.levels().size(); ++l)
@@ -163,10 +165,32 @@ nlohmann::json TrainAsm(const std::vector<cv::Mat>& images, const std::vector<Po
                       {"training_distance_p95", model.levels()[l].distance_p95}});
   *line = std::to_string(model.shape_model().num_modes()) + " shape modes, profiles of " +
           std::to_string(model.profile_length()) + " values";
-  return {{"shape_modes", model.shape_model().num_modes()},
-          {"shape_variance_kept", model.shape_model().variance_kept()},
-          {"profile_length", model.profile_length()},
-          {"levels", levels}};
+  nlohmann::json summary = {{"shape_modes", model.shape_model().num_modes()},
+                            {"shape_variance_kept", model.shape_model().variance_kept()},
+                            {"profile_length", model.profile_length()},
+                            {"levels", levels},
+                            {"search", s.asm_.search}};
+  if (const RegressionSearch* r = model.regression()) {
+    const RegressionSearchOptions& o = r->options();
+    *line += ", a regression search of " + std::to_string(r->num_stages()) + " stages on " +
+             std::to_string(r->num_training_samples()) + " starts";
+    summary["regression"] = {{"stages", o.stages},
+                             {"box_samples", o.box_samples},
+                             {"near_samples", o.near_samples},
+                             {"lambda", o.lambda},
+                             {"cell_px", o.cell},
+                             {"canvas_scale_px", o.canvas_scale},
+                             {"seed", o.seed},
+                             {"training_samples", r->num_training_samples()},
+                             {"detected_faces", std::count_if(detections.begin(), detections.end(), [](const auto& d) { return d.has_value(); })},
+                             {"features", r->num_features()},
+                             {"last_update_median_px", r->last_update_median()},
+                             {"last_update_p95_px", r->last_update_p95()},
+                             {"fit_distance_p95", model.distance_reference()},
+                             {"fit_distance_note", "95th percentile of the profile distance at the fits of a cascade trained on 4 of "
+                                                   "every 5 images, on the 5th: the tracker's yardstick (--asm-max-distance times it)"}};
+  }
+  return summary;
 }
 
 // The dlib tracker hands its predictor the box of its fixed 300-W relation (it has no other),
@@ -218,6 +242,11 @@ int RunTrain(const std::vector<std::string>& args) {
       ("asm-reference-size", po::value(&s.asm_.reference_size)->default_value(s.asm_.reference_size), "RMS size (px) of the model face at the finest level")
       ("asm-levels", po::value(&s.asm_.levels)->default_value(s.asm_.levels), "pyramid levels")
       ("asm-profile", po::value(&s.asm_.profile_half_length)->default_value(s.asm_.profile_half_length), "profile half length k: profiles of 2k + 1 values")
+      ("asm-search", po::value(&s.asm_.search)->default_value(s.asm_.search), "profiles (search along the contour normals) or regression (a learnt cascade over gradient features: for generic models; docs/trackers.md)")
+      ("asm-stages", po::value(&s.asm_.regression.stages)->default_value(s.asm_.regression.stages), "regression: cascade stages")
+      ("asm-box-samples", po::value(&s.asm_.regression.box_samples)->default_value(s.asm_.regression.box_samples), "regression: training starts per image around its detector box")
+      ("asm-near-samples", po::value(&s.asm_.regression.near_samples)->default_value(s.asm_.regression.near_samples), "regression: training starts per image near its landmarks (as tracking starts)")
+      ("asm-lambda", po::value(&s.asm_.regression.lambda)->default_value(s.asm_.regression.lambda), "regression: ridge penalty")
       ("dlib-cascade-depth", po::value(&s.dlib.cascade_depth)->default_value(s.dlib.cascade_depth), "cascade levels")
       ("dlib-trees", po::value(&s.dlib.trees_per_level)->default_value(s.dlib.trees_per_level), "regression trees per cascade level")
       ("dlib-oversampling", po::value(&s.dlib.oversampling)->default_value(s.dlib.oversampling), "initial shapes per training sample")
@@ -226,7 +255,7 @@ int RunTrain(const std::vector<std::string>& args) {
       ("dlib-tree-depth", po::value(&s.dlib.tree_depth)->default_value(s.dlib.tree_depth), "splits from a regression tree's root to a leaf")
       ("dlib-feature-pool", po::value(&s.dlib.feature_pool_size)->default_value(s.dlib.feature_pool_size), "candidate pixels per cascade level")
       ("dlib-nu", po::value(&s.dlib.nu)->default_value(s.dlib.nu), "shrinkage of each tree's step, in (0, 1]")
-      ("augment", po::value(&s.augment)->default_value(s.augment), "dlib: none; mirror (every image also mirrored, points relabelled); asymmetric (mirrors and one-sided 3-D deformations)")
+      ("augment", po::value(&s.augment)->default_value(s.augment), "none; mirror (every image also mirrored, points relabelled); dlib: asymmetric (mirrors and one-sided 3-D deformations)")
       ("augment-count", po::value(&s.augmentation.deformations)->default_value(s.augmentation.deformations), "asymmetric: one-sided deformations per image")
       ("augment-seed", po::value(&s.augmentation.seed)->default_value(s.augmentation.seed), "asymmetric: seed of the deformations' draws")
       ("augment-shapes", po::value<std::vector<std::string>>(&s.augment_shapes)->multitoken()->composing(), shapes_help.c_str())
@@ -255,7 +284,11 @@ int RunTrain(const std::vector<std::string>& args) {
   CheckTrackerOptions(vm, s.tracker);
   if (s.augment != "none" && s.augment != "mirror" && s.augment != "asymmetric")
     throw Error(ErrorKind::kUsage, "unknown --augment '" + s.augment + "'; known: none, mirror, asymmetric");
-  if (s.augment != "none" && s.tracker != "dlib") throw Error(ErrorKind::kUsage, "--augment applies to tracker 'dlib', not '" + s.tracker + "'");
+  if (s.augment == "asymmetric" && s.tracker != "dlib")
+    throw Error(ErrorKind::kUsage, "--augment asymmetric applies to tracker 'dlib', not '" + s.tracker + "' (mirror applies to all)");
+  for (const char* name : {"asm-stages", "asm-box-samples", "asm-near-samples", "asm-lambda"})
+    if (vm.count(name) && !vm[name].defaulted() && s.asm_.search != "regression")
+      throw Error(ErrorKind::kUsage, "--" + std::string(name) + " applies to --asm-search regression");
   for (const auto& [name, value] : vm)
     if (!value.defaulted() && (name.rfind("augment-", 0) == 0 || name == "face3d") && s.augment != "asymmetric")
       throw Error(ErrorKind::kUsage, "--" + name + " applies to --augment asymmetric");
@@ -306,9 +339,10 @@ int RunTrain(const std::vector<std::string>& args) {
     model = TrainDlib(images, shapes, s, &line);
   } else {
     FaceDetector detector{FaceDetectorOptions()};
-    relation = MeasureFaceBoxRelation(&detector, images, shapes);
+    std::vector<std::optional<FaceBox>> detections;
+    relation = MeasureFaceBoxRelation(&detector, images, shapes, &detections);
     model = s.tracker == "aam" ? TrainAam(images, shapes, scheme, relation, s, &line)
-                               : TrainAsm(images, shapes, scheme, relation, s, &line);
+                               : TrainAsm(images, shapes, scheme, relation, detections, s, &line);
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   model["path"] = s.out;

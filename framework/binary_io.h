@@ -102,6 +102,11 @@ class BinaryReader {
   // `version` and `expected_scheme`: "not a hemiface <kind> (bad magic)", "<kind> format
   // version 3; this build reads version 1", "<kind> is for scheme 'x', not 'ibug68'".
   void Header(const std::string& magic, int32_t version, const std::string& expected_scheme) {
+    Header(magic, version, version, expected_scheme);
+  }
+  // The same for a reader of versions `oldest` to `newest` ("... this build reads versions 1
+  // to 2"); returns the file's version.
+  int32_t Header(const std::string& magic, int32_t oldest, int32_t newest, const std::string& expected_scheme) {
     std::string found;
     try {
       found = String("magic", 64);
@@ -110,12 +115,14 @@ class BinaryReader {
     }
     if (found != magic) throw Error(ErrorKind::kModel, "not a hemiface " + kind_ + " (bad magic)");
     const int32_t found_version = Value<int32_t>("version");
-    if (found_version != version)
-      throw Error(ErrorKind::kModel, kind_ + " format version " + std::to_string(found_version) + "; this build reads version " +
-                                         std::to_string(version));
+    if (found_version < oldest || found_version > newest)
+      throw Error(ErrorKind::kModel, kind_ + " format version " + std::to_string(found_version) + "; this build reads " +
+                                         (oldest == newest ? "version " + std::to_string(newest)
+                                                           : "versions " + std::to_string(oldest) + " to " + std::to_string(newest)));
     const std::string scheme = String("scheme", 256);
     if (scheme != expected_scheme)
       throw Error(ErrorKind::kModel, kind_ + " is for scheme '" + scheme + "', not '" + expected_scheme + "'");
+    return found_version;
   }
   // Values that must all be finite.
   template <typename Scalar>

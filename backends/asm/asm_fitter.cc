@@ -26,6 +26,21 @@ bool AsmFitOptions::Check(std::string* error) const {
 
 AsmFitResult FitAsm(const AsmModel& model, const cv::Mat& image, const Points& estimate, const AsmFitOptions& options) {
   assert(!image.empty());
+  if (const RegressionSearch* regression = model.regression()) {
+    // The learnt search; the profiles only score where it ends.
+    const RegressionSearch::Result fit = regression->Fit(image, estimate);
+    AsmFitResult result;
+    result.shape = fit.shape;
+    result.iterations = regression->num_stages();
+    result.last_update = fit.last_update;
+    if (!fit.shape.allFinite()) {
+      result.distance = std::numeric_limits<double>::infinity();
+      return result;
+    }
+    const FaceCrop crop = model.Crop(image, fit.shape);
+    result.distance = model.MeanDistance(crop.levels[0], 0, crop.ToCrop(fit.shape));
+    return result;
+  }
   const FaceCrop crop = model.Crop(image, estimate);
   const int levels = static_cast<int>(model.levels().size());
   const int k = model.profile_half_length(), m = options.search_half_length;

@@ -10,6 +10,9 @@
 // nearest plausible one (ShapeModel::Constrain: similarity pose, parameters within +-3 SD).
 // A level ends when no landmark of the constrained shape moves more than `tolerance` px or
 // after `max_iterations`; the shape is then doubled into the next finer level.
+// A model trained with the regression search (AsmModel::regression()) is instead fitted by
+// its cascade (regression_search.h), which these options do not touch, and its profiles only
+// score the result.
 
 #include "backends/asm/asm_model.h"
 
@@ -33,7 +36,10 @@ struct AsmFitResult {
   // profile at the fitted shape to its model at the finest level (compare with the model's
   // training distances; lower is better).
   double distance = 0;
-  int iterations = 0;     // over all levels
+  int iterations = 0;     // over all levels (the regression search: its stages)
+  // The regression search: RMS over landmarks of its last stage's update, canvas px (compare
+  // with RegressionSearch::last_update_p95()); 0 for the profile search.
+  double last_update = 0;
 };
 
 // Thread safe: keeps no state. Throws nothing for any image; an empty image is a

@@ -5,6 +5,7 @@
 #include <cassert>
 #include <cmath>
 #include <fstream>
+#include <random>
 
 #include "backends/common/model_file.h"
 #include "framework/binary_io.h"
@@ -15,7 +16,8 @@ namespace hemiface {
 namespace {
 
 constexpr const char* kMagic = "hemiface-asm-model";
-constexpr int32_t kFormatVersion = 1;
+constexpr int32_t kFormatVersion = 2;  // 1: before the search kind (profiles only)
+constexpr int32_t kSearchProfiles = 0, kSearchRegression = 1;
 // The crop reaches one unit RMS size beyond the mean shape, so that profiles searched from
 // the coarsest level's jaw still sample image rather than replicated border.
 constexpr double kCropMargin = 1.0;
@@ -66,7 +68,8 @@ bool AsmTrainingOptions::Check(std::string* error) const {
   if (reference_size / std::pow(2.0, levels - 1) < 4) return fail("reference_size is too small for that many levels");
   if (profile_half_length < 1 || profile_half_length > 12)
     return fail("profile_half_length must be in [1, 12], got " + std::to_string(profile_half_length));
-  return true;
+  if (search != "profiles" && search != "regression") return fail("--asm-search must be profiles or regression, not '" + search + "'");
+  return search != "regression" || regression.Check(error);
 }
 
 FaceCrop AsmModel::Crop(const cv::Mat& image, const Points& estimate) const {
@@ -128,7 +131,9 @@ double AsmModel::MeanDistance(const cv::Mat& level_image, int level, const Point
 }
 
 AsmModel AsmModel::Train(const std::vector<cv::Mat>& images, const std::vector<Points>& shapes, const LandmarkScheme& scheme,
-                         const FaceBoxRelation& box_relation, const AsmTrainingOptions& options) {
+                         const FaceBoxRelation& box_relation, const AsmTrainingOptions& options,
+                         const std::vector<std::optional<FaceBox>>& detections,
+                         const std::function<void(const std::string&)>& progress) {
   std::string error;
   if (!options.Check(&error)) throw Error(ErrorKind::kUsage, error);
   if (images.size() != shapes.size()) throw Error(ErrorKind::kData, "asm: images and shapes differ in number");
@@ -192,7 +197,50 @@ AsmModel AsmModel::Train(const std::vector<cv::Mat>& images, const std::vector<P
     level.distance_median = Percentile(distances, 0.5);
     level.distance_p95 = Percentile(distances, 0.95);
   }
+  if (options.search == "regression") {
+    if (!detections.empty() && detections.size() != images.size())
+      throw Error(ErrorKind::kData, "asm: images and detections differ in number");
+    const std::vector<std::optional<FaceBox>> boxes = detections.empty() ? std::vector<std::optional<FaceBox>>(images.size()) : detections;
+    model.regression_fit_distance_p95_ = model.RegressionFitDistance(images, shapes, boxes, options.regression, progress);
+    model.regression_ = RegressionSearch::Train(images, shapes, boxes, box_relation, model.shape_.mean(), options.regression, progress);
+  }
   return model;
+}
+
+double AsmModel::RegressionFitDistance(const std::vector<cv::Mat>& images, const std::vector<Points>& shapes,
+                                       const std::vector<std::optional<FaceBox>>& boxes, const RegressionSearchOptions& options,
+                                       const std::function<void(const std::string&)>& progress) const {
+  // See distance_reference(). With fewer than 5 images every image is both trained on and fitted.
+  std::vector<cv::Mat> train_images;
+  std::vector<Points> train_shapes;
+  std::vector<std::optional<FaceBox>> train_boxes;
+  std::vector<size_t> held_out;
+  for (size_t i = 0; i < images.size(); ++i) {
+    if (i % 5 == 4) held_out.push_back(i);
+    if (i % 5 != 4 || images.size() < 5) {
+      train_images.push_back(images[i]);
+      train_shapes.push_back(shapes[i]);
+      train_boxes.push_back(boxes[i]);
+    }
+  }
+  if (progress) progress("the fits' profile distance: a cascade on " + std::to_string(train_images.size()) + " of the " +
+                         std::to_string(images.size()) + " images fits the other " + std::to_string(held_out.size()));
+  const RegressionSearch search = RegressionSearch::Train(train_images, train_shapes, train_boxes, box_relation_, shape_.mean(), options);
+  std::vector<double> distances;
+  std::mt19937 rng(options.seed + 1);
+  for (size_t i : held_out) {
+    const FaceBox box = boxes[i] ? *boxes[i] : box_relation_.Apply(shapes[i]);
+    std::vector<Points> starts = {box_relation_.Place(box, shape_.mean())};
+    for (Points& start : RegressionSearch::NearStarts(shapes[i], options.near_samples, &rng)) starts.push_back(std::move(start));
+    for (const Points& start : starts) {
+      const Points fitted = search.Fit(images[i], start).shape;
+      if (!fitted.allFinite()) continue;
+      const FaceCrop crop = Crop(images[i], fitted);
+      distances.push_back(MeanDistance(crop.levels[0], 0, crop.ToCrop(fitted)));
+    }
+  }
+  std::sort(distances.begin(), distances.end());
+  return std::max(levels_[0].distance_p95, distances.empty() ? 0.0 : Percentile(distances, 0.95));
 }
 
 void AsmModel::Save(const std::string& path) const {
@@ -224,12 +272,17 @@ void AsmModel::Save(std::ostream& out) const {
     writer.Value<double>(level.distance_median);
     writer.Value<double>(level.distance_p95);
   }
+  writer.Value<int32_t>(regression_ ? kSearchRegression : kSearchProfiles);
+  if (regression_) {
+    regression_->Save(&writer);
+    writer.Value<double>(regression_fit_distance_p95_);
+  }
   writer.Finish();
 }
 
 AsmModel AsmModel::Load(std::istream& in, const std::string& expected_scheme) {
   BinaryReader reader(in, "ASM model");
-  reader.Header(kMagic, kFormatVersion, expected_scheme);
+  const int32_t version = reader.Header(kMagic, 1, kFormatVersion, expected_scheme);
   AsmModel model;
   const double reference_size = reader.Value<double>("reference size");
   const int32_t levels = reader.Value<int32_t>("level count");
@@ -260,6 +313,16 @@ AsmModel AsmModel::Load(std::istream& in, const std::string& expected_scheme) {
     level.distance_median = reader.Value<double>("distance statistics");
     level.distance_p95 = reader.Value<double>("distance statistics");
     if (!(level.distance_p95 > 0)) reader.Fail("bad distance statistics");
+  }
+  if (version >= 2) {
+    const int32_t search = reader.Value<int32_t>("search kind");
+    if (search != kSearchProfiles && search != kSearchRegression) reader.Fail("unknown search kind " + std::to_string(search));
+    if (search == kSearchRegression) {
+      model.regression_ = RegressionSearch::Load(&reader, model.shape_.mean());
+      model.regression_fit_distance_p95_ = reader.Value<double>("regression fit distance");
+      if (!(model.regression_fit_distance_p95_ >= model.levels_[0].distance_p95) || !std::isfinite(model.regression_fit_distance_p95_))
+        reader.Fail("bad regression fit distance");
+    }
   }
   return model;
 }

@@ -23,12 +23,14 @@
 #include <array>
 #include <cstdint>
 #include <iosfwd>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
 #include "backends/common/face_crop.h"
+#include "backends/asm/regression_search.h"
 #include "backends/common/face_detector.h"
 #include "framework/landmark_scheme.h"
 #include "framework/landmarks.h"
@@ -41,6 +43,11 @@ struct AsmTrainingOptions {
   double reference_size = 40.0;  // RMS size of the mean shape at the finest level, px
   int levels = 3;                // pyramid levels (each half the previous)
   int profile_half_length = 8;   // k: profiles have 2k + 1 values (4, 6, 8 measured: 8 best)
+  // How the fitter moves the landmarks: "profiles" (Cootes & Taylor's search along the
+  // normals, asm_fitter.h) or "regression" (the learnt cascade of regression_search.h, with
+  // `regression`; the profiles are still trained, as the tracker's fit-quality yardstick).
+  std::string search = "profiles";
+  RegressionSearchOptions regression;
 
   bool Check(std::string* error) const;
 };
@@ -63,12 +70,15 @@ struct ContourNeighbours {
 class AsmModel {
  public:
   // `images` BGR or grey 8-bit, `shapes` their landmarks (0-based), `box_relation` the face
-  // detector's relation measured on the same images. Throws Error(kData) for too few or bad
-  // shapes or a scheme without a contour table (only iBUG 68 has one), Error(kUsage) for
-  // bad options.
+  // detector's relation measured on the same images, `detections` (search "regression"
+  // only; empty or one per image) the detector's box on each image where it found the face.
+  // Throws Error(kData) for too few or bad shapes or a scheme without a contour table (only
+  // iBUG 68 has one), Error(kUsage) for bad options. `progress` hears the regression's stages.
   static AsmModel Train(const std::vector<cv::Mat>& images, const std::vector<Points>& shapes,
                         const LandmarkScheme& scheme, const FaceBoxRelation& box_relation,
-                        const AsmTrainingOptions& options = AsmTrainingOptions());
+                        const AsmTrainingOptions& options = AsmTrainingOptions(),
+                        const std::vector<std::optional<FaceBox>>& detections = {},
+                        const std::function<void(const std::string&)>& progress = {});
 
   const std::string& scheme_name() const { return shape_.scheme_name(); }
   const ShapeModel& shape_model() const { return shape_; }
@@ -79,6 +89,16 @@ class AsmModel {
   int profile_half_length() const { return profile_half_length_; }
   int profile_length() const { return 2 * profile_half_length_ + 1; }
   int num_training_images() const { return num_training_images_; }
+  // The learnt search, or null for a model searched along its profiles.
+  const RegressionSearch* regression() const { return regression_ ? &*regression_ : nullptr; }
+  // The tracker's yardstick for a fit's profile distance (finest level): the 95th percentile
+  // of what this model's search typically leaves. For the profile search, the training
+  // faces' distance at their true shapes (levels()[0].distance_p95). For the learnt search,
+  // whose fits sit about a pixel from where sharp person-specific profiles peak, the distance
+  // at its fits on faces it was not trained on: a cascade trained on 4 of every 5 training
+  // images fits the 5th (index % 5 == 4) from its box and near starts (as training starts
+  // them); the 95th percentile of those fits' distances, and at least the truth's.
+  double distance_reference() const { return regression_ ? regression_fit_distance_p95_ : levels_[0].distance_p95; }
 
   // The crop pyramid of `image` for a face whose landmarks are about `estimate` (image
   // coordinates).
@@ -101,7 +121,9 @@ class AsmModel {
   double MeanDistance(const cv::Mat& level_image, int level, const Points& shape) const;
 
   // File: magic "hemiface-asm-model", format version, scheme, sizes and options, then the
-  // shape model, box relation, contour neighbours and every level. Save throws
+  // shape model, box relation, contour neighbours and every level; from version 2 the search
+  // (0 profiles, 1 regression, and then the cascade and distance_reference()). Version 1 files (profiles only) still
+  // load. Save throws
   // Error(kOutput); Load throws Error(kModel) naming the problem (magic, version, scheme,
   // truncation, sizes).
   void Save(const std::string& path) const;
@@ -110,6 +132,11 @@ class AsmModel {
   static AsmModel Load(std::istream& in, const std::string& expected_scheme);
 
  private:
+  // distance_reference() of the learnt search (see there), measured before it is trained on all.
+  double RegressionFitDistance(const std::vector<cv::Mat>& images, const std::vector<Points>& shapes,
+                               const std::vector<std::optional<FaceBox>>& boxes, const RegressionSearchOptions& options,
+                               const std::function<void(const std::string&)>& progress) const;
+
   ShapeModel shape_;
   std::vector<ContourNeighbours> neighbours_;
   FaceBoxRelation box_relation_;
@@ -117,6 +144,8 @@ class AsmModel {
   int profile_half_length_ = 8;
   int num_training_images_ = 0;
   std::vector<AsmLevel> levels_;
+  std::optional<RegressionSearch> regression_;
+  double regression_fit_distance_p95_ = 0;
 };
 
 // The contour neighbours of the iBUG 68 markup (see the file comment).

@@ -28,7 +28,7 @@ class AsmTrackerImpl final : public Tracker {
         fit_options_(FitOptions(options)),
         model_sha256_(Sha256OfFile(options.model_path)),
         tracking_(scheme_, ModelTrackingOptions::For(model_, options.detector, options.verify_interval,
-                                                     model_.levels()[0].distance_p95, options.max_distance)) {
+                                                     model_.distance_reference(), options.max_distance)) {
     if (options.init == "dlib") tracking_.StartFrom(CreateDlibTracker(options.init_dlib), "dlib");
   }
 
@@ -43,6 +43,13 @@ class AsmTrackerImpl final : public Tracker {
 
   nlohmann::json Describe() const override {
     const AsmLevel& top = model_.levels()[0];
+    nlohmann::json search = {{"kind", model_.regression() ? "regression" : "profiles"}};
+    if (const RegressionSearch* r = model_.regression())
+      search.update({{"stages", r->num_stages()},
+                     {"training_samples", r->num_training_samples()},
+                     {"lambda", r->options().lambda},
+                     {"note", "a learnt cascade over gradient-orientation features moves the landmarks; the profiles only "
+                              "score the result (max_iterations and search_half_length do not apply)"}});
     return {{"model_path", options_.model_path},
             {"model_sha256", model_sha256_},
             {"model",
@@ -59,11 +66,13 @@ class AsmTrackerImpl final : public Tracker {
             {"detect_threshold", options_.detector.threshold},
             {"verify_interval", options_.verify_interval},
             {"max_distance", options_.max_distance},
-            {"distance_limit", options_.max_distance * top.distance_p95},
+            {"distance_reference", model_.distance_reference()},
+            {"distance_limit", options_.max_distance * model_.distance_reference()},
             {"max_iterations", options_.max_iterations},
             {"search_half_length", options_.search_half_length},
+            {"search", search},
             {"confidence",
-             "min(1, training distance p95 / distance); distance = mean Mahalanobis distance of the landmarks' profiles"},
+             "min(1, distance_reference / distance); distance = mean Mahalanobis distance of the landmarks' profiles"},
             {"init", options_.init},
             {"init_tracker", tracking_.StartDescription()},
             {"run_counts", tracking_.RunCounts()}};

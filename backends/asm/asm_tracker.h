@@ -1,12 +1,14 @@
 #pragma once
 // The ASM tracker: a user-trained Active Shape Model (backends/asm/asm_model.h) searched in
-// every frame (asm_fitter.h).
+// every frame (asm_fitter.h): along its profiles, or by its learnt regression cascade when it
+// was trained with `--asm-search regression` (regression_search.h).
 //
 // Tracking policy: backends/common/model_tracking.h, shared with the AAM tracker. The error
 // is the profile fit quality (mean Mahalanobis distance of the landmarks' profiles to their
 // models at the finest level); the loss limit is `max_distance` times the model's
-// 95th-percentile training distance; confidence = min(1, training distance p95 / this
-// frame's distance).
+// distance_reference() (the profile search: the 95th-percentile training distance; the
+// learnt search: that of its fits on held-out training images); confidence =
+// min(1, distance_reference / this frame's distance).
 
 #include <memory>
 #include <string>

@@ -151,15 +151,18 @@ Points FaceBoxRelation::Place(const FaceBox& box, const Points& unit_shape) cons
 }
 
 FaceBoxRelation MeasureFaceBoxRelation(FaceDetector* detector, const std::vector<cv::Mat>& images,
-                                       const std::vector<Points>& shapes) {
+                                       const std::vector<Points>& shapes,
+                                       std::vector<std::optional<FaceBox>>* detections) {
   constexpr double kMinIoU = 0.3;
   const FaceBoxRelation prior;
   double sum_dx = 0, sum_dy = 0, sum_side = 0;
   int faces = 0;
+  if (detections) detections->assign(std::min(images.size(), shapes.size()), std::nullopt);
   for (size_t i = 0; i < images.size() && i < shapes.size(); ++i) {
     const std::vector<FaceBox> boxes = detector->DetectAll(images[i]);
     const FaceBox* best = BestOverlap(boxes, prior.Apply(shapes[i]), kMinIoU);
     if (!best) continue;
+    if (detections) (*detections)[i] = *best;
     const Eigen::Vector2d c = Centroid(shapes[i]);
     const double size = RmsSize(shapes[i]);
     sum_dx += (best->cx - c.x()) / size;

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <memory>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -46,8 +47,10 @@ class FaceDetector;
 // The relation measured on images with known landmarks: for each image, the detection
 // (full frame) whose box overlaps the landmarks' expected box best, IoU >= 0.3; images with
 // none are skipped. Returns the defaults (faces = 0) when no image had a detection.
+// `detections`, when given, gets that detection per image (nullopt where there was none).
 FaceBoxRelation MeasureFaceBoxRelation(FaceDetector* detector, const std::vector<cv::Mat>& images,
-                                       const std::vector<Points>& shapes);
+                                       const std::vector<Points>& shapes,
+                                       std::vector<std::optional<FaceBox>>* detections = nullptr);
 
 struct FaceDetectorOptions {
   // Which face to take when several are detected: largest, center (nearest the image

@@ -1,10 +1,13 @@
 // The ASM: profiles and contour normals, model file round trip and its errors, and the
-// search on faces with exactly known landmarks (phantom frames of the packaged photo).
+// search on faces with exactly known landmarks (phantom frames of the packaged photo), along
+// the profiles and by the learnt regression cascade.
 
 #include <doctest/doctest.h>
 
 #include <Eigen/Eigenvalues>
+#include <cmath>
 #include <cstring>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #include "backends/aam/aam_model.h"
@@ -26,6 +29,21 @@ const AsmModel& Model() {
   static const AsmModel model = [] {
     const PhantomFaces faces = testing::PhantomTrainingFaces();
     return AsmModel::Train(faces.images, faces.shapes, LandmarkScheme::IBug68(), FaceBoxRelation());
+  }();
+  return model;
+}
+
+// The same faces with the learnt search (3 stages; 6 starts around the box and 4 near the
+// truth per face).
+const AsmModel& RegressionModel() {
+  static const AsmModel model = [] {
+    const PhantomFaces faces = testing::PhantomTrainingFaces();
+    AsmTrainingOptions options;
+    options.search = "regression";
+    options.regression.stages = 3;
+    options.regression.box_samples = 6;
+    options.regression.near_samples = 4;
+    return AsmModel::Train(faces.images, faces.shapes, LandmarkScheme::IBug68(), FaceBoxRelation(), options);
   }();
   return model;
 }
@@ -190,6 +208,118 @@ TEST_CASE("the search brings a displaced start back onto unseen expressions") {
   }
 }
 
+TEST_CASE("the learnt search brings displaced starts and the box's start back onto unseen expressions") {
+  using E = PhantomExpression;
+  using S = PhantomSide;
+  const AsmModel& model = RegressionModel();
+  REQUIRE(model.regression() != nullptr);
+  CHECK(model.regression()->num_stages() == 3);
+  CHECK(model.regression()->num_training_samples() == 12 * 10);
+  CHECK(model.regression()->last_update_p95() >= model.regression()->last_update_median());
+  // The yardstick of its fits on held-out training faces is looser than the truth's.
+  MESSAGE("profile distance p95 at the truth " << model.levels()[0].distance_p95 << ", at the learnt search's held-out fits "
+                                               << model.distance_reference());
+  CHECK(model.distance_reference() > model.levels()[0].distance_p95);
+  CHECK(Model().distance_reference() == Model().levels()[0].distance_p95);
+  const PhantomFaces test = testing::RenderPhantomFaces(
+      {Pose(E::kSmile, S::kRight, 0, 0.7, -3, 3), Pose(E::kEyeClose, S::kLeft, 0.6, 0, 2, 1), Pose(E::kBrow, S::kBoth, 0.5, 0.5, -1, -2)});
+  const FaceBoxRelation relation;
+  for (size_t f = 0; f < test.images.size(); ++f) {
+    CAPTURE(f);
+    const Points& truth = test.shapes[f];
+    const Points displaced = Displaced(truth);
+    // The box the relation expects, moved 4 px right and 3 px down and 4% larger.
+    FaceBox box = relation.Apply(truth);
+    box.cx += 4;
+    box.cy += 3;
+    box.side *= 1.04;
+    const Points boxed = relation.Place(box, model.shape_model().mean());
+    for (const Points* start : {&displaced, &boxed}) {
+      const double start_error = MeanError(*start, truth);
+      CHECK(start_error > 3.0);
+      const AsmFitResult fit = FitAsm(model, test.images[f], *start);
+      const double error = MeanError(fit.shape, truth);
+      MESSAGE("learnt search: mean point error " << start_error << " px -> " << error << " px, profile distance " << fit.distance);
+      CHECK(error < 2.0);
+      CHECK(error * 3 < start_error);
+      CHECK(fit.iterations == 3);
+      CHECK(std::isfinite(fit.distance));
+      // No stages: the start itself.
+      CHECK((model.regression()->Fit(test.images[f], *start, 0).shape - *start).cwiseAbs().maxCoeff() == 0.0);
+    }
+  }
+}
+
+TEST_CASE("the learnt search sees every face upright and at one size: a turned, scaled image gives the turned, scaled fit") {
+  const AsmModel& model = RegressionModel();
+  const PhantomFaces test = testing::RenderPhantomFaces({Pose(PhantomExpression::kSmile, PhantomSide::kLeft, 0.8, 0, 1, -1)});
+  const cv::Mat& image = test.images[0];
+  const Points start = Displaced(test.shapes[0]);
+  // The image turned by 12 degrees and scaled by 1.3 about its centre, and the start with it.
+  const cv::Point2f centre(image.cols / 2.0f, image.rows / 2.0f);
+  const cv::Mat m = cv::getRotationMatrix2D(centre, 12, 1.3);
+  cv::Mat turned;
+  cv::warpAffine(image, turned, m, cv::Size(image.cols * 3 / 2, image.rows * 3 / 2), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  auto transform = [&](const Points& p) {
+    Points q(p.rows(), 2);
+    for (Eigen::Index i = 0; i < p.rows(); ++i) {
+      q(i, 0) = m.at<double>(0, 0) * p(i, 0) + m.at<double>(0, 1) * p(i, 1) + m.at<double>(0, 2);
+      q(i, 1) = m.at<double>(1, 0) * p(i, 0) + m.at<double>(1, 1) * p(i, 1) + m.at<double>(1, 2);
+    }
+    return q;
+  };
+  const Points plain = model.regression()->Fit(image, start).shape;
+  const Points on_turned = model.regression()->Fit(turned, transform(start)).shape;
+  const double difference = MeanError(transform(plain), on_turned) / 1.3;
+  MESSAGE("fit on the turned image vs the turned fit: " << difference << " px (of the original image)");
+  CHECK(difference < 0.3);
+  CHECK(MeanError(plain, test.shapes[0]) < 1.5);
+}
+
+TEST_CASE("an ASM model file with the learnt search round-trips exactly; version 1 files (profiles only) still load") {
+  const AsmModel& model = RegressionModel();
+  const std::string bytes = Saved(model);
+  std::istringstream in(bytes);
+  const AsmModel loaded = AsmModel::Load(in, "ibug68");
+  REQUIRE(loaded.regression() != nullptr);
+  CHECK(Saved(loaded) == bytes);
+  const PhantomFaces test = testing::RenderPhantomFaces({Pose(PhantomExpression::kBrow, PhantomSide::kLeft, 0.5, 0, 1, 2)});
+  const Points start = Displaced(test.shapes[0]);
+  const AsmFitResult a = FitAsm(model, test.images[0], start);
+  const AsmFitResult b = FitAsm(loaded, test.images[0], start);
+  CHECK((a.shape - b.shape).cwiseAbs().maxCoeff() == 0.0);
+  CHECK(a.distance == b.distance);
+
+  // Version 1 is version 2 of a profiles model without the search kind at the end.
+  const std::string profiles = Saved(Model());
+  REQUIRE(profiles.size() > 4);
+  std::string version1 = profiles.substr(0, profiles.size() - 4);
+  version1[4 + 18] = 1;
+  std::istringstream old_in(version1);
+  const AsmModel old = AsmModel::Load(old_in, "ibug68");
+  CHECK(old.regression() == nullptr);
+  CHECK(Saved(old) == profiles);
+}
+
+TEST_CASE("a damaged learnt search in an ASM model file is refused with the reason") {
+  const std::string profiles = Saved(Model());
+  std::string unknown = profiles;
+  testing::Put<int32_t>(&unknown, unknown.size() - 4, 7);
+  CHECK(LoadError(unknown, "ibug68").find("unknown search kind 7") != std::string::npos);
+  // The regression model's profiles part has the profiles model's size (same faces and
+  // options): its search starts there.
+  const std::string bytes = Saved(RegressionModel());
+  const size_t search = profiles.size();
+  int32_t kind = 0;
+  std::memcpy(&kind, bytes.data() + search - 4, 4);
+  REQUIRE(kind == 1);
+  std::string bad_stages = bytes;
+  testing::Put<int32_t>(&bad_stages, search, 0);
+  CHECK(LoadError(bad_stages, "ibug68").find("bad regression search options") != std::string::npos);
+  for (size_t cut : {search + 10, search + (bytes.size() - search) / 2, bytes.size() - 1})
+    CHECK(LoadError(bytes.substr(0, cut), "ibug68").find("truncated") != std::string::npos);
+}
+
 TEST_CASE("ASM options and schemes are checked") {
   std::string error;
   CHECK(AsmTrainingOptions().Check(&error));
@@ -202,6 +332,16 @@ TEST_CASE("ASM options and schemes are checked") {
   bad_fit.search_half_length = 50;
   CHECK_FALSE(bad_fit.Check(&error));
   CHECK(error.find("search_half_length") != std::string::npos);
+  AsmTrainingOptions bad_search;
+  bad_search.search = "bogus";
+  CHECK_FALSE(bad_search.Check(&error));
+  CHECK(error == "asm: --asm-search must be profiles or regression, not 'bogus'");
+  bad_search.search = "regression";
+  CHECK(bad_search.Check(&error));
+  bad_search.regression.stages = 0;
+  CHECK_FALSE(bad_search.Check(&error));
+  CHECK(error == "asm: regression stages must be in [1, 10], got 0");
+  CHECK(RegressionSearchOptions().Check(&error));
   const PhantomFaces faces = testing::PhantomTrainingFaces();
   LandmarkScheme other = LandmarkScheme::IBug68();
   other.name = "custom";

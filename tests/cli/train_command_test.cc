@@ -28,7 +28,7 @@ struct Agreement {
 };
 
 // NME of a tracker's landmarks against the dlib tracker's on the frames of the demo video
-// that were not keyframes (selection.json of `keys`).
+// that were not keyframes (selection.json of `keys`) and that the tracker succeeded on.
 Agreement AgreementOnUnseen(const std::string& keys, const std::string& tracked, const std::string& dlib_csv) {
   const nlohmann::json selection = ReadJson(keys + "/selection.json");
   std::vector<bool> keyframe(250, false);
@@ -39,7 +39,7 @@ Agreement AgreementOnUnseen(const std::string& keys, const std::string& tracked,
   REQUIRE(ours.size() == 250);
   Agreement a;
   for (size_t f = 0; f < 250; ++f) {
-    if (keyframe[f]) continue;
+    if (keyframe[f] || ours[f].rows() == 0) continue;  // a frame the tracker failed on (the callers count them)
     REQUIRE(ours[f].rows() == 68);
     REQUIRE(dlib[f].rows() == 68);
     const double error = (ours[f] - dlib[f]).rowwise().norm().mean() / (dlib[f].row(36) - dlib[f].row(45)).norm();
@@ -172,6 +172,45 @@ TEST_CASE("a person-specific ASM from 10 dlib-annotated keyframes tracks every f
   ExpectOneLineError("measure " + Demo() + " --tracker asm --model '" + dir + "/face.asm' --init head --out '" + dir + "/x'", 2,
                      "asm: --init must be box or dlib, not 'head'");
   ExpectOneLineError("measure " + Demo() + " --init dlib --out '" + dir + "/x'", 2, "--init applies to tracker 'aam' or 'asm', not 'dlib'");
+}
+
+TEST_CASE("an ASM with the learnt search (--asm-search regression), trained on the keyframes and their mirrors, tracks the demo") {
+  const std::string dir = hemiface::testing::FreshDir("cli_train_asm_regression");
+  const auto trained_run = RunHemiface("train --tracker asm --asm-search regression --asm-stages 3 --augment mirror --images '" +
+                                       DemoKeys() + "' --out '" + dir + "/face.asm'");
+  REQUIRE_MESSAGE(trained_run.exit_code == 0, trained_run.output);
+  const nlohmann::json trained = ReadJson(dir + "/face.asm.json");
+  // Every keyframe dlib annotated, and its mirror; 4 starts around the box and 2 near the truth each.
+  const int photos = trained["images"]["annotated"].get<int>();
+  CHECK(photos >= 8);
+  CHECK(trained["augmentation"]["mirrors"] == photos);
+  CHECK(trained_run.output.find("asm: regression stage 3 of 3: " + std::to_string(2 * photos * 6) + " samples") != std::string::npos);
+  CHECK(trained["model"]["search"] == "regression");
+  CHECK(trained["model"]["regression"]["stages"] == 3);
+  CHECK(trained["model"]["regression"]["training_samples"] == 2 * photos * 6);
+  CHECK(trained["model"]["regression"]["detected_faces"].get<int>() >= 2 * photos - 2);
+
+  const auto r = RunHemiface("measure " + Demo() + " --tracker asm --model '" + dir + "/face.asm' -q --no-report --out '" + dir + "/asm'");
+  REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+  const nlohmann::json summary = ReadJson(dir + "/asm/summary.json");
+  // Its loss limit comes from held-out fits of so few faces: a frame or two may pass it.
+  MESSAGE("frames tracked: " << summary["frames"]);
+  CHECK(summary["frames"]["success"].get<int>() >= 245);
+  CHECK(summary["tracker"]["settings"]["distance_reference"].get<double>() >
+        summary["tracker"]["settings"]["model"]["training_distance_p95"].get<double>());
+  CHECK(summary["tracker"]["settings"]["search"]["kind"] == "regression");
+  CHECK(summary["tracker"]["settings"]["search"]["stages"] == 3);
+  const Agreement a = AgreementOnUnseen(DemoKeys(), dir + "/asm/frames.csv", PretrainedDlibOnDemo());
+  MESSAGE("ASM (learnt search) vs dlib on " << a.frames << " frames not in training: mean NME " << a.mean << ", max " << a.worst);
+  CHECK(a.mean < 0.04);
+  CHECK(a.worst < 0.1);
+
+  const std::string out = " --images '" + DemoKeys() + "' --out '" + dir + "/bad.asm'";
+  ExpectOneLineError("train --tracker asm --asm-stages 3" + out, 2, "--asm-stages applies to --asm-search regression");
+  ExpectOneLineError("train --tracker asm --asm-search bogus" + out, 2, "asm: --asm-search must be profiles or regression, not 'bogus'");
+  ExpectOneLineError("train --tracker asm --asm-search regression --asm-lambda 0" + out, 2, "asm: regression lambda must be > 0");
+  ExpectOneLineError("train --tracker aam --asm-search regression" + out, 2, "--asm-search applies to tracker 'asm', not 'aam'");
+  CHECK_FALSE(std::filesystem::exists(dir + "/bad.asm"));
 }
 
 TEST_CASE("a person-specific dlib shape predictor from 10 dlib-annotated keyframes tracks every frame of the demo video") {
@@ -310,8 +349,8 @@ TEST_CASE("train --augment: bad values are one-line errors with exit 2 (a missin
     ExpectOneLineError(train(c.extra), c.code, c.text);
     CHECK_FALSE(std::filesystem::exists(dir + "/m.dat"));
   }
-  ExpectOneLineError("train --tracker aam --augment mirror --images '" + DemoKeys() + "' --out '" + dir + "/m.aam'", 2,
-                     "--augment applies to tracker 'dlib', not 'aam'");
+  ExpectOneLineError("train --tracker aam --augment asymmetric --images '" + DemoKeys() + "' --out '" + dir + "/m.aam'", 2,
+                     "--augment asymmetric applies to tracker 'dlib', not 'aam' (mirror applies to all)");
 }
 
 TEST_CASE("train --augment asymmetric: every image, its mirror and its deformations train the model, reproducibly") {
