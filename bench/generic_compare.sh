@@ -6,7 +6,10 @@
 # tracked and their landmark disagreement (mean NME over the IOD), from agreement.json; the
 # same with --init dlib (the models refining dlib's landmarks). Asserts nothing.
 # usage: bench/generic_compare.sh [VIDEO]   (default: talking_face.mp4 of the shared data)
-# env:   BUILD_DIR, HEMIFACE_DATA (see bench/cli_bench.sh)
+# env:   BUILD_DIR, HEMIFACE_DATA (see bench/cli_bench.sh); AAM_TRAIN, ASM_TRAIN: train's options
+#        (default: --augment mirror for both, the AAM of gradient orientations with 60% of the
+#        texture variance, the ASM's learnt search); COMPARE: compare's (default: the AAM's
+#        regression fitter, the better of its two on the held-out photos)
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/cli_bench.sh"
 cli_bench_setup generic_compare ""
@@ -26,16 +29,24 @@ for pts in $(ls "$faces"/*.pts | sort); do
   fi
   index=$((index + 1))
 done
+aam_train=${AAM_TRAIN:---augment mirror --aam-features igo --aam-texture-variance 0.6}
+compare_options=${COMPARE:---aam-fitter regression}
+asm_train=${ASM_TRAIN:---augment mirror --asm-fitter regression}
 for tracker in aam asm; do
   start=$(date +%s.%N)
-  "$hemiface" train --tracker "$tracker" --images "$out/train" --out "$out/generic.$tracker" >/dev/null
-  printf "trained the generic %s on %d images in %.1f s\n" "$tracker" "$(ls "$out/train"/*.pts | wc -l)" \
+  options=$aam_train
+  [ "$tracker" = asm ] && options=$asm_train
+  # shellcheck disable=SC2086  # the options are words
+  "$hemiface" train --tracker "$tracker" $options --images "$out/train" --out "$out/generic.$tracker" >/dev/null 2>&1
+  printf "trained the generic %s (%s) on %d images in %.1f s\n" "$tracker" "$options" "$(ls "$out/train"/*.pts | wc -l)" \
     "$(echo "$(date +%s.%N) - $start" | bc)"
 done
 
 for init in box dlib; do
+  # shellcheck disable=SC2086  # the options are words
   "$hemiface" compare "$video" --trackers dlib,aam,asm --model-aam "$out/generic.aam" --model-asm "$out/generic.asm" \
-    --init "$init" --no-report -q --out "$out/compare_$init" >/dev/null
+    --init "$init" $compare_options --no-report -q --out "$out/compare_$init" >/dev/null
+  echo "-- compare options: --init $init $compare_options"
   echo "-- $(basename "$video"), aam and asm started from: $init"
   python3 - "$out/compare_$init" <<'PY'
 import json, pathlib, sys

@@ -1,5 +1,5 @@
 // hemiface_generic_models_bench [--faces DIR] [--train N] [--test N] [--models aam,asm,asm-regression,dlib]
-//     [--levels L] [--reference-size PX] [--texture-variance V]            (the AAM)
+//     [--levels L] [--reference-size PX] [--texture-variance V] [--aam-features grey|igo]  (the AAM)
 //     [--asm-reference-size PX] [--asm-levels L] [--asm-profile K] [--asm-search M]
 //     [--asm-iterations N] [--asm-temperature T] [--regression-stages S] [--mirror 0|1]
 //     [--peer-faces N] [--start box|truth|dlib]
@@ -12,7 +12,7 @@
 // error / distance between the outer eye corners (iBUG 36 and 45), failure when NME > 0.08.
 // Prints the machine, the training times and per model: mean and median NME, failure rate,
 // and fit time per face. "asm regression" is the ASM trained with its learnt search
-// (`hemiface train --tracker asm --asm-search regression`, backends/asm/regression_search.h);
+// (`hemiface train --tracker asm --asm-fitter regression`, backends/asm/regression_search.h);
 // for both ASMs the bench also counts the fits a tracker would reject as lost. `--mirror 1`
 // adds every training photo's mirror (points relabelled), as `train --augment mirror` does. The detector box alone (the mean shape placed in it) is the
 // baseline any model must beat. "dlib" is the pretrained dlib tracker on each image as a
@@ -96,6 +96,7 @@ int main(int argc, char** argv) {
     else if (flag == "--levels") options.levels = std::stoi(value);
     else if (flag == "--reference-size") options.reference_size = std::stod(value);
     else if (flag == "--texture-variance") options.texture_variance_kept = std::stod(value);
+    else if (flag == "--aam-features") options.features = value;
     else if (flag == "--peer-faces") peer_faces = std::stoi(value);
     else if (flag == "--models") models = value;
     else if (flag == "--start") start_from = value;
@@ -197,16 +198,16 @@ int main(int argc, char** argv) {
       fit_all(std::string("aam ") + name, [&](const cv::Mat& image, const Points& s) { return fitter->Fit(image, s).shape; });
     }
   }
-  // The ASM's fits above its tracker's loss limit (profile distance > 4 x the training p95,
-  // AsmTrackerOptions::max_distance): the share a tracker would count as lost.
+  // The ASM's fits above its tracker's loss limit (profile distance > 4 x the model's
+  // distance_reference(), AsmTrackerOptions::max_distance): the share a tracker would count as lost.
   auto asm_fit_all = [&](const std::string& name, const hemiface::AsmModel& model) {
     int above = 0, update_above = 0;
     std::vector<double> ratios, update_ratios;
-    const double factor = hemiface::AsmTrackerOptions().max_distance, limit = factor * model.levels()[0].distance_p95;
+    const double factor = hemiface::AsmTrackerOptions().max_distance, limit = factor * model.distance_reference();
     fit_all(name, [&](const cv::Mat& image, const Points& s) {
       const hemiface::AsmFitResult fit = hemiface::FitAsm(model, image, s, asm_fit);
       above += !(fit.distance <= limit);
-      ratios.push_back(fit.distance / model.levels()[0].distance_p95);
+      ratios.push_back(fit.distance / model.distance_reference());
       if (const hemiface::RegressionSearch* r = model.regression()) {
         update_above += !(fit.last_update <= factor * r->last_update_p95());
         update_ratios.push_back(fit.last_update / r->last_update_p95());
@@ -214,8 +215,8 @@ int main(int argc, char** argv) {
       return fit.shape;
     });
     std::sort(ratios.begin(), ratios.end());
-    std::printf("%s: %d of %zu fits above the tracker's loss limit (profile distance %.1f = %g x its training p95; the fits' "
-                "distance / p95: median %.2f, p95 %.2f)\n",
+    std::printf("%s: %d of %zu fits above the tracker's loss limit (profile distance %.1f = %g x the model's distance_reference; "
+                "the fits' distance / reference: median %.2f, p95 %.2f)\n",
                 name.c_str(), above, detected.size(), limit, factor, ratios[ratios.size() / 2], ratios[ratios.size() * 95 / 100]);
     // Loss detection: the same fits started one box side to the right of the face (mostly
     // background, as a tracker that lost the face would start): the share each rule rejects.
@@ -249,7 +250,7 @@ int main(int argc, char** argv) {
   }
   if (wanted("asm-regression")) {
     hemiface::AsmTrainingOptions o = asm_options;
-    o.search = "regression";
+    o.fitter = "regression";
     start = Clock::now();
     const hemiface::AsmModel model = hemiface::AsmModel::Train(train_images, train_shapes, scheme, relation, o, detections);
     std::printf("ASM with the learnt search trained in %.1f s: %d stages on %d starts\n", Seconds(Clock::now() - start),

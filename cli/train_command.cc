@@ -140,6 +140,7 @@ nlohmann::json TrainAam(const std::vector<cv::Mat>& images, const std::vector<Po
   for (const AamLevel& level : model.levels())
     levels.push_back({{"reference_size", level.scale},
                       {"texture_pixels", level.num_pixels()},
+                      {"texture_values", level.texture_mean.size()},
                       {"texture_modes", level.texture_modes.cols()},
                       {"combined_modes", level.combined_modes.cols()},
                       {"training_residual_median", level.residual_median},
@@ -149,6 +150,7 @@ nlohmann::json TrainAam(const std::vector<cv::Mat>& images, const std::vector<Po
           std::to_string(model.levels()[0].texture_modes.cols()) + " texture modes";
   return {{"shape_modes", model.shape_model().num_modes()},
           {"shape_variance_kept", model.shape_model().variance_kept()},
+          {"features", model.features()},
           {"levels", levels}};
 }
 
@@ -169,7 +171,7 @@ nlohmann::json TrainAsm(const std::vector<cv::Mat>& images, const std::vector<Po
                             {"shape_variance_kept", model.shape_model().variance_kept()},
                             {"profile_length", model.profile_length()},
                             {"levels", levels},
-                            {"search", s.asm_.search}};
+                            {"fitter", s.asm_.fitter}};
   if (const RegressionSearch* r = model.regression()) {
     const RegressionSearchOptions& o = r->options();
     *line += ", a regression search of " + std::to_string(r->num_stages()) + " stages on " +
@@ -239,10 +241,11 @@ int RunTrain(const std::vector<std::string>& args) {
       ("aam-reference-size", po::value(&s.aam.reference_size)->default_value(s.aam.reference_size), "RMS size (px) of the model face at the finest level")
       ("aam-levels", po::value(&s.aam.levels)->default_value(s.aam.levels), "pyramid levels")
       ("aam-regression-images", po::value(&s.aam.regression_images)->default_value(s.aam.regression_images), "regression fitter: training faces displaced to learn it (0: no regression fitter)")
+      ("aam-features", po::value(&s.aam.features)->default_value(s.aam.features), "the texture: grey (grey levels) or igo (gradient orientations: for generic models; docs/trackers.md)")
       ("asm-reference-size", po::value(&s.asm_.reference_size)->default_value(s.asm_.reference_size), "RMS size (px) of the model face at the finest level")
       ("asm-levels", po::value(&s.asm_.levels)->default_value(s.asm_.levels), "pyramid levels")
       ("asm-profile", po::value(&s.asm_.profile_half_length)->default_value(s.asm_.profile_half_length), "profile half length k: profiles of 2k + 1 values")
-      ("asm-search", po::value(&s.asm_.search)->default_value(s.asm_.search), "profiles (search along the contour normals) or regression (a learnt cascade over gradient features: for generic models; docs/trackers.md)")
+      ("asm-fitter", po::value(&s.asm_.fitter)->default_value(s.asm_.fitter), "profiles (search along the contour normals) or regression (a learnt cascade over gradient features: for generic models; docs/trackers.md)")
       ("asm-stages", po::value(&s.asm_.regression.stages)->default_value(s.asm_.regression.stages), "regression: cascade stages")
       ("asm-box-samples", po::value(&s.asm_.regression.box_samples)->default_value(s.asm_.regression.box_samples), "regression: training starts per image around its detector box")
       ("asm-near-samples", po::value(&s.asm_.regression.near_samples)->default_value(s.asm_.regression.near_samples), "regression: training starts per image near its landmarks (as tracking starts)")
@@ -287,8 +290,8 @@ int RunTrain(const std::vector<std::string>& args) {
   if (s.augment == "asymmetric" && s.tracker != "dlib")
     throw Error(ErrorKind::kUsage, "--augment asymmetric applies to tracker 'dlib', not '" + s.tracker + "' (mirror applies to all)");
   for (const char* name : {"asm-stages", "asm-box-samples", "asm-near-samples", "asm-lambda"})
-    if (vm.count(name) && !vm[name].defaulted() && s.asm_.search != "regression")
-      throw Error(ErrorKind::kUsage, "--" + std::string(name) + " applies to --asm-search regression");
+    if (vm.count(name) && !vm[name].defaulted() && s.asm_.fitter != "regression")
+      throw Error(ErrorKind::kUsage, "--" + std::string(name) + " applies to --asm-fitter regression");
   for (const auto& [name, value] : vm)
     if (!value.defaulted() && (name.rfind("augment-", 0) == 0 || name == "face3d") && s.augment != "asymmetric")
       throw Error(ErrorKind::kUsage, "--" + name + " applies to --augment asymmetric");

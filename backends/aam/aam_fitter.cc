@@ -38,11 +38,14 @@ AamFitResult FitPyramid(const AamModel& model, const cv::Mat& image, const Point
   const int levels = static_cast<int>(model.levels().size());
   Points shape = crop.ToCrop(estimate) * std::pow(0.5, levels - 1);
   AamFitResult result;
+  AamModel::FeatureLevel finest;
   for (int l = levels - 1; l >= 0; --l) {
-    result.iterations += fit_level(crop.levels[static_cast<size_t>(l)], l, &shape);
+    const AamModel::FeatureLevel features = model.Features(crop.levels[static_cast<size_t>(l)]);
+    result.iterations += fit_level(features, l, &shape);
     if (l > 0) shape *= 2.0;
+    else finest = features;
   }
-  result.residual = Residual(model.levels()[0], model.SampleTexture(crop.levels[0], shape, 0));
+  result.residual = Residual(model.levels()[0], model.SampleTexture(finest, shape, 0));
   result.shape = crop.ToImage(shape);
   return result;
 }
@@ -58,7 +61,7 @@ class ProjectOutFitter final : public AamFitter {
   }
 
   AamFitResult Fit(const cv::Mat& image, const Points& estimate) const override {
-    return FitPyramid(model_, image, estimate, [&](const cv::Mat& crop, int l, Points* shape) { return FitLevel(crop, l, shape); });
+    return FitPyramid(model_, image, estimate, [&](const AamModel::FeatureLevel& crop, int l, Points* shape) { return FitLevel(crop, l, shape); });
   }
 
   std::string name() const override { return "project-out"; }
@@ -95,37 +98,47 @@ class ProjectOutFitter final : public AamFitter {
       if (r(k, k) < 0) out.basis.col(k) *= -1.0;
     const int parameters = static_cast<int>(out.basis.cols());
 
-    // Gradient of the mean texture over the reference frame, one-sided at the mask's edge.
+    // Gradient of the mean texture (each channel's) over the reference frame, one-sided at
+    // the mask's edge.
     const cv::Size size = level.crop_size;
-    cv::Mat mean_image(size, CV_32F, cv::Scalar(0));
+    const int pixels = level.num_pixels();
     cv::Mat inside(size, CV_8U, cv::Scalar(0));
-    for (int j = 0; j < level.num_pixels(); ++j) {
+    for (int j = 0; j < pixels; ++j) {
       const int index = level.pixel_index[static_cast<size_t>(j)];
-      mean_image.at<float>(index / size.width, index % size.width) = level.texture_mean(j);
       inside.at<uchar>(index / size.width, index % size.width) = 1;
     }
-    auto derivative = [&](int x, int y, int dx, int dy) -> float {
-      auto in = [&](int xx, int yy) { return xx >= 0 && yy >= 0 && xx < size.width && yy < size.height && inside.at<uchar>(yy, xx); };
-      const bool forward = in(x + dx, y + dy), backward = in(x - dx, y - dy);
-      if (forward && backward) return 0.5f * (mean_image.at<float>(y + dy, x + dx) - mean_image.at<float>(y - dy, x - dx));
-      if (forward) return mean_image.at<float>(y + dy, x + dx) - mean_image.at<float>(y, x);
-      if (backward) return mean_image.at<float>(y, x) - mean_image.at<float>(y - dy, x - dx);
-      return 0.0f;
-    };
     const cv::Mat& triangle_of_pixel = level.layout.triangle_of_pixel();
     const cv::Mat& barycentric = level.layout.barycentric();
-    Eigen::MatrixXd steepest(level.num_pixels(), parameters);
-    for (int j = 0; j < level.num_pixels(); ++j) {
-      const int index = level.pixel_index[static_cast<size_t>(j)];
-      const int x = index % size.width, y = index / size.width;
-      const float gx = derivative(x, y, 1, 0), gy = derivative(x, y, 0, 1);
-      const Triangle& t = model_.triangles()[static_cast<size_t>(triangle_of_pixel.at<int>(y, x))];
-      const cv::Vec2f bc = barycentric.at<cv::Vec2f>(y, x);
-      const double w[3] = {bc[0], bc[1], 1.0 - bc[0] - bc[1]};
-      Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(parameters);
-      for (int k = 0; k < 3; ++k)
-        row += w[k] * (gx * out.basis.row(2 * t[static_cast<size_t>(k)]) + gy * out.basis.row(2 * t[static_cast<size_t>(k)] + 1));
-      steepest.row(j) = row;
+    Eigen::MatrixXd steepest(model_.texture_length(l), parameters);
+    for (int channel = 0; channel < model_.num_channels(); ++channel) {
+      cv::Mat mean_image(size, CV_32F, cv::Scalar(0));
+      for (int j = 0; j < pixels; ++j) {
+        const int index = level.pixel_index[static_cast<size_t>(j)];
+        mean_image.at<float>(index / size.width, index % size.width) = level.texture_mean(channel * pixels + j);
+      }
+      auto derivative = [&](int x, int y, int dx, int dy) -> float {
+        auto in = [&](int xx, int yy) {
+          return xx >= 0 && yy >= 0 && xx < size.width && yy < size.height && inside.at<uchar>(yy, xx);
+        };
+        const bool forward = in(x + dx, y + dy), backward = in(x - dx, y - dy);
+        if (forward && backward) return 0.5f * (mean_image.at<float>(y + dy, x + dx) - mean_image.at<float>(y - dy, x - dx));
+        if (forward) return mean_image.at<float>(y + dy, x + dx) - mean_image.at<float>(y, x);
+        if (backward) return mean_image.at<float>(y, x) - mean_image.at<float>(y - dy, x - dx);
+        return 0.0f;
+      };
+      for (int j = 0; j < pixels; ++j) {
+        const int index = level.pixel_index[static_cast<size_t>(j)];
+        const int x = index % size.width, y = index / size.width;
+        const float gx = derivative(x, y, 1, 0), gy = derivative(x, y, 0, 1);
+        const Triangle& t = model_.triangles()[static_cast<size_t>(triangle_of_pixel.at<int>(y, x))];
+        const cv::Vec2f bc = barycentric.at<cv::Vec2f>(y, x);
+        const double w[3] = {bc[0], bc[1], 1.0 - bc[0] - bc[1]};
+        Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(parameters);
+        for (int k = 0; k < 3; ++k)
+          row += w[k] * (gx * out.basis.row(2 * t[static_cast<size_t>(k)]) +
+                         gy * out.basis.row(2 * t[static_cast<size_t>(k)] + 1));
+        steepest.row(channel * pixels + j) = row;
+      }
     }
     // Project out the texture modes and the constant (textures are normalised to zero mean).
     const Eigen::MatrixXd modes = level.texture_modes.cast<double>();
@@ -181,7 +194,7 @@ class ProjectOutFitter final : public AamFitter {
     return composed;
   }
 
-  int FitLevel(const cv::Mat& crop, int l, Points* shape) const {
+  int FitLevel(const AamModel::FeatureLevel& crop, int l, Points* shape) const {
     const AamLevel& level = model_.levels()[static_cast<size_t>(l)];
     const Level& pre = levels_[static_cast<size_t>(l)];
     Eigen::VectorXf error = model_.SampleTexture(crop, *shape, l) - level.texture_mean;
@@ -229,7 +242,7 @@ class RegressionFitter final : public AamFitter {
   RegressionFitter(const AamModel& model, const AamFitOptions& options) : model_(model), options_(options) {}
 
   AamFitResult Fit(const cv::Mat& image, const Points& estimate) const override {
-    return FitPyramid(model_, image, estimate, [&](const cv::Mat& crop, int l, Points* shape) { return FitLevel(crop, l, shape); });
+    return FitPyramid(model_, image, estimate, [&](const AamModel::FeatureLevel& crop, int l, Points* shape) { return FitLevel(crop, l, shape); });
   }
 
   std::string name() const override { return "regression"; }
@@ -252,7 +265,7 @@ class RegressionFitter final : public AamFitter {
   // explain the sampled texture at all (its error with the texture modes projected out). A
   // step is judged by the latter, which depends on the shape alone, so a step that only
   // moves the texture parameters cannot pass for progress.
-  double Difference(const cv::Mat& crop, const AamLevel& level, int l, const State& s, Eigen::VectorXf* difference) const {
+  double Difference(const AamModel::FeatureLevel& crop, const AamLevel& level, int l, const State& s, Eigen::VectorXf* difference) const {
     const Eigen::Index k = level.texture_modes.cols();
     const Eigen::VectorXf sampled = model_.SampleTexture(crop, ShapeOf(level, l, s), l);
     const Eigen::VectorXf model_texture =
@@ -261,7 +274,7 @@ class RegressionFitter final : public AamFitter {
     return ProjectedOut(level, sampled - level.texture_mean);
   }
 
-  int FitLevel(const cv::Mat& crop, int l, Points* shape) const {
+  int FitLevel(const AamModel::FeatureLevel& crop, int l, Points* shape) const {
     const AamLevel& level = model_.levels()[static_cast<size_t>(l)];
     const int shape_modes = model_.shape_model().num_modes();
     const Eigen::VectorXd limit = 3.0 * level.combined_variances.cwiseSqrt();

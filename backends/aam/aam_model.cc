@@ -18,7 +18,8 @@ namespace hemiface {
 namespace {
 
 constexpr const char* kMagic = "hemiface-aam-model";
-constexpr int32_t kFormatVersion = 1;
+constexpr int32_t kFormatVersion = 2;  // 1: before the features (grey only)
+constexpr int32_t kFeaturesGrey = 0, kFeaturesIgo = 1;
 
 // Principal components of the columns of `data` (already centred): orthonormal modes
 // (rows x kept) and their variances, keeping `share` of the variance (at most
@@ -66,6 +67,7 @@ bool AamTrainingOptions::Check(std::string* error) const {
   if (levels < 1 || levels > 4) return fail("levels must be in [1, 4], got " + std::to_string(levels));
   if (reference_size / std::pow(2.0, levels - 1) < 4) return fail("reference_size is too small for that many levels");
   if (regression_images < 0) return fail("regression_images must be >= 0");
+  if (features != "grey" && features != "igo") return fail("--aam-features must be grey or igo, not '" + features + "'");
   return true;
 }
 
@@ -96,13 +98,25 @@ FaceCrop AamModel::Crop(const cv::Mat& image, const Points& estimate) const {
   return CropFace(image, shape_.mean(), estimate, crop_layout_);
 }
 
-Eigen::VectorXf AamModel::SampleTexture(const cv::Mat& crop, const Points& shape, int level) const {
+AamModel::FeatureLevel AamModel::Features(const cv::Mat& crop_level) const {
+  if (features_ == "grey") return {crop_level};
+  cv::Mat smooth, gx, gy, magnitude;
+  cv::GaussianBlur(crop_level, smooth, cv::Size(0, 0), 1.0);
+  cv::Sobel(smooth, gx, CV_32F, 1, 0, 3);
+  cv::Sobel(smooth, gy, CV_32F, 0, 1, 3);
+  cv::magnitude(gx, gy, magnitude);
+  magnitude = cv::max(magnitude, 1e-3f);  // a flat patch has no direction: (0, 0)
+  return {gx / magnitude, gy / magnitude};
+}
+
+Eigen::VectorXf AamModel::SampleTexture(const FeatureLevel& crop, const Points& shape, int level) const {
   const AamLevel& l = levels_[static_cast<size_t>(level)];
   const cv::Mat& triangle_of_pixel = l.layout.triangle_of_pixel();
   const cv::Mat& barycentric = l.layout.barycentric();
   const int width = l.crop_size.width;
-  Eigen::VectorXf texture(l.num_pixels());
-  for (int j = 0; j < l.num_pixels(); ++j) {
+  const int pixels = l.num_pixels();
+  Eigen::VectorXf texture(pixels * static_cast<int>(crop.size()));
+  for (int j = 0; j < pixels; ++j) {
     const int index = l.pixel_index[static_cast<size_t>(j)];
     const int px = index % width, py = index / width;
     const Triangle& t = triangles_[static_cast<size_t>(triangle_of_pixel.at<int>(py, px))];
@@ -110,7 +124,7 @@ Eigen::VectorXf AamModel::SampleTexture(const cv::Mat& crop, const Points& shape
     const double a = bc[0], b = bc[1], c = 1.0 - a - b;
     const double x = a * shape(t[0], 0) + b * shape(t[1], 0) + c * shape(t[2], 0);
     const double y = a * shape(t[0], 1) + b * shape(t[1], 1) + c * shape(t[2], 1);
-    texture(j) = SampleBilinear(crop, x, y);
+    for (size_t c = 0; c < crop.size(); ++c) texture(static_cast<int>(c) * pixels + j) = SampleBilinear(crop[c], x, y);
   }
   const float mean = texture.mean();
   texture.array() -= mean;
@@ -137,14 +151,17 @@ AamModel AamModel::Train(const std::vector<cv::Mat>& images, const std::vector<P
   model.box_relation_ = box_relation;
   model.reference_size_ = options.reference_size;
   model.num_training_images_ = static_cast<int>(images.size());
+  model.features_ = options.features;
   model.levels_.resize(static_cast<size_t>(options.levels));
   model.BuildLevelLayouts();
 
   const int n = static_cast<int>(images.size());
   std::vector<FaceCrop> crops;
+  std::vector<std::vector<FeatureLevel>> features(static_cast<size_t>(n));  // per image, per level
   std::vector<Eigen::VectorXd> shape_parameters;
   for (int i = 0; i < n; ++i) {
     crops.push_back(model.Crop(images[static_cast<size_t>(i)], shapes[static_cast<size_t>(i)]));
+    for (const cv::Mat& level : crops.back().levels) features[static_cast<size_t>(i)].push_back(model.Features(level));
     Eigen::VectorXd b;
     model.shape_.Constrain(shapes[static_cast<size_t>(i)], &b);
     shape_parameters.push_back(b);
@@ -155,13 +172,12 @@ AamModel AamModel::Train(const std::vector<cv::Mat>& images, const std::vector<P
   for (int l = 0; l < options.levels; ++l) {
     AamLevel& level = model.levels_[static_cast<size_t>(l)];
     const double factor = std::pow(0.5, l);
-    const int pixels = level.num_pixels();
+    const int pixels = model.texture_length(l);
     std::vector<Points> true_shapes;
     Eigen::MatrixXd textures(pixels, n);
     for (int i = 0; i < n; ++i) {
       true_shapes.push_back(crops[static_cast<size_t>(i)].ToCrop(shapes[static_cast<size_t>(i)]) * factor);
-      textures.col(i) = model.SampleTexture(crops[static_cast<size_t>(i)].levels[static_cast<size_t>(l)],
-                                            true_shapes.back(), l).cast<double>();
+      textures.col(i) = model.SampleTexture(features[static_cast<size_t>(i)][static_cast<size_t>(l)], true_shapes.back(), l).cast<double>();
     }
     const Eigen::VectorXd texture_mean = textures.rowwise().mean();
     textures.colwise() -= texture_mean;
@@ -215,7 +231,7 @@ AamModel AamModel::Train(const std::vector<cv::Mat>& images, const std::vector<P
     Eigen::MatrixXd jacobian = Eigen::MatrixXd::Zero(pixels, 4 + q);
     for (int k = 0; k < images_used; ++k) {
       const int i = order[static_cast<size_t>(k)];
-      const cv::Mat& crop = crops[static_cast<size_t>(i)].levels[static_cast<size_t>(l)];
+      const FeatureLevel& crop = features[static_cast<size_t>(i)][static_cast<size_t>(l)];
       const Eigen::VectorXd c = combined_modes.transpose() * combined.col(i);
       const Points true_model_shape = model.LevelShape(combined_modes.topRows(shape_modes) * c / level.shape_weight, l);
       // The true pose: the model shape of the true parameters onto the true shape.
@@ -268,6 +284,7 @@ void AamModel::Save(std::ostream& out) const {
   writer.Value<double>(reference_size_);
   writer.Value<int32_t>(static_cast<int32_t>(levels_.size()));
   writer.Value<int32_t>(num_training_images_);
+  writer.Value<int32_t>(features_ == "igo" ? kFeaturesIgo : kFeaturesGrey);
   shape_.Save(out);
   writer.Value<int32_t>(static_cast<int32_t>(triangles_.size()));
   for (const Triangle& t : triangles_)
@@ -289,11 +306,16 @@ void AamModel::Save(std::ostream& out) const {
 
 AamModel AamModel::Load(std::istream& in, const std::string& expected_scheme) {
   BinaryReader reader(in, "AAM model");
-  reader.Header(kMagic, kFormatVersion, expected_scheme);
+  const int32_t version = reader.Header(kMagic, 1, kFormatVersion, expected_scheme);
   AamModel model;
   model.reference_size_ = reader.Value<double>("reference size");
   const int32_t levels = reader.Value<int32_t>("level count");
   model.num_training_images_ = reader.Value<int32_t>("training image count");
+  if (version >= 2) {
+    const int32_t features = reader.Value<int32_t>("features");
+    if (features != kFeaturesGrey && features != kFeaturesIgo) reader.Fail("unknown features " + std::to_string(features));
+    model.features_ = features == kFeaturesIgo ? "igo" : "grey";
+  }
   if (!(model.reference_size_ >= 8 && model.reference_size_ <= 200) || levels < 1 || levels > 4)
     reader.Fail("bad reference size or level count");
   model.shape_ = ShapeModel::Load(in, expected_scheme);
@@ -312,8 +334,9 @@ AamModel AamModel::Load(std::istream& in, const std::string& expected_scheme) {
   model.levels_.resize(static_cast<size_t>(levels));
   model.BuildLevelLayouts();
   const int shape_modes = model.shape_.num_modes();
-  for (AamLevel& level : model.levels_) {
-    const int pixels = level.num_pixels();
+  for (size_t l = 0; l < model.levels_.size(); ++l) {
+    AamLevel& level = model.levels_[l];
+    const int pixels = model.texture_length(static_cast<int>(l));
     level.texture_mean = reader.Matrix<float>("texture mean", pixels, 1);
     level.texture_modes = reader.Matrix<float>("texture modes", pixels);
     const int64_t k = level.texture_modes.cols();

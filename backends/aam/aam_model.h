@@ -41,6 +41,11 @@ struct AamTrainingOptions {
   // regression fitter.
   int regression_images = 100;
   uint64_t seed = 1;
+  // What the texture is made of (--aam-features): "grey" (the crop's grey levels) or "igo"
+  // (image gradient orientations, Tzimiropoulos et al. 2012: per pixel the cosine and sine
+  // of the gradient's direction after a Gaussian of 1 px, 2 channels, so that the texture
+  // does not depend on lighting or skin tone, only on where edges run).
+  std::string features = "grey";
 
   bool Check(std::string* error) const;
 };
@@ -52,7 +57,7 @@ struct AamLevel {
   cv::Size crop_size;               // the level's crop
   PiecewiseAffineWarp layout;       // over `reference`
   std::vector<int> pixel_index;     // crop offsets (y * width + x) of the texture pixels, row-major
-  Eigen::VectorXf texture_mean;     // A0, over the texture pixels (normalised units)
+  Eigen::VectorXf texture_mean;     // A0, over the texture pixels of every channel in turn (normalised units)
   Eigen::MatrixXf texture_modes;    // orthonormal columns
   Eigen::VectorXf texture_variances;
   // Combined model: c -> b = [shape_weight * b_s ; b_g] = combined_modes * c.
@@ -87,19 +92,29 @@ class AamModel {
   double reference_size() const { return reference_size_; }
   int num_training_images() const { return num_training_images_; }
   bool has_regression() const { return !levels_.empty() && levels_[0].regression.size() > 0; }
+  const std::string& features() const { return features_; }
+  int num_channels() const { return features_ == "igo" ? 2 : 1; }
+  // Values of a texture at `level`: its pixels times the channels.
+  int texture_length(int level) const { return levels_[static_cast<size_t>(level)].num_pixels() * num_channels(); }
+
+  // One crop level as the texture is sampled from it: the level itself (grey) or its feature
+  // channels (CV_32F, the level's size).
+  using FeatureLevel = std::vector<cv::Mat>;
+  FeatureLevel Features(const cv::Mat& crop_level) const;
 
   // The crop pyramid (backends/common/face_crop.h) of `image` (BGR or grey 8-bit) for a face
   // whose landmarks are about `estimate` (image coordinates).
   FaceCrop Crop(const cv::Mat& image, const Points& estimate) const;
 
-  // The normalised texture (zero mean, unit variance over the texture pixels) of crop level
-  // `level` under `shape` (that level's crop coordinates).
-  Eigen::VectorXf SampleTexture(const cv::Mat& crop, const Points& shape, int level) const;
+  // The normalised texture (zero mean, unit variance over all its values) of crop level
+  // `level` (its Features()) under `shape` (that level's crop coordinates).
+  Eigen::VectorXf SampleTexture(const FeatureLevel& crop, const Points& shape, int level) const;
 
   // The shape (level crop coordinates) of shape-model parameters b.
   Points LevelShape(const Eigen::VectorXd& shape_parameters, int level) const;
 
-  // File: magic "hemiface-aam-model", format version, scheme, training options, then the
+  // File: magic "hemiface-aam-model", format version, scheme, training options (from
+  // version 2 with the features; version 1 files are grey and still load), then the
   // shape model, triangles, box relation and every level. Save throws Error(kOutput); Load
   // throws Error(kModel) naming the problem (magic, version, scheme, truncation, sizes).
   void Save(const std::string& path) const;
@@ -116,6 +131,7 @@ class AamModel {
   double reference_size_ = 30;
   FaceCropLayout crop_layout_;
   int num_training_images_ = 0;
+  std::string features_ = "grey";
   std::vector<AamLevel> levels_;
 };
 

@@ -48,6 +48,7 @@ class AamTrackerImpl final : public Tracker {
               {"shape_modes", model_->shape_model().num_modes()},
               {"levels", model_->levels().size()},
               {"reference_size", model_->reference_size()},
+              {"features", model_->features()},
               {"texture_pixels", top.num_pixels()},
               {"texture_modes", top.texture_modes.cols()},
               {"combined_modes", top.combined_modes.cols()},

@@ -68,8 +68,8 @@ bool AsmTrainingOptions::Check(std::string* error) const {
   if (reference_size / std::pow(2.0, levels - 1) < 4) return fail("reference_size is too small for that many levels");
   if (profile_half_length < 1 || profile_half_length > 12)
     return fail("profile_half_length must be in [1, 12], got " + std::to_string(profile_half_length));
-  if (search != "profiles" && search != "regression") return fail("--asm-search must be profiles or regression, not '" + search + "'");
-  return search != "regression" || regression.Check(error);
+  if (fitter != "profiles" && fitter != "regression") return fail("--asm-fitter must be profiles or regression, not '" + fitter + "'");
+  return fitter != "regression" || regression.Check(error);
 }
 
 FaceCrop AsmModel::Crop(const cv::Mat& image, const Points& estimate) const {
@@ -197,7 +197,7 @@ AsmModel AsmModel::Train(const std::vector<cv::Mat>& images, const std::vector<P
     level.distance_median = Percentile(distances, 0.5);
     level.distance_p95 = Percentile(distances, 0.95);
   }
-  if (options.search == "regression") {
+  if (options.fitter == "regression") {
     if (!detections.empty() && detections.size() != images.size())
       throw Error(ErrorKind::kData, "asm: images and detections differ in number");
     const std::vector<std::optional<FaceBox>> boxes = detections.empty() ? std::vector<std::optional<FaceBox>>(images.size()) : detections;

@@ -43,10 +43,11 @@ struct AsmTrainingOptions {
   double reference_size = 40.0;  // RMS size of the mean shape at the finest level, px
   int levels = 3;                // pyramid levels (each half the previous)
   int profile_half_length = 8;   // k: profiles have 2k + 1 values (4, 6, 8 measured: 8 best)
-  // How the fitter moves the landmarks: "profiles" (Cootes & Taylor's search along the
-  // normals, asm_fitter.h) or "regression" (the learnt cascade of regression_search.h, with
-  // `regression`; the profiles are still trained, as the tracker's fit-quality yardstick).
-  std::string search = "profiles";
+  // How the fitter moves the landmarks (--asm-fitter): "profiles" (Cootes & Taylor's search
+  // along the normals, asm_fitter.h) or "regression" (the learnt cascade of
+  // regression_search.h, with `regression`; the profiles are still trained, as the tracker's
+  // fit-quality yardstick).
+  std::string fitter = "profiles";
   RegressionSearchOptions regression;
 
   bool Check(std::string* error) const;

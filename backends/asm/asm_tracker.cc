@@ -34,7 +34,14 @@ class AsmTrackerImpl final : public Tracker {
 
   TrackResult Track(const Frame& frame) override {
     return tracking_.Track(frame, [&](const cv::Mat& image, const Points& start, bool) {
-      const AsmFitResult fit = FitAsm(model_, image, start, fit_options_);
+      // The learnt search starts from the mean shape in the box the detector would give for
+      // the start's landmarks, as it was trained: restarted from its own result frame after
+      // frame, the small bias each pass of the cascade leaves (it grew the face by about half
+      // in 200 frames of talking_face) would add up.
+      const Points from = model_.regression() ? model_.box_relation().Place(model_.box_relation().Apply(start),
+                                                                            model_.shape_model().mean())
+                                              : start;
+      const AsmFitResult fit = FitAsm(model_, image, from, fit_options_);
       return ModelFit{fit.shape, fit.distance};
     });
   }
@@ -70,7 +77,7 @@ class AsmTrackerImpl final : public Tracker {
             {"distance_limit", options_.max_distance * model_.distance_reference()},
             {"max_iterations", options_.max_iterations},
             {"search_half_length", options_.search_half_length},
-            {"search", search},
+            {"fitter", search},
             {"confidence",
              "min(1, distance_reference / distance); distance = mean Mahalanobis distance of the landmarks' profiles"},
             {"init", options_.init},

@@ -1,7 +1,7 @@
 #pragma once
 // The ASM tracker: a user-trained Active Shape Model (backends/asm/asm_model.h) searched in
 // every frame (asm_fitter.h): along its profiles, or by its learnt regression cascade when it
-// was trained with `--asm-search regression` (regression_search.h).
+// was trained with `--asm-fitter regression` (regression_search.h).
 //
 // Tracking policy: backends/common/model_tracking.h, shared with the AAM tracker. The error
 // is the profile fit quality (mean Mahalanobis distance of the landmarks' profiles to their

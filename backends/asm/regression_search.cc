@@ -173,11 +173,21 @@ RegressionSearch RegressionSearch::Train(const std::vector<cv::Mat>& images, con
         }
       }
     });
-    Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(d, d);
-    gram.selfadjointView<Eigen::Lower>().rankUpdate(phi.transpose().cast<double>());
-    gram.diagonal().array() += options.lambda;
-    const Eigen::MatrixXd rhs = phi.transpose().cast<double>() * delta;
-    search.stages_.push_back(gram.selfadjointView<Eigen::Lower>().llt().solve(rhs).cast<float>());
+    // Ridge: W = (Phi^T Phi + lambda I)^-1 Phi^T Delta, solved through the smaller of the two
+    // Gram matrices (with fewer samples than features, W = Phi^T (Phi Phi^T + lambda I)^-1 Delta,
+    // the same W).
+    const Eigen::MatrixXd phi_d = phi.cast<double>();
+    if (n < d) {
+      Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(n, n);
+      gram.selfadjointView<Eigen::Lower>().rankUpdate(phi_d);
+      gram.diagonal().array() += options.lambda;
+      search.stages_.push_back((phi_d.transpose() * gram.selfadjointView<Eigen::Lower>().llt().solve(delta)).cast<float>());
+    } else {
+      Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(d, d);
+      gram.selfadjointView<Eigen::Lower>().rankUpdate(phi_d.transpose());
+      gram.diagonal().array() += options.lambda;
+      search.stages_.push_back(gram.selfadjointView<Eigen::Lower>().llt().solve(phi_d.transpose() * delta).cast<float>());
+    }
     // The next stage learns from where this one leaves the samples.
     const Eigen::MatrixXf& w = search.stages_.back();
     cv::parallel_for_(cv::Range(0, static_cast<int>(n)), [&](const cv::Range& range) {

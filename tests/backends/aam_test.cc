@@ -3,7 +3,9 @@
 
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <cstring>
+#include <opencv2/core.hpp>
 #include <sstream>
 
 #include "backends/aam/aam_fitter.h"
@@ -33,7 +35,22 @@ const AamModel& Model() {
   return model;
 }
 
+// The same faces with a texture of gradient orientations.
+const AamModel& IgoModel() {
+  static const AamModel model = [] {
+    const Faces faces = PhantomTrainingFaces();
+    AamTrainingOptions options;
+    options.features = "igo";
+    return AamModel::Train(faces.images, faces.shapes, LandmarkScheme::IBug68(), FaceBoxRelation(), options);
+  }();
+  return model;
+}
+
 double MeanError(const Points& a, const Points& b) { return (a - b).rowwise().norm().mean(); }
+
+// Where the features kind lies in a version 2 AAM file: after the header (length-prefixed
+// magic, int32 version, length-prefixed "ibug68"), the reference size and two int32 counts.
+constexpr size_t kFeaturesOffset = 4 + 18 + 4 + 4 + 6 + 8 + 4 + 4;
 
 std::string Saved(const AamModel& model) { return testing::SavedBytes(model); }
 
@@ -141,6 +158,69 @@ TEST_CASE("both fitters bring a displaced start back onto an unseen expression")
   }
 }
 
+TEST_CASE("an AAM of gradient orientations: unit vectors in two channels, both fitters on an unseen expression, exact round trip") {
+  const AamModel& model = IgoModel();
+  CHECK(model.features() == "igo");
+  CHECK(model.num_channels() == 2);
+  for (int l = 0; l < 3; ++l) {
+    const AamLevel& level = model.levels()[static_cast<size_t>(l)];
+    CHECK(level.texture_mean.size() == 2 * level.num_pixels());
+    CHECK(level.texture_modes.rows() == 2 * level.num_pixels());
+    CHECK(level.regression.cols() == 2 * level.num_pixels());
+  }
+  // The channels are the cosine and sine of the gradient's direction: (1, 0) on a ramp along x.
+  cv::Mat ramp(40, 60, CV_32F);
+  for (int y = 0; y < ramp.rows; ++y)
+    for (int x = 0; x < ramp.cols; ++x) ramp.at<float>(y, x) = static_cast<float>(2 * x + 100);
+  const AamModel::FeatureLevel channels = model.Features(ramp);
+  REQUIRE(channels.size() == 2);
+  CHECK(channels[0].at<float>(20, 30) == doctest::Approx(1.0f));
+  CHECK(channels[1].at<float>(20, 30) == doctest::Approx(0.0f));
+  CHECK(Model().Features(ramp).size() == 1);
+
+  const Faces test = RenderPhantomFaces({State(PhantomExpression::kSmile, PhantomSide::kRight, 0, 0.7, -3, 3)});
+  const Points& truth = test.shapes[0];
+  const Eigen::Vector2d c = Centroid(truth);
+  const Points start = testing::SimilarityTransformed(truth.rowwise() - c.transpose(), 3.0 * M_PI / 180.0, 1.05, c.x() + 4, c.y() - 3);
+  for (const char* name : kAamFitterNames) {
+    CAPTURE(name);
+    const AamFitResult fit = CreateAamFitter(name, model)->Fit(test.images[0], start);
+    const double error = MeanError(fit.shape, truth);
+    MESSAGE(std::string(name) << " (igo): mean point error " << MeanError(start, truth) << " px -> " << error << " px, residual "
+                              << fit.residual);
+    CHECK(error < 1.5);
+    CHECK(fit.residual < 3 * model.levels()[0].residual_p95);
+  }
+  const std::string bytes = Saved(model);
+  std::istringstream in(bytes);
+  const AamModel loaded = AamModel::Load(in, "ibug68");
+  CHECK(loaded.features() == "igo");
+  CHECK(Saved(loaded) == bytes);
+  const Points a = CreateAamFitter("regression", model)->Fit(test.images[0], start).shape;
+  const Points b = CreateAamFitter("regression", loaded)->Fit(test.images[0], start).shape;
+  CHECK((a - b).cwiseAbs().maxCoeff() == 0.0);
+}
+
+TEST_CASE("version 1 AAM files (grey, before the features) still load; an unknown features kind is refused") {
+  const std::string bytes = Saved(Model());
+  int32_t features = -1;
+  std::memcpy(&features, bytes.data() + kFeaturesOffset, 4);
+  REQUIRE(features == 0);
+  std::string version1 = bytes.substr(0, kFeaturesOffset) + bytes.substr(kFeaturesOffset + 4);
+  version1[4 + 18] = 1;
+  std::istringstream in(version1);
+  const AamModel old = AamModel::Load(in, "ibug68");
+  CHECK(old.features() == "grey");
+  CHECK(Saved(old) == bytes);
+  std::string unknown = bytes;
+  testing::Put<int32_t>(&unknown, kFeaturesOffset, 5);
+  CHECK(LoadError(unknown, "ibug68").find("unknown features 5") != std::string::npos);
+  // An igo model's textures have two channels: read as grey they would not fit.
+  std::string as_grey = Saved(IgoModel());
+  testing::Put<int32_t>(&as_grey, kFeaturesOffset, 0);
+  CHECK(LoadError(as_grey, "ibug68").find("bad size of texture mean") != std::string::npos);
+}
+
 TEST_CASE("fitter names and options are checked") {
   CHECK_THROWS_AS(CreateAamFitter("gradient-descent", Model()), Error);
   AamFitOptions bad;
@@ -150,6 +230,10 @@ TEST_CASE("fitter names and options are checked") {
   CHECK(error.find("max_iterations") != std::string::npos);
   CHECK(AamFitOptions().Check(&error));
   CHECK(AamTrainingOptions().Check(&error));
+  AamTrainingOptions hog;
+  hog.features = "hog";
+  CHECK_FALSE(hog.Check(&error));
+  CHECK(error == "aam: --aam-features must be grey or igo, not 'hog'");
   AamTrainingOptions no_regression;
   no_regression.regression_images = 0;
   const Faces faces = PhantomTrainingFaces();

@@ -39,7 +39,7 @@ const AsmModel& RegressionModel() {
   static const AsmModel model = [] {
     const PhantomFaces faces = testing::PhantomTrainingFaces();
     AsmTrainingOptions options;
-    options.search = "regression";
+    options.fitter = "regression";
     options.regression.stages = 3;
     options.regression.box_samples = 6;
     options.regression.near_samples = 4;
@@ -333,10 +333,10 @@ TEST_CASE("ASM options and schemes are checked") {
   CHECK_FALSE(bad_fit.Check(&error));
   CHECK(error.find("search_half_length") != std::string::npos);
   AsmTrainingOptions bad_search;
-  bad_search.search = "bogus";
+  bad_search.fitter = "bogus";
   CHECK_FALSE(bad_search.Check(&error));
-  CHECK(error == "asm: --asm-search must be profiles or regression, not 'bogus'");
-  bad_search.search = "regression";
+  CHECK(error == "asm: --asm-fitter must be profiles or regression, not 'bogus'");
+  bad_search.fitter = "regression";
   CHECK(bad_search.Check(&error));
   bad_search.regression.stages = 0;
   CHECK_FALSE(bad_search.Check(&error));

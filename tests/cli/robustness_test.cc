@@ -208,7 +208,7 @@ TEST_CASE("a model of another format version or landmark scheme is refused befor
     };
     const std::string future = write(c.tracker + "_v99", 99, "ibug68");
     ExpectOneLineError(Measure(demo, dir + "/o", "--tracker " + c.tracker + " --model " + Quote(future)), kModel,
-                       upper + " model format version 99; this build reads " + (c.tracker == "asm" ? "versions 1 to 2" : "version 1"));
+                       upper + " model format version 99; this build reads " + "versions 1 to 2");
     const std::string other = write(c.tracker + "_scheme", 1, "mpeg4-fba");
     ExpectOneLineError(Measure(demo, dir + "/o", "--tracker " + c.tracker + " --model " + Quote(other)), kModel,
                        "is for scheme 'mpeg4-fba', not 'ibug68'");

@@ -174,9 +174,9 @@ TEST_CASE("a person-specific ASM from 10 dlib-annotated keyframes tracks every f
   ExpectOneLineError("measure " + Demo() + " --init dlib --out '" + dir + "/x'", 2, "--init applies to tracker 'aam' or 'asm', not 'dlib'");
 }
 
-TEST_CASE("an ASM with the learnt search (--asm-search regression), trained on the keyframes and their mirrors, tracks the demo") {
+TEST_CASE("an ASM with the learnt search (--asm-fitter regression), trained on the keyframes and their mirrors, tracks the demo") {
   const std::string dir = hemiface::testing::FreshDir("cli_train_asm_regression");
-  const auto trained_run = RunHemiface("train --tracker asm --asm-search regression --asm-stages 3 --augment mirror --images '" +
+  const auto trained_run = RunHemiface("train --tracker asm --asm-fitter regression --asm-stages 3 --augment mirror --images '" +
                                        DemoKeys() + "' --out '" + dir + "/face.asm'");
   REQUIRE_MESSAGE(trained_run.exit_code == 0, trained_run.output);
   const nlohmann::json trained = ReadJson(dir + "/face.asm.json");
@@ -185,7 +185,7 @@ TEST_CASE("an ASM with the learnt search (--asm-search regression), trained on t
   CHECK(photos >= 8);
   CHECK(trained["augmentation"]["mirrors"] == photos);
   CHECK(trained_run.output.find("asm: regression stage 3 of 3: " + std::to_string(2 * photos * 6) + " samples") != std::string::npos);
-  CHECK(trained["model"]["search"] == "regression");
+  CHECK(trained["model"]["fitter"] == "regression");
   CHECK(trained["model"]["regression"]["stages"] == 3);
   CHECK(trained["model"]["regression"]["training_samples"] == 2 * photos * 6);
   CHECK(trained["model"]["regression"]["detected_faces"].get<int>() >= 2 * photos - 2);
@@ -193,23 +193,22 @@ TEST_CASE("an ASM with the learnt search (--asm-search regression), trained on t
   const auto r = RunHemiface("measure " + Demo() + " --tracker asm --model '" + dir + "/face.asm' -q --no-report --out '" + dir + "/asm'");
   REQUIRE_MESSAGE(r.exit_code == 0, r.output);
   const nlohmann::json summary = ReadJson(dir + "/asm/summary.json");
-  // Its loss limit comes from held-out fits of so few faces: a frame or two may pass it.
-  MESSAGE("frames tracked: " << summary["frames"]);
-  CHECK(summary["frames"]["success"].get<int>() >= 245);
+  CHECK(summary["frames"]["success"] == 250);
   CHECK(summary["tracker"]["settings"]["distance_reference"].get<double>() >
         summary["tracker"]["settings"]["model"]["training_distance_p95"].get<double>());
-  CHECK(summary["tracker"]["settings"]["search"]["kind"] == "regression");
-  CHECK(summary["tracker"]["settings"]["search"]["stages"] == 3);
+  CHECK(summary["tracker"]["settings"]["fitter"]["kind"] == "regression");
+  CHECK(summary["tracker"]["settings"]["fitter"]["stages"] == 3);
   const Agreement a = AgreementOnUnseen(DemoKeys(), dir + "/asm/frames.csv", PretrainedDlibOnDemo());
   MESSAGE("ASM (learnt search) vs dlib on " << a.frames << " frames not in training: mean NME " << a.mean << ", max " << a.worst);
-  CHECK(a.mean < 0.04);
-  CHECK(a.worst < 0.1);
+  CHECK(a.frames >= 240);
+  CHECK(a.mean < 0.03);
+  CHECK(a.worst < 0.06);
 
   const std::string out = " --images '" + DemoKeys() + "' --out '" + dir + "/bad.asm'";
-  ExpectOneLineError("train --tracker asm --asm-stages 3" + out, 2, "--asm-stages applies to --asm-search regression");
-  ExpectOneLineError("train --tracker asm --asm-search bogus" + out, 2, "asm: --asm-search must be profiles or regression, not 'bogus'");
-  ExpectOneLineError("train --tracker asm --asm-search regression --asm-lambda 0" + out, 2, "asm: regression lambda must be > 0");
-  ExpectOneLineError("train --tracker aam --asm-search regression" + out, 2, "--asm-search applies to tracker 'asm', not 'aam'");
+  ExpectOneLineError("train --tracker asm --asm-stages 3" + out, 2, "--asm-stages applies to --asm-fitter regression");
+  ExpectOneLineError("train --tracker asm --asm-fitter bogus" + out, 2, "asm: --asm-fitter must be profiles or regression, not 'bogus'");
+  ExpectOneLineError("train --tracker asm --asm-fitter regression --asm-lambda 0" + out, 2, "asm: regression lambda must be > 0");
+  ExpectOneLineError("train --tracker aam --asm-fitter regression" + out, 2, "--asm-fitter applies to tracker 'asm', not 'aam'");
   CHECK_FALSE(std::filesystem::exists(dir + "/bad.asm"));
 }
 
