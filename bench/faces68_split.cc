@@ -5,6 +5,7 @@
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
 
+#include "framework/asymmetric_augment.h"
 #include "framework/pts_io.h"
 
 namespace hemiface::bench {
@@ -30,6 +31,22 @@ bool LoadFaces68Split(const std::string& dir, std::vector<Faces68Face>* faces, i
 
 double Nme(const Points& p, const Points& truth) {
   return (p - truth).rowwise().norm().mean() / (truth.row(36) - truth.row(45)).norm();
+}
+
+Faces68Sets SplitSets(const std::vector<Faces68Face>& faces, bool mirror) {
+  Faces68Sets sets;
+  for (const Faces68Face& f : faces) {
+    (f.held_out ? sets.test_images : sets.train_images).push_back(f.image);
+    (f.held_out ? sets.test_shapes : sets.train_shapes).push_back(f.shape);
+  }
+  sets.photos = sets.train_images.size();
+  if (mirror)
+    for (size_t i = 0; i < sets.photos; ++i) {
+      AugmentedFace m = MirroredFace(sets.train_images[i], sets.train_shapes[i], LandmarkScheme::IBug68());
+      sets.train_images.push_back(m.image);
+      sets.train_shapes.push_back(m.landmarks);
+    }
+  return sets;
 }
 
 }  // namespace hemiface::bench

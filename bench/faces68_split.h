@@ -24,6 +24,15 @@ struct Faces68Face {
 // ones (the first of each). Prints "SKIPPED: ..." and returns false if `dir` is absent.
 bool LoadFaces68Split(const std::string& dir, std::vector<Faces68Face>* faces, int max_train = INT_MAX, int max_test = INT_MAX);
 
+// The split's training and held-out images and landmarks; with `mirror`, every training
+// face's mirror (points relabelled) follows the training faces.
+struct Faces68Sets {
+  std::vector<cv::Mat> train_images, test_images;
+  std::vector<Points> train_shapes, test_shapes;
+  size_t photos = 0;  // training photos (without the mirrors)
+};
+Faces68Sets SplitSets(const std::vector<Faces68Face>& faces, bool mirror);
+
 // Mean point-to-point error over the distance between the outer eye corners (iBUG 36, 45).
 double Nme(const Points& p, const Points& truth);
 

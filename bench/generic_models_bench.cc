@@ -46,7 +46,6 @@
 #include "bench/faces68_split.h"
 #include "bench/facemark_aam_peer.h"
 #include "bench/machine.h"
-#include "framework/asymmetric_augment.h"
 #include "framework/landmark_scheme.h"
 
 namespace {
@@ -115,20 +114,13 @@ int main(int argc, char** argv) {
   }
   std::vector<hemiface::bench::Faces68Face> faces;
   if (!hemiface::bench::LoadFaces68Split(dir, &faces, max_train, max_test)) return 77;
-  std::vector<cv::Mat> train_images, test_images;
-  std::vector<Points> train_shapes, test_shapes;
-  for (const hemiface::bench::Faces68Face& f : faces) {
-    (f.held_out ? test_images : train_images).push_back(f.image);
-    (f.held_out ? test_shapes : train_shapes).push_back(f.shape);
-  }
+  const hemiface::bench::Faces68Sets sets = hemiface::bench::SplitSets(faces, mirror);
+  const std::vector<cv::Mat>& train_images = sets.train_images;
+  const std::vector<cv::Mat>& test_images = sets.test_images;
+  const std::vector<Points>& train_shapes = sets.train_shapes;
+  const std::vector<Points>& test_shapes = sets.test_shapes;
+  const size_t photos = sets.photos;
   const hemiface::LandmarkScheme scheme = hemiface::LandmarkScheme::IBug68();
-  const size_t photos = train_images.size();
-  if (mirror)
-    for (size_t i = 0; i < photos; ++i) {
-      hemiface::AugmentedFace m = hemiface::MirroredFace(train_images[i], train_shapes[i], scheme);
-      train_images.push_back(m.image);
-      train_shapes.push_back(m.landmarks);
-    }
   std::printf("machine: %s, %u threads\n", CpuModel().c_str(), std::thread::hardware_concurrency());
   std::printf("faces68: %zu training photos%s, %zu held-out faces (index %% 5 == 4)\n", photos,
               mirror ? " and their mirrors" : "", test_images.size());

@@ -50,18 +50,28 @@ const AsmModel& RegressionModel() {
 
 double MeanError(const Points& a, const Points& b) { return (a - b).rowwise().norm().mean(); }
 
-std::string Saved(const AsmModel& model) { return testing::SavedBytes(model); }
-
-std::string LoadError(const std::string& bytes, const std::string& scheme) {
-  return testing::LoadError<AsmModel>(bytes, scheme);
-}
-
 // The true shape moved 4 px, turned 3 degrees and scaled by 1.05 about its centre (the
 // photo's inter-ocular distance is ~100 px).
 Points Displaced(const Points& truth) {
   const Eigen::Vector2d c = Centroid(truth);
   const Points centred = truth.rowwise() - c.transpose();
   return testing::SimilarityTransformed(centred, 3.0 * M_PI / 180.0, 1.05, c.x() + 4, c.y() - 3);
+}
+
+// `loaded` (a model read back from `model`'s file) fits a phantom face exactly as `model` does.
+void CheckSameFit(const AsmModel& model, const AsmModel& loaded) {
+  const PhantomFaces test = testing::RenderPhantomFaces({Pose(PhantomExpression::kBrow, PhantomSide::kLeft, 0.5, 0, 1, 2)});
+  const Points start = Displaced(test.shapes[0]);
+  const AsmFitResult a = FitAsm(model, test.images[0], start);
+  const AsmFitResult b = FitAsm(loaded, test.images[0], start);
+  CHECK((a.shape - b.shape).cwiseAbs().maxCoeff() == 0.0);
+  CHECK(a.distance == b.distance);
+}
+
+std::string Saved(const AsmModel& model) { return testing::SavedBytes(model); }
+
+std::string LoadError(const std::string& bytes, const std::string& scheme) {
+  return testing::LoadError<AsmModel>(bytes, scheme);
 }
 
 TEST_CASE("profiles are central differences along the normal") {
@@ -152,12 +162,7 @@ TEST_CASE("the ASM model file round-trips exactly") {
     CHECK(loaded.levels()[l].profile_inverse_covariance == model.levels()[l].profile_inverse_covariance);
     CHECK(loaded.levels()[l].distance_p95 == model.levels()[l].distance_p95);
   }
-  const PhantomFaces test = testing::RenderPhantomFaces({Pose(PhantomExpression::kBrow, PhantomSide::kLeft, 0.5, 0, 1, 2)});
-  const Points start = Displaced(test.shapes[0]);
-  const AsmFitResult a = FitAsm(model, test.images[0], start);
-  const AsmFitResult b = FitAsm(loaded, test.images[0], start);
-  CHECK((a.shape - b.shape).cwiseAbs().maxCoeff() == 0.0);
-  CHECK(a.distance == b.distance);
+  CheckSameFit(model, loaded);
 }
 
 TEST_CASE("a damaged or foreign ASM model file is refused with the reason") {
@@ -283,12 +288,7 @@ TEST_CASE("an ASM model file with the learnt search round-trips exactly; version
   const AsmModel loaded = AsmModel::Load(in, "ibug68");
   REQUIRE(loaded.regression() != nullptr);
   CHECK(Saved(loaded) == bytes);
-  const PhantomFaces test = testing::RenderPhantomFaces({Pose(PhantomExpression::kBrow, PhantomSide::kLeft, 0.5, 0, 1, 2)});
-  const Points start = Displaced(test.shapes[0]);
-  const AsmFitResult a = FitAsm(model, test.images[0], start);
-  const AsmFitResult b = FitAsm(loaded, test.images[0], start);
-  CHECK((a.shape - b.shape).cwiseAbs().maxCoeff() == 0.0);
-  CHECK(a.distance == b.distance);
+  CheckSameFit(model, loaded);
 
   // Version 1 is version 2 of a profiles model without the search kind at the end.
   const std::string profiles = Saved(Model());

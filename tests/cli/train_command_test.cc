@@ -138,6 +138,36 @@ TEST_CASE("a person-specific AAM from 10 dlib-annotated keyframes tracks every f
   CHECK(from_dlib.mean < 0.03);
 }
 
+TEST_CASE("an AAM of gradient orientations (--aam-features igo) from the keyframes tracks every frame of the demo video") {
+  const std::string dir = hemiface::testing::FreshDir("cli_train_aam_igo");
+  const auto trained_run =
+      RunHemiface("train --tracker aam --aam-features igo --images '" + DemoKeys() + "' --out '" + dir + "/face.aam'");
+  REQUIRE_MESSAGE(trained_run.exit_code == 0, trained_run.output);
+  const nlohmann::json trained = ReadJson(dir + "/face.aam.json");
+  CHECK(trained["model"]["features"] == "igo");
+  CHECK(trained["model"]["levels"][0]["texture_values"] == 2 * trained["model"]["levels"][0]["texture_pixels"].get<int>());
+  for (const std::string fitter : {"project-out", "regression"}) {
+    CAPTURE(fitter);
+    const std::string out = dir + "/aam_" + fitter;
+    const auto r = RunHemiface("measure " + Demo() + " --tracker aam --model '" + dir + "/face.aam' --aam-fitter " + fitter +
+                               " -q --no-report --out '" + out + "'");
+    REQUIRE_MESSAGE(r.exit_code == 0, r.output);
+    const nlohmann::json summary = ReadJson(out + "/summary.json");
+    CHECK(summary["frames"]["success"] == 250);
+    CHECK(summary["tracker"]["settings"]["model"]["features"] == "igo");
+    const Agreement a = AgreementOnUnseen(DemoKeys(), out + "/frames.csv", PretrainedDlibOnDemo());
+    MESSAGE("AAM (igo, " << fitter << ") vs dlib on " << a.frames << " frames not in training: mean NME " << a.mean << ", max "
+                         << a.worst);
+    CHECK(a.frames >= 240);
+    CHECK(a.mean < 0.03);
+    CHECK(a.worst < 0.08);
+  }
+  ExpectOneLineError("train --tracker aam --aam-features hog --images '" + DemoKeys() + "' --out '" + dir + "/bad.aam'", 2,
+                     "aam: --aam-features must be grey or igo, not 'hog'");
+  ExpectOneLineError("train --tracker asm --aam-features igo --images '" + DemoKeys() + "' --out '" + dir + "/bad.asm'", 2,
+                     "--aam-features applies to tracker 'aam', not 'asm'");
+}
+
 TEST_CASE("a person-specific ASM from 10 dlib-annotated keyframes tracks every frame of the demo video") {
   const std::string dir = hemiface::testing::FreshDir("cli_train_asm");
   TrainOnDemoKeys("asm", dir + "/face.asm");
