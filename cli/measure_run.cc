@@ -70,7 +70,7 @@ po::options_description TrackerAndMeasureOptions(MeasureSettings* s, bool model_
   AamTrackerOptions& a = s->tracker_config.aam;
   po::options_description aam("Tracker aam");
   aam.add_options()
-      ("aam-fitter", po::value(&a.fitter)->default_value(a.fitter), "project-out (fast) or regression")
+      ("aam-fitter", po::value(&a.fitter)->default_value(a.fitter), "project-out (fast), alternating (alternating inverse compositional) or regression")
       ("aam-max-residual", po::value(&a.max_residual)->default_value(a.max_residual), "lose the face above this many times the model's training residual (p95)")
       ("aam-iterations", po::value(&a.max_iterations)->default_value(a.max_iterations), "fit iterations per pyramid level at most");
   AsmTrackerOptions& m = s->tracker_config.asm_;

@@ -52,7 +52,10 @@ AamFitResult FitPyramid(const AamModel& model, const cv::Mat& image, const Point
 
 class ProjectOutFitter final : public AamFitter {
  public:
-  ProjectOutFitter(const AamModel& model, const AamFitOptions& options) : model_(model), options_(options) {
+  // `alternating`: the template's gradients are those of the mean texture plus the current
+  // appearance, recomputed each iteration (see the header).
+  ProjectOutFitter(const AamModel& model, const AamFitOptions& options, bool alternating)
+      : model_(model), options_(options), alternating_(alternating) {
     for (size_t l = 0; l < model.levels().size(); ++l) levels_.push_back(Precompute(static_cast<int>(l)));
     const int points = model.shape_model().num_points();
     triangles_of_vertex_.resize(static_cast<size_t>(points));
@@ -64,7 +67,7 @@ class ProjectOutFitter final : public AamFitter {
     return FitPyramid(model_, image, estimate, [&](const AamModel::FeatureLevel& crop, int l, Points* shape) { return FitLevel(crop, l, shape); });
   }
 
-  std::string name() const override { return "project-out"; }
+  std::string name() const override { return alternating_ ? "alternating" : "project-out"; }
 
  private:
   struct Level {
@@ -73,6 +76,108 @@ class ProjectOutFitter final : public AamFitter {
     Eigen::MatrixXd prior;      // P x (shape modes): (H + D)^-1 D, the pull of the shape prior
     std::vector<Eigen::Matrix2d> triangle_inverse;  // per triangle: [a1 - a0, a2 - a0]^-1 over s0 (NaN if degenerate)
   };
+
+  // The steepest-descent images (texture values x parameters) of `template_texture` (a
+  // texture of level l: the mean, or the mean plus the current appearance) over `basis`:
+  // each channel's gradient over the reference frame, one-sided at the mask's edge, through
+  // the warp's derivative.
+  Eigen::MatrixXd Steepest(int l, const Eigen::VectorXf& template_texture, const Eigen::MatrixXd& basis) const {
+    const AamLevel& level = model_.levels()[static_cast<size_t>(l)];
+    const int parameters = static_cast<int>(basis.cols());
+    const cv::Size size = level.crop_size;
+    const int pixels = level.num_pixels();
+    cv::Mat inside(size, CV_8U, cv::Scalar(0));
+    for (int j = 0; j < pixels; ++j) {
+      const int index = level.pixel_index[static_cast<size_t>(j)];
+      inside.at<uchar>(index / size.width, index % size.width) = 1;
+    }
+    const cv::Mat& triangle_of_pixel = level.layout.triangle_of_pixel();
+    const cv::Mat& barycentric = level.layout.barycentric();
+    Eigen::MatrixXd steepest(model_.texture_length(l), parameters);
+    for (int channel = 0; channel < model_.num_channels(); ++channel) {
+      cv::Mat mean_image(size, CV_32F, cv::Scalar(0));
+      for (int j = 0; j < pixels; ++j) {
+        const int index = level.pixel_index[static_cast<size_t>(j)];
+        mean_image.at<float>(index / size.width, index % size.width) = template_texture(channel * pixels + j);
+      }
+      auto derivative = [&](int x, int y, int dx, int dy) -> float {
+        auto in = [&](int xx, int yy) {
+          return xx >= 0 && yy >= 0 && xx < size.width && yy < size.height && inside.at<uchar>(yy, xx);
+        };
+        const bool forward = in(x + dx, y + dy), backward = in(x - dx, y - dy);
+        if (forward && backward) return 0.5f * (mean_image.at<float>(y + dy, x + dx) - mean_image.at<float>(y - dy, x - dx));
+        if (forward) return mean_image.at<float>(y + dy, x + dx) - mean_image.at<float>(y, x);
+        if (backward) return mean_image.at<float>(y, x) - mean_image.at<float>(y - dy, x - dx);
+        return 0.0f;
+      };
+      for (int j = 0; j < pixels; ++j) {
+        const int index = level.pixel_index[static_cast<size_t>(j)];
+        const int x = index % size.width, y = index / size.width;
+        const float gx = derivative(x, y, 1, 0), gy = derivative(x, y, 0, 1);
+        const Triangle& t = model_.triangles()[static_cast<size_t>(triangle_of_pixel.at<int>(y, x))];
+        const cv::Vec2f bc = barycentric.at<cv::Vec2f>(y, x);
+        const double w[3] = {bc[0], bc[1], 1.0 - bc[0] - bc[1]};
+        auto row = steepest.row(channel * pixels + j);
+        row.setZero();
+        for (int k = 0; k < 3; ++k)
+          row += w[k] * (gx * basis.row(2 * t[static_cast<size_t>(k)]) +
+                         gy * basis.row(2 * t[static_cast<size_t>(k)] + 1));
+      }
+    }
+    return steepest;
+  }
+
+  // The Gauss-Newton update of level l for `steepest`: with the texture modes and the
+  // constant projected out, and the shape prior: update = (H + D)^-1 SD^T, prior = (H + D)^-1 D.
+  void Solve(int l, Eigen::MatrixXd steepest, Eigen::MatrixXf* update, Eigen::MatrixXd* prior) const {
+    const AamLevel& level = model_.levels()[static_cast<size_t>(l)];
+    const Eigen::Index shape_modes = model_.shape_model().num_modes();
+    const Eigen::Index parameters = steepest.cols();
+    // Project out the texture modes and the constant (textures are normalised to zero mean).
+    const Eigen::MatrixXd modes = level.texture_modes.cast<double>();
+    steepest -= modes * (modes.transpose() * steepest);
+    steepest.rowwise() -= steepest.colwise().mean();
+    Eigen::MatrixXd hessian = steepest.transpose() * steepest;
+    const Eigen::MatrixXd d = ShapePrior(l, parameters);
+    hessian.bottomRightCorner(shape_modes, shape_modes) += d.bottomRows(shape_modes);
+    const auto solver = hessian.ldlt();
+    *update = solver.solve(steepest.transpose()).cast<float>();
+    *prior = solver.solve(d);
+  }
+
+  // Shape prior (Bayesian AAM): D (parameters x shape modes), a Gaussian on the shape
+  // parameters with the model's variances, against the texture residual's variance per
+  // pixel. Without it, modes that move only blurry parts of the mean texture (the jaw line)
+  // take large noisy steps and the fit drifts away even from a training face's true shape.
+  Eigen::MatrixXd ShapePrior(int l, Eigen::Index parameters) const {
+    const AamLevel& level = model_.levels()[static_cast<size_t>(l)];
+    const Eigen::Index shape_modes = model_.shape_model().num_modes();
+    const double noise = std::pow(level.residual_median * 1.25, 2);  // mean |r| -> variance (Gaussian)
+    Eigen::MatrixXd d = Eigen::MatrixXd::Zero(parameters, shape_modes);
+    for (Eigen::Index k = 0; k < shape_modes; ++k) {
+      const double variance = model_.shape_model().variances()(k) * level.scale * level.scale;
+      d(4 + k, k) = options_.shape_prior * noise / variance;
+    }
+    return d;
+  }
+
+  // The alternating step (see the header): the appearance c = A^T e of the texture error e,
+  // the steepest-descent images J of the template mean + A c, and the Gauss-Newton step with
+  // A projected out, formed in the modes' space (H = J^T J - (A^T J)^T A^T J; the gradient
+  // J^T e - (A^T J)^T c), in floats: one product of J with the modes per iteration.
+  Eigen::VectorXd AlternatingStep(int l, const Level& pre, const Eigen::VectorXf& error, const Eigen::VectorXd& b) const {
+    const AamLevel& level = model_.levels()[static_cast<size_t>(l)];
+    const Eigen::Index shape_modes = model_.shape_model().num_modes();
+    const Eigen::VectorXf c = level.texture_modes.transpose() * error;
+    Eigen::MatrixXf j = Steepest(l, level.texture_mean + level.texture_modes * c, pre.basis).cast<float>();
+    j.rowwise() -= j.colwise().mean();
+    const Eigen::MatrixXf aj = level.texture_modes.transpose() * j;
+    Eigen::MatrixXd hessian = (j.transpose() * j - aj.transpose() * aj).cast<double>();
+    const Eigen::VectorXd gradient = (j.transpose() * error - aj.transpose() * c).cast<double>();
+    const Eigen::MatrixXd d = ShapePrior(l, j.cols());
+    hessian.bottomRightCorner(shape_modes, shape_modes) += d.bottomRows(shape_modes);
+    return hessian.ldlt().solve(gradient + d * (b * level.scale));
+  }
 
   Level Precompute(int l) const {
     const AamLevel& level = model_.levels()[static_cast<size_t>(l)];
@@ -96,69 +201,8 @@ class ProjectOutFitter final : public AamFitter {
     const Eigen::MatrixXd r = qr.matrixQR().topRows(raw.cols()).triangularView<Eigen::Upper>();
     for (Eigen::Index k = 0; k < raw.cols(); ++k)
       if (r(k, k) < 0) out.basis.col(k) *= -1.0;
-    const int parameters = static_cast<int>(out.basis.cols());
-
-    // Gradient of the mean texture (each channel's) over the reference frame, one-sided at
-    // the mask's edge.
-    const cv::Size size = level.crop_size;
-    const int pixels = level.num_pixels();
-    cv::Mat inside(size, CV_8U, cv::Scalar(0));
-    for (int j = 0; j < pixels; ++j) {
-      const int index = level.pixel_index[static_cast<size_t>(j)];
-      inside.at<uchar>(index / size.width, index % size.width) = 1;
-    }
-    const cv::Mat& triangle_of_pixel = level.layout.triangle_of_pixel();
-    const cv::Mat& barycentric = level.layout.barycentric();
-    Eigen::MatrixXd steepest(model_.texture_length(l), parameters);
-    for (int channel = 0; channel < model_.num_channels(); ++channel) {
-      cv::Mat mean_image(size, CV_32F, cv::Scalar(0));
-      for (int j = 0; j < pixels; ++j) {
-        const int index = level.pixel_index[static_cast<size_t>(j)];
-        mean_image.at<float>(index / size.width, index % size.width) = level.texture_mean(channel * pixels + j);
-      }
-      auto derivative = [&](int x, int y, int dx, int dy) -> float {
-        auto in = [&](int xx, int yy) {
-          return xx >= 0 && yy >= 0 && xx < size.width && yy < size.height && inside.at<uchar>(yy, xx);
-        };
-        const bool forward = in(x + dx, y + dy), backward = in(x - dx, y - dy);
-        if (forward && backward) return 0.5f * (mean_image.at<float>(y + dy, x + dx) - mean_image.at<float>(y - dy, x - dx));
-        if (forward) return mean_image.at<float>(y + dy, x + dx) - mean_image.at<float>(y, x);
-        if (backward) return mean_image.at<float>(y, x) - mean_image.at<float>(y - dy, x - dx);
-        return 0.0f;
-      };
-      for (int j = 0; j < pixels; ++j) {
-        const int index = level.pixel_index[static_cast<size_t>(j)];
-        const int x = index % size.width, y = index / size.width;
-        const float gx = derivative(x, y, 1, 0), gy = derivative(x, y, 0, 1);
-        const Triangle& t = model_.triangles()[static_cast<size_t>(triangle_of_pixel.at<int>(y, x))];
-        const cv::Vec2f bc = barycentric.at<cv::Vec2f>(y, x);
-        const double w[3] = {bc[0], bc[1], 1.0 - bc[0] - bc[1]};
-        Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(parameters);
-        for (int k = 0; k < 3; ++k)
-          row += w[k] * (gx * out.basis.row(2 * t[static_cast<size_t>(k)]) +
-                         gy * out.basis.row(2 * t[static_cast<size_t>(k)] + 1));
-        steepest.row(channel * pixels + j) = row;
-      }
-    }
-    // Project out the texture modes and the constant (textures are normalised to zero mean).
-    const Eigen::MatrixXd modes = level.texture_modes.cast<double>();
-    steepest -= modes * (modes.transpose() * steepest);
-    steepest.rowwise() -= steepest.colwise().mean();
-    // Shape prior (Bayesian AAM): a Gaussian on the shape parameters with the model's
-    // variances, against the texture residual's variance per pixel. Without it, modes that
-    // move only blurry parts of the mean texture (the jaw line) take large noisy steps and
-    // the fit drifts away even from a training face's true shape.
-    const double noise = std::pow(level.residual_median * 1.25, 2);  // mean |r| -> variance (Gaussian)
-    Eigen::MatrixXd hessian = steepest.transpose() * steepest;
-    Eigen::MatrixXd d = Eigen::MatrixXd::Zero(parameters, shape_modes);
-    for (Eigen::Index k = 0; k < shape_modes; ++k) {
-      const double variance = model_.shape_model().variances()(k) * level.scale * level.scale;
-      d(4 + k, k) = options_.shape_prior * noise / variance;
-      hessian(4 + k, 4 + k) += d(4 + k, k);
-    }
-    const auto solver = hessian.ldlt();
-    out.update = solver.solve(steepest.transpose()).cast<float>();
-    out.prior = solver.solve(d);
+    const Eigen::MatrixXd steepest = Steepest(l, level.texture_mean, out.basis);
+    Solve(l, steepest, &out.update, &out.prior);
     for (const Triangle& t : model_.triangles()) {
       Eigen::Matrix2d from;
       from << (s0.row(t[1]) - s0.row(t[0])).transpose(), (s0.row(t[2]) - s0.row(t[0])).transpose();
@@ -204,7 +248,8 @@ class ProjectOutFitter final : public AamFitter {
     int iteration = 0;
     while (iteration < options_.max_iterations) {
       ++iteration;
-      const Eigen::VectorXd dp = (pre.update * error).cast<double>() + pre.prior * (b * level.scale);
+      const Eigen::VectorXd dp = alternating_ ? AlternatingStep(l, pre, error, b)
+                                              : Eigen::VectorXd((pre.update * error).cast<double>() + pre.prior * (b * level.scale));
       // The Gauss-Newton step of the mean texture's linearisation can overshoot where the
       // mean is blurry (generic models); a step that does not lower the objective is halved,
       // twice at most, so the fit never walks away from a good start.
@@ -233,6 +278,7 @@ class ProjectOutFitter final : public AamFitter {
 
   const AamModel& model_;
   AamFitOptions options_;
+  bool alternating_ = false;
   std::vector<Level> levels_;
   std::vector<std::vector<int>> triangles_of_vertex_;
 };
@@ -346,13 +392,13 @@ bool AamFitOptions::Check(std::string* error) const {
 std::unique_ptr<AamFitter> CreateAamFitter(const std::string& name, const AamModel& model, const AamFitOptions& options) {
   std::string error;
   if (!options.Check(&error)) throw Error(ErrorKind::kUsage, error);
-  if (name == "project-out") return std::make_unique<ProjectOutFitter>(model, options);
+  if (name == "project-out" || name == "alternating") return std::make_unique<ProjectOutFitter>(model, options, name == "alternating");
   if (name == "regression") {
     if (!model.has_regression())
       throw Error(ErrorKind::kModel, "this AAM model was trained without regression matrices; use --aam-fitter project-out");
     return std::make_unique<RegressionFitter>(model, options);
   }
-  throw Error(ErrorKind::kUsage, "unknown AAM fitter '" + name + "'; known: project-out, regression");
+  throw Error(ErrorKind::kUsage, "unknown AAM fitter '" + name + "'; known: project-out, alternating, regression");
 }
 
 }  // namespace hemiface

@@ -1,13 +1,19 @@
 #pragma once
 // Fitting an AamModel to an image, coarse level to fine, from an estimate of the landmarks.
 //
-// Two fitters:
+// Three fitters:
 //   * "project-out": project-out inverse compositional (Matthews & Baker 2004). Steepest
 //     descent images of the mean texture, with the texture modes projected out, are
 //     precomputed per level over a basis of 4 similarity and the shape modes; each iteration
 //     costs one texture sample and one (parameters x pixels) product. The warp update is
 //     composed through the current piecewise-affine warp (each vertex mapped through its
 //     triangles' affine maps, averaged), then the shape is constrained by the shape model.
+//   * "alternating": alternating inverse compositional (Papandreou & Maragos 2008;
+//     Tzimiropoulos & Pantic 2013, as Antonakos et al. 2015 fit HOG/IGO AAMs): each
+//     iteration first projects the current texture on the texture modes (the appearance c),
+//     then takes project-out's step with the steepest-descent images of the template
+//     mean + appearance instead of the mean alone (recomputed every iteration: slower, but
+//     the linearisation follows the face being fitted).
 //   * "regression": the basic AAM search (Cootes, Edwards & Taylor 1998). The combined
 //     parameters and the pose are updated by a linear map of the texture difference learnt
 //     at training by perturbing training faces, with steps 1, 0.5, 0.25 of the prediction
@@ -54,7 +60,7 @@ class AamFitter {
 };
 
 // The names accepted by CreateAamFitter.
-inline const char* const kAamFitterNames[] = {"project-out", "regression"};
+inline const char* const kAamFitterNames[] = {"project-out", "alternating", "regression"};
 
 // `model` must outlive the fitter. Throws Error(kUsage) for an unknown name or bad options,
 // Error(kModel) for "regression" with a model trained without regression matrices.

@@ -86,8 +86,8 @@ bool AamTrackerOptions::Check(std::string* error) const {
     return false;
   };
   if (model_path.empty()) return fail("--model is required (an AAM trained with 'hemiface train --tracker aam')");
-  if (fitter != "project-out" && fitter != "regression")
-    return fail("fitter must be project-out or regression; got '" + fitter + "'");
+  if (fitter != "project-out" && fitter != "alternating" && fitter != "regression")
+    return fail("fitter must be project-out, alternating or regression; got '" + fitter + "'");
   if (verify_interval < 1) return fail("verify_interval must be >= 1, got " + std::to_string(verify_interval));
   if (!(max_residual > 0 && std::isfinite(max_residual))) return fail("max_residual must be > 0");
   if (max_iterations < 1 || max_iterations > 1000) return fail("max_iterations must be in [1, 1000]");

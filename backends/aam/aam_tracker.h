@@ -19,7 +19,7 @@ namespace hemiface {
 
 struct AamTrackerOptions {
   std::string model_path;             // from `hemiface train --tracker aam` (required)
-  std::string fitter = "project-out"; // project-out (fast) or regression
+  std::string fitter = "project-out"; // project-out (fast), alternating or regression
   FaceDetectorOptions detector;
   int verify_interval = 10;           // frames between detector confirmations (1 = every frame)
   double max_residual = 8.0;          // loss above this many times the training residual p95

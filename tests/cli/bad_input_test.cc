@@ -61,7 +61,7 @@ TEST_CASE("options of another tracker conflict") {
               "--aam-fitter applies to tracker 'aam', not 'dlib'");
   ExpectError("measure " + Demo() + " --tracker aam --out '" + out + "'", kUsage, "aam: --model is required");
   ExpectError("measure " + Demo() + " --tracker aam --model m.aam --aam-fitter newton --out '" + out + "'", kUsage,
-              "fitter must be project-out or regression");
+              "fitter must be project-out, alternating or regression");
 }
 
 TEST_CASE("a missing, corrupt or foreign AAM or ASM model is a model error") {
