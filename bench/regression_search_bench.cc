@@ -30,7 +30,6 @@
 #include "bench/faces68_split.h"
 #include "bench/machine.h"
 #include "framework/landmark_scheme.h"
-#include "framework/procrustes.h"
 #include "framework/shape_model.h"
 
 namespace {
@@ -112,7 +111,6 @@ int main(int argc, char** argv) {
   std::vector<Points> starts, truths;
   std::vector<cv::Mat> scored_images;
   std::mt19937 rng(20261217);
-  std::normal_distribution<double> unit(0, 1);
   int missed = 0;
   for (size_t i = 0; i < test_images.size(); ++i) {
     const std::vector<hemiface::FaceBox> boxes = detector.DetectAll(test_images[i]);
@@ -127,13 +125,7 @@ int main(int argc, char** argv) {
       starts.push_back(relation.Place(*best, shape_model.mean()));
       continue;
     }
-    const Points& t = test_shapes[i];
-    const Eigen::RowVector2d centre = t.colwise().mean();
-    const double size = hemiface::RmsSize(t), scale = 1 + 0.03 * unit(rng), theta = 3 * M_PI / 180 * unit(rng);
-    Eigen::Matrix2d r;
-    r << std::cos(theta), -std::sin(theta), std::sin(theta), std::cos(theta);
-    const Eigen::RowVector2d shift(0.03 * size * unit(rng), 0.03 * size * unit(rng));
-    starts.push_back(((t.rowwise() - centre) * (scale * r).transpose()).rowwise() + (centre + shift));
+    starts.push_back(hemiface::RegressionSearch::NearStarts(test_shapes[i], 1, &rng)[0]);
   }
   std::printf("faces68: %zu training faces (%lld missed by the detector: started from the relation's box), %zu held-out faces (%d "
               "missed: not scored)\n",

@@ -33,12 +33,7 @@ AsmFitResult FitAsm(const AsmModel& model, const cv::Mat& image, const Points& e
     result.shape = fit.shape;
     result.iterations = regression->num_stages();
     result.last_update = fit.last_update;
-    if (!fit.shape.allFinite()) {
-      result.distance = std::numeric_limits<double>::infinity();
-      return result;
-    }
-    const FaceCrop crop = model.Crop(image, fit.shape);
-    result.distance = model.MeanDistance(crop.levels[0], 0, crop.ToCrop(fit.shape));
+    result.distance = model.ImageDistance(image, fit.shape);
     return result;
   }
   const FaceCrop crop = model.Crop(image, estimate);

@@ -5,6 +5,7 @@
 #include <cassert>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <random>
 
 #include "backends/common/model_file.h"
@@ -130,6 +131,12 @@ double AsmModel::MeanDistance(const cv::Mat& level_image, int level, const Point
   return sum / static_cast<double>(shape.rows());
 }
 
+double AsmModel::ImageDistance(const cv::Mat& image, const Points& shape) const {
+  if (!shape.allFinite()) return std::numeric_limits<double>::infinity();
+  const FaceCrop crop = Crop(image, shape);
+  return MeanDistance(crop.levels[0], 0, crop.ToCrop(shape));
+}
+
 AsmModel AsmModel::Train(const std::vector<cv::Mat>& images, const std::vector<Points>& shapes, const LandmarkScheme& scheme,
                          const FaceBoxRelation& box_relation, const AsmTrainingOptions& options,
                          const std::vector<std::optional<FaceBox>>& detections,
@@ -229,14 +236,11 @@ double AsmModel::RegressionFitDistance(const std::vector<cv::Mat>& images, const
   std::vector<double> distances;
   std::mt19937 rng(options.seed + 1);
   for (size_t i : held_out) {
-    const FaceBox box = boxes[i] ? *boxes[i] : box_relation_.Apply(shapes[i]);
-    std::vector<Points> starts = {box_relation_.Place(box, shape_.mean())};
+    std::vector<Points> starts = {RegressionSearch::BoxStart(boxes[i], shapes[i], box_relation_, shape_.mean())};
     for (Points& start : RegressionSearch::NearStarts(shapes[i], options.near_samples, &rng)) starts.push_back(std::move(start));
     for (const Points& start : starts) {
-      const Points fitted = search.Fit(images[i], start).shape;
-      if (!fitted.allFinite()) continue;
-      const FaceCrop crop = Crop(images[i], fitted);
-      distances.push_back(MeanDistance(crop.levels[0], 0, crop.ToCrop(fitted)));
+      const double distance = ImageDistance(images[i], search.Fit(images[i], start).shape);
+      if (std::isfinite(distance)) distances.push_back(distance);
     }
   }
   std::sort(distances.begin(), distances.end());

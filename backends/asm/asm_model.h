@@ -120,6 +120,9 @@ class AsmModel {
   // The mean over landmarks of Distance for the profiles of `shape` (crop coordinates of
   // `level`) in `level_image`, that level of a crop pyramid: the profile fit quality.
   double MeanDistance(const cv::Mat& level_image, int level, const Points& shape) const;
+  // The same at the finest level for `shape` in image coordinates (the crop made around it);
+  // infinity for a shape with a non-finite coordinate.
+  double ImageDistance(const cv::Mat& image, const Points& shape) const;
 
   // File: magic "hemiface-asm-model", format version, scheme, sizes and options, then the
   // shape model, box relation, contour neighbours and every level; from version 2 the search

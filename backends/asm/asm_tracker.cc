@@ -50,9 +50,9 @@ class AsmTrackerImpl final : public Tracker {
 
   nlohmann::json Describe() const override {
     const AsmLevel& top = model_.levels()[0];
-    nlohmann::json search = {{"kind", model_.regression() ? "regression" : "profiles"}};
+    nlohmann::json fitter = {{"kind", model_.regression() ? "regression" : "profiles"}};
     if (const RegressionSearch* r = model_.regression())
-      search.update({{"stages", r->num_stages()},
+      fitter.update({{"stages", r->num_stages()},
                      {"training_samples", r->num_training_samples()},
                      {"lambda", r->options().lambda},
                      {"note", "a learnt cascade over gradient-orientation features moves the landmarks; the profiles only "
@@ -77,7 +77,7 @@ class AsmTrackerImpl final : public Tracker {
             {"distance_limit", options_.max_distance * model_.distance_reference()},
             {"max_iterations", options_.max_iterations},
             {"search_half_length", options_.search_half_length},
-            {"fitter", search},
+            {"fitter", fitter},
             {"confidence",
              "min(1, distance_reference / distance); distance = mean Mahalanobis distance of the landmarks' profiles"},
             {"init", options_.init},

@@ -28,6 +28,14 @@ struct ToCanvas {
 
 ToCanvas Align(const Points& shape, const Points& target) { return {AlignProcrustes(shape, target, Eigen::VectorXd(), SimilarityOptions())}; }
 
+// The shape `to` aligned, moved by a stage's `step` (x0, y0, x1, y1, ... in the canvas), back
+// in image coordinates.
+Points Stepped(const ToCanvas& to, const Eigen::VectorXf& step) {
+  Points moved = to.fit.aligned;
+  for (Eigen::Index i = 0; i < moved.rows(); ++i) moved.row(i) += Eigen::RowVector2d(step(2 * i), step(2 * i + 1));
+  return to.Back(moved);
+}
+
 // The gradients of `image` warped into the canvas: magnitude (CV_32F) and orientation bin (CV_8U).
 struct Canvas {
   cv::Mat magnitude, bin;
@@ -103,6 +111,11 @@ double RmsOf(const Eigen::VectorXf& step) { return std::sqrt(static_cast<double>
 
 }  // namespace
 
+Points RegressionSearch::BoxStart(const std::optional<FaceBox>& detection, const Points& truth, const FaceBoxRelation& relation,
+                                  const Points& mean) {
+  return relation.Place(detection ? *detection : relation.Apply(truth), mean);
+}
+
 std::vector<Points> RegressionSearch::NearStarts(const Points& truth, int count, std::mt19937* rng) {
   std::vector<Points> starts;
   for (int k = 0; k < count; ++k) starts.push_back(Moved(truth, 0.03, rng));
@@ -143,8 +156,7 @@ RegressionSearch RegressionSearch::Train(const std::vector<cv::Mat>& images, con
   std::vector<Sample> samples;
   std::mt19937 rng(options.seed);
   for (size_t i = 0; i < images.size(); ++i) {
-    const FaceBox box = detections[i] ? *detections[i] : relation.Apply(shapes[i]);
-    const Points start = relation.Place(box, mean);
+    const Points start = BoxStart(detections[i], shapes[i], relation, mean);
     samples.push_back({i, start});
     for (int k = 1; k < options.box_samples; ++k) samples.push_back({i, Moved(start, 0.05, &rng)});
     for (Points& near : NearStarts(shapes[i], options.near_samples, &rng)) samples.push_back({i, std::move(near)});
@@ -154,6 +166,7 @@ RegressionSearch RegressionSearch::Train(const std::vector<cv::Mat>& images, con
   const int d = search.num_features(), outputs = 2 * search.num_points_;
   const auto started = std::chrono::steady_clock::now();
   std::vector<double> last_updates(samples.size());
+  std::vector<ToCanvas> to_canvas(samples.size());
   for (int stage = 0; stage < options.stages; ++stage) {
     // Features and the update to the truth of every sample, in its canvas.
     Eigen::MatrixXf phi(n, d);
@@ -162,7 +175,8 @@ RegressionSearch RegressionSearch::Train(const std::vector<cv::Mat>& images, con
       Eigen::VectorXf f(d);
       for (int k = range.start; k < range.end; ++k) {
         const Sample& x = samples[static_cast<size_t>(k)];
-        const ToCanvas to = Align(x.shape, search.target_);
+        ToCanvas& to = to_canvas[static_cast<size_t>(k)];
+        to = Align(x.shape, search.target_);
         Describe(MakeCanvas(images[x.image], to), to.fit.aligned, options.cell, f.data());
         phi.row(k) = f.transpose();
         const Points truth = (shapes[x.image] * (to.fit.scale * to.fit.rotation).transpose()).rowwise() + to.fit.translation.transpose();
@@ -194,11 +208,7 @@ RegressionSearch RegressionSearch::Train(const std::vector<cv::Mat>& images, con
       for (int k = range.start; k < range.end; ++k) {
         const Eigen::VectorXf step = w.transpose() * phi.row(k).transpose();
         last_updates[static_cast<size_t>(k)] = RmsOf(step);
-        Sample& x = samples[static_cast<size_t>(k)];
-        const ToCanvas to = Align(x.shape, search.target_);
-        Points moved = to.fit.aligned;
-        for (int i = 0; i < search.num_points_; ++i) moved.row(i) += Eigen::RowVector2d(step(2 * i), step(2 * i + 1));
-        x.shape = to.Back(moved);
+        samples[static_cast<size_t>(k)].shape = Stepped(to_canvas[static_cast<size_t>(k)], step);
       }
     });
     if (progress) {
@@ -229,9 +239,7 @@ RegressionSearch::Result RegressionSearch::Fit(const cv::Mat& image, const Point
     const ToCanvas to = Align(result.shape, target_);
     Describe(MakeCanvas(image, to), to.fit.aligned, options_.cell, f.data());
     const Eigen::VectorXf step = stages_[static_cast<size_t>(s)].transpose() * f;
-    Points moved = to.fit.aligned;
-    for (int i = 0; i < num_points_; ++i) moved.row(i) += Eigen::RowVector2d(step(2 * i), step(2 * i + 1));
-    result.shape = to.Back(moved);
+    result.shape = Stepped(to, step);
     result.last_update = RmsOf(step);
   }
   return result;

@@ -66,6 +66,10 @@ class RegressionSearch {
                                 const Points& mean, const RegressionSearchOptions& options,
                                 const std::function<void(const std::string&)>& progress = {});
 
+  // The start of a face from its detector box (`detection`, or when none the box `relation`
+  // expects for its landmarks `truth`): `mean` placed in it.
+  static Points BoxStart(const std::optional<FaceBox>& detection, const Points& truth, const FaceBoxRelation& relation,
+                         const Points& mean);
   // `count` starts near `truth` as training draws them (moved by 3% of its size, scaled by 3%,
   // rotated by 3 degrees, sd).
   static std::vector<Points> NearStarts(const Points& truth, int count, std::mt19937* rng);

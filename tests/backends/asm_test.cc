@@ -201,8 +201,7 @@ TEST_CASE("the search brings a displaced start back onto unseen expressions") {
     const double start_error = MeanError(start, truth);
     CHECK(start_error > 4.0);
     const AsmFitResult fit = FitAsm(Model(), test.images[f], start);
-    const FaceCrop crop = Model().Crop(test.images[f], start);
-    const double start_distance = Model().MeanDistance(crop.levels[0], 0, crop.ToCrop(start));
+    const double start_distance = Model().ImageDistance(test.images[f], start);
     const double error = MeanError(fit.shape, truth);
     MESSAGE("mean point error " << start_error << " px -> " << error << " px, profile distance " << start_distance << " -> "
                                 << fit.distance << ", iterations " << fit.iterations);
