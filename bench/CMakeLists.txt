@@ -65,3 +65,9 @@ hemiface_add_executable(
   SRCS regression_search_bench.cc faces68_split.cc machine.cc
   LINK hemiface_backends
 )
+
+hemiface_add_executable(
+  NAME hemiface_asymmetric_refine_bench
+  SRCS asymmetric_refine_bench.cc faces68_split.cc machine.cc
+  LINK hemiface_backends hemiface_measures
+)

@@ -24,7 +24,7 @@ bool LoadFaces68Split(const std::string& dir, std::vector<Faces68Face>* faces, i
     const bool test = i % 5 == 4;
     if (counts[test] >= (test ? max_test : max_train)) continue;
     ++counts[test];
-    faces->push_back({cv::imread(dir + "/" + names[i] + ".jpg", cv::IMREAD_COLOR), ReadPts(dir + "/" + names[i] + ".pts", 68), test});
+    faces->push_back({cv::imread(dir + "/" + names[i] + ".jpg", cv::IMREAD_COLOR), ReadPts(dir + "/" + names[i] + ".pts", 68), test, names[i]});
   }
   return true;
 }

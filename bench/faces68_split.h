@@ -18,6 +18,7 @@ struct Faces68Face {
   cv::Mat image;  // BGR
   Points shape;   // the 68 annotated points
   bool held_out = false;
+  std::string name;  // the file's stem
 };
 
 // The faces of `dir` in name order, at most `max_train` training and `max_test` held-out

@@ -144,23 +144,32 @@ RegressionSearch RegressionSearch::Train(const std::vector<cv::Mat>& images, con
   if (!options.Check(&error)) throw Error(ErrorKind::kUsage, error);
   if (images.size() != shapes.size() || detections.size() != shapes.size())
     throw Error(ErrorKind::kData, "asm: images, shapes and detections differ in number");
+  std::vector<Start> starts;
+  std::mt19937 rng(options.seed);
+  for (size_t i = 0; i < images.size(); ++i) {
+    const Points start = BoxStart(detections[i], shapes[i], relation, mean);
+    starts.push_back({i, start});
+    for (int k = 1; k < options.box_samples; ++k) starts.push_back({i, Moved(start, 0.05, &rng)});
+    for (Points& near : NearStarts(shapes[i], options.near_samples, &rng)) starts.push_back({i, std::move(near)});
+  }
+  return TrainFromStarts(images, shapes, std::move(starts), mean, options, progress);
+}
+
+RegressionSearch RegressionSearch::TrainFromStarts(const std::vector<cv::Mat>& images, const std::vector<Points>& shapes,
+                                                   std::vector<Start> samples, const Points& mean,
+                                                   const RegressionSearchOptions& options,
+                                                   const std::function<void(const std::string&)>& progress) {
+  std::string error;
+  if (!options.Check(&error)) throw Error(ErrorKind::kUsage, error);
+  if (images.size() != shapes.size()) throw Error(ErrorKind::kData, "regression search: images and shapes differ in number");
+  if (samples.empty()) throw Error(ErrorKind::kData, "regression search: no training starts");
+  for (const Start& x : samples)
+    if (x.image >= images.size() || x.shape.rows() != mean.rows() || shapes[x.image].rows() != mean.rows())
+      throw Error(ErrorKind::kData, "regression search: a start names no image or has the wrong number of points");
   RegressionSearch search;
   search.options_ = options;
   search.num_points_ = static_cast<int>(mean.rows());
   search.target_ = (mean * options.canvas_scale).rowwise() + Eigen::RowVector2d(kCanvas / 2.0, kCanvas / 2.0);
-
-  struct Sample {
-    size_t image;
-    Points shape;
-  };
-  std::vector<Sample> samples;
-  std::mt19937 rng(options.seed);
-  for (size_t i = 0; i < images.size(); ++i) {
-    const Points start = BoxStart(detections[i], shapes[i], relation, mean);
-    samples.push_back({i, start});
-    for (int k = 1; k < options.box_samples; ++k) samples.push_back({i, Moved(start, 0.05, &rng)});
-    for (Points& near : NearStarts(shapes[i], options.near_samples, &rng)) samples.push_back({i, std::move(near)});
-  }
   search.training_samples_ = static_cast<int>(samples.size());
   const Eigen::Index n = static_cast<Eigen::Index>(samples.size());
   const int d = search.num_features(), outputs = 2 * search.num_points_;
@@ -174,7 +183,7 @@ RegressionSearch RegressionSearch::Train(const std::vector<cv::Mat>& images, con
     cv::parallel_for_(cv::Range(0, static_cast<int>(n)), [&](const cv::Range& range) {
       Eigen::VectorXf f(d);
       for (int k = range.start; k < range.end; ++k) {
-        const Sample& x = samples[static_cast<size_t>(k)];
+        const Start& x = samples[static_cast<size_t>(k)];
         ToCanvas& to = to_canvas[static_cast<size_t>(k)];
         to = Align(x.shape, search.target_);
         Describe(MakeCanvas(images[x.image], to), to.fit.aligned, options.cell, f.data());
@@ -191,7 +200,21 @@ RegressionSearch RegressionSearch::Train(const std::vector<cv::Mat>& images, con
     // Gram matrices (with fewer samples than features, W = Phi^T (Phi Phi^T + lambda I)^-1 Delta,
     // the same W).
     const Eigen::MatrixXd phi_d = phi.cast<double>();
-    if (n < d) {
+    if (options.local) {
+      // Each landmark's update from its own features (and the bias) alone: no shape prior.
+      Eigen::MatrixXf w = Eigen::MatrixXf::Zero(d, outputs);
+      for (int i = 0; i < search.num_points_; ++i) {
+        Eigen::MatrixXd local(n, kPerPoint + 1);
+        local.leftCols(kPerPoint) = phi_d.middleCols(i * kPerPoint, kPerPoint);
+        local.col(kPerPoint) = phi_d.col(d - 1);
+        Eigen::MatrixXd gram = local.transpose() * local;
+        gram.diagonal().array() += options.lambda;
+        const Eigen::MatrixXd wi = gram.llt().solve(local.transpose() * delta.middleCols(2 * i, 2));
+        w.block(i * kPerPoint, 2 * i, kPerPoint, 2) = wi.topRows(kPerPoint).cast<float>();
+        w.block(d - 1, 2 * i, 1, 2) = wi.bottomRows(1).cast<float>();
+      }
+      search.stages_.push_back(std::move(w));
+    } else if (n < d) {
       Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(n, n);
       gram.selfadjointView<Eigen::Lower>().rankUpdate(phi_d);
       gram.diagonal().array() += options.lambda;
@@ -213,7 +236,7 @@ RegressionSearch RegressionSearch::Train(const std::vector<cv::Mat>& images, con
     });
     if (progress) {
       double error_px = 0;
-      for (const Sample& x : samples) error_px += std::sqrt((x.shape - shapes[x.image]).rowwise().squaredNorm().mean());
+      for (const Start& x : samples) error_px += std::sqrt((x.shape - shapes[x.image]).rowwise().squaredNorm().mean());
       char line[160];
       std::snprintf(line, sizeof(line), "regression stage %d of %d: %lld samples, RMS error %.2f px (%.0f s)", stage + 1,
                     options.stages, static_cast<long long>(n), error_px / static_cast<double>(n),

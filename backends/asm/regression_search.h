@@ -44,6 +44,11 @@ struct RegressionSearchOptions {
   int cell = 8;              // px of the canvas
   double canvas_scale = 40;  // RMS size of the mean shape in the canvas, px
   uint32_t seed = 20261217;  // of the training starts' draws
+  // Each landmark's update learnt from its own 72 features (and the bias) alone, so that no
+  // landmark's update depends on the others' (no shape prior; a training choice: the file
+  // holds the map either way, and does not record it). Measured as a refinement of dlib's
+  // landmarks, docs/asymmetric_model.md.
+  bool local = false;
 
   bool Check(std::string* error) const;
 };
@@ -65,6 +70,20 @@ class RegressionSearch {
                                 const std::vector<std::optional<FaceBox>>& detections, const FaceBoxRelation& relation,
                                 const Points& mean, const RegressionSearchOptions& options,
                                 const std::function<void(const std::string&)>& progress = {});
+
+  // A training start: the shape (image coordinates) a fit of image `image` starts from.
+  struct Start {
+    size_t image = 0;
+    Points shape;
+  };
+  // The cascade trained from the given starts instead of the box and near starts that Train
+  // draws (options.box_samples and near_samples unused): e.g. another tracker's landmarks, for a
+  // cascade that refines them. Throws as Train, and Error(kData) for a start that names no
+  // image or has another number of points than `mean`.
+  static RegressionSearch TrainFromStarts(const std::vector<cv::Mat>& images, const std::vector<Points>& shapes,
+                                          std::vector<Start> starts, const Points& mean,
+                                          const RegressionSearchOptions& options,
+                                          const std::function<void(const std::string&)>& progress = {});
 
   // The start of a face from its detector box (`detection`, or when none the box `relation`
   // expects for its landmarks `truth`): `mean` placed in it.

@@ -8,11 +8,13 @@
 #include <cmath>
 #include <cstring>
 #include <opencv2/imgproc.hpp>
+#include <random>
 #include <sstream>
 
 #include "backends/aam/aam_model.h"
 #include "backends/asm/asm_fitter.h"
 #include "backends/asm/asm_model.h"
+#include "backends/asm/regression_search.h"
 #include "framework/errors.h"
 #include "framework/procrustes.h"
 #include "tests/support/model_files.h"
@@ -252,6 +254,55 @@ TEST_CASE("the learnt search brings displaced starts and the box's start back on
       CHECK((model.regression()->Fit(test.images[f], *start, 0).shape - *start).cwiseAbs().maxCoeff() == 0.0);
     }
   }
+}
+
+// The truth with the smiling side's mouth corner and lips (48-67 of one side) pulled 40% of
+// the way back to the neutral face's: a tracker's pull toward symmetry.
+Points Pulled(const Points& truth, const Points& neutral) {
+  Points start = truth;
+  for (int i = 48; i < 68; ++i) start.row(i) += 0.4 * (neutral.row(i) - truth.row(i));
+  return start;
+}
+
+TEST_CASE("a cascade trained from given starts (a tracker's landmarks pulled toward symmetry) moves such starts to the truth") {
+  using E = PhantomExpression;
+  using S = PhantomSide;
+  const PhantomFaces neutral = testing::RenderPhantomFaces({Pose(E::kNeutral, S::kBoth, 0, 0, 0, 0)});
+  const PhantomFaces faces = testing::RenderPhantomFaces(
+      {Pose(E::kSmile, S::kLeft, 1, 0, 0, 0), Pose(E::kSmile, S::kRight, 0, 0.9, 2, -1), Pose(E::kSmile, S::kLeft, 0.6, 0, -2, 2),
+       Pose(E::kSmile, S::kRight, 0, 0.5, 1, 1), Pose(E::kSmile, S::kBoth, 0.8, 0.8, -1, 0), Pose(E::kSmile, S::kLeft, 0.8, 0, 3, 0),
+       Pose(E::kSmile, S::kRight, 0, 1, -3, 1), Pose(E::kNeutral, S::kBoth, 0, 0, 1, -2)});
+  std::vector<RegressionSearch::Start> starts;
+  std::mt19937 rng(3);
+  for (size_t i = 0; i < faces.images.size(); ++i) {
+    starts.push_back({i, Pulled(faces.shapes[i], neutral.shapes[0])});
+    for (Points& near : RegressionSearch::NearStarts(starts.back().shape, 3, &rng)) starts.push_back({i, near});
+  }
+  const Points& mean = Model().shape_model().mean();
+  const PhantomFaces test = testing::RenderPhantomFaces({Pose(E::kSmile, S::kLeft, 0.75, 0, 1, 2), Pose(E::kSmile, S::kRight, 0, 0.85, -2, 1)});
+  for (const bool local : {false, true}) {
+    CAPTURE(local);
+    RegressionSearchOptions options;
+    options.stages = 2;
+    options.local = local;
+    options.lambda = local ? 1 : 50;  // 32 samples for 73 features a point
+    const RegressionSearch search = RegressionSearch::TrainFromStarts(faces.images, faces.shapes, starts, mean, options);
+    CHECK(search.num_stages() == 2);
+    CHECK(search.num_training_samples() == 8 * 4);
+    for (size_t f = 0; f < test.images.size(); ++f) {
+      const Points start = Pulled(test.shapes[f], neutral.shapes[0]);
+      const Points fit = search.Fit(test.images[f], start).shape;
+      const double before = MeanError(start.middleRows(48, 20), test.shapes[f].middleRows(48, 20));
+      const double after = MeanError(fit.middleRows(48, 20), test.shapes[f].middleRows(48, 20));
+      MESSAGE("mouth points' mean error " << before << " px -> " << after << " px");
+      CHECK(before > 2.0);
+      CHECK(after * 2 < before);
+    }
+  }
+  RegressionSearchOptions options;
+  CHECK_THROWS_WITH_AS(RegressionSearch::TrainFromStarts(faces.images, faces.shapes, {}, mean, options), "regression search: no training starts", Error);
+  CHECK_THROWS_WITH_AS(RegressionSearch::TrainFromStarts(faces.images, faces.shapes, {{faces.images.size(), faces.shapes[0]}}, mean, options),
+                       "regression search: a start names no image or has the wrong number of points", Error);
 }
 
 TEST_CASE("the learnt search sees every face upright and at one size: a turned, scaled image gives the turned, scaled fit") {
