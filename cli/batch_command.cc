@@ -20,7 +20,10 @@
 #include <cmath>
 #include <condition_variable>
 #include <filesystem>
+#include <functional>
+#include <future>
 #include <iostream>
+#include <memory>
 #include <mutex>
 #include <set>
 #include <sstream>
@@ -262,8 +265,14 @@ std::vector<RowOutcome> RunRows(const CheckedStudy& study, const BatchSettings& 
   const StopOnInterrupt stop;
   std::atomic<size_t> next{first};
   auto work = [&]() {
+    // The previous row's report (gnuplot's plots, its thumbnails, report.html) and its
+    // record, written while this worker tracks its next row; one at a time.
+    std::future<void> pending;
+    auto wait_pending = [&pending] {
+      if (pending.valid()) pending.get();
+    };
     for (size_t r = next++; r < last; r = next++) {
-      if (stop.flag()->load()) return;
+      if (stop.flag()->load()) break;
       const ManifestRow& row = manifest.rows[r];
       const std::string folder = (fs::path(b.out) / row.folder()).string();
       const nlohmann::json arguments = study.row_arguments[r];
@@ -276,11 +285,14 @@ std::vector<RowOutcome> RunRows(const CheckedStudy& study, const BatchSettings& 
         continue;
       }
       const Clock::time_point start = Clock::now();
-      std::ostringstream out, err;
+      // Shared with the deferred report, which prints its lines into them.
+      const auto out = std::make_shared<std::ostringstream>(), err = std::make_shared<std::ostringstream>();
       MeasureVideoContext context;
-      context.out = &out;
-      context.err = &err;
+      context.out = out.get();
+      context.err = err.get();
       context.stop = stop.flag();
+      std::function<void()> report;
+      context.defer_report = [&report](std::function<void()> task) { report = std::move(task); };
       int64_t last_done = 0;
       context.progress = [&](const PipelineProgress& p) {
         progress.AddFrames(p.frames_done - last_done);
@@ -303,33 +315,52 @@ std::vector<RowOutcome> RunRows(const CheckedStudy& study, const BatchSettings& 
           } catch (const Error& e) {
             if (e.kind() != ErrorKind::kUsage) throw;
             (*logs)[r]["resume_refused"] = e.what();  // e.g. killed before its first frame: run afresh
+            report = nullptr;
             code = run("--overwrite");
           }
         } else {
           code = run("--overwrite");
         }
-        outcome = code == kExitInterrupted ? RowOutcome{"interrupted", FirstLine(err.str())}
+        outcome = code == kExitInterrupted ? RowOutcome{"interrupted", FirstLine(err->str())}
                   : code == 0 || code == kExitTruncated || code == kExitNoFace ? OutcomeOfSummary(folder)
-                                                                              : RowOutcome{"failed", FirstLine(err.str())};
+                                                                              : RowOutcome{"failed", FirstLine(err->str())};
       } catch (const std::exception& e) {
         outcome = {"failed", FirstLine(e.what())};
+        report = nullptr;
       }
-      const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
-      (*logs)[r]["seconds"] = seconds;
-      outcomes[r] = outcome;
-      // The outcome stays with the row, for the merge step of a cluster run (--merge-only).
-      record["state"] = outcome.state;
-      record["reason"] = outcome.reason;
-      record["seconds"] = seconds;
-      try {
-        WriteJsonFile(record, (fs::path(folder) / kRowFile).string());
-      } catch (const Error&) {
-        // The folder could not be written (the row failed for that reason): nothing to record.
-      }
-      char detail[64];
-      std::snprintf(detail, sizeof(detail), "%.1f s", seconds);
-      progress.RowFinished(row.folder(), outcome, plan.action == Action::kResume ? std::string(detail) + ", resumed" : detail);
+      // The row is recorded as finished only once its report is written: a batch stopped
+      // before then measures it again.
+      const bool deferred = static_cast<bool>(report);
+      auto finish = [&, r, folder, record, outcome, start, out, err, report = std::move(report),
+                     resumed = plan.action == Action::kResume]() mutable {
+        if (report) {
+          try {
+            report();
+          } catch (const std::exception& e) {
+            outcome = {"failed", FirstLine(e.what())};
+          }
+        }
+        const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+        (*logs)[r]["seconds"] = seconds;
+        outcomes[r] = outcome;
+        // The outcome stays with the row, for the merge step of a cluster run (--merge-only).
+        record["state"] = outcome.state;
+        record["reason"] = outcome.reason;
+        record["seconds"] = seconds;
+        try {
+          WriteJsonFile(record, (fs::path(folder) / kRowFile).string());
+        } catch (const Error&) {
+          // The folder could not be written (the row failed for that reason): nothing to record.
+        }
+        char detail[64];
+        std::snprintf(detail, sizeof(detail), "%.1f s", seconds);
+        progress.RowFinished(manifest.rows[r].folder(), outcome, resumed ? std::string(detail) + ", resumed" : detail);
+      };
+      wait_pending();
+      if (deferred) pending = std::async(std::launch::async, std::move(finish));
+      else finish();
     }
+    wait_pending();
   };
 
   std::mutex done_mutex;

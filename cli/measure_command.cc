@@ -2,7 +2,9 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <iostream>
+#include <memory>
 #include <optional>
 
 #include "cli/commands.h"
@@ -155,9 +157,14 @@ int MeasureVideo(const std::vector<std::string>& args, const MeasureVideoContext
   if (overlay) out << "overlay: " << c.overlay_path << " (" << overlay->frames_written() << " frames)\n";
   const int outcome = RunOutcome(summary, s.out, err);
   if (!c.no_report && (outcome == 0 || outcome == kExitTruncated)) {
-    const ReportResult report = WriteReport(s.out, keeper.get());
-    PrintReport(report, std::to_string(report.plots.size()) + " plots, " + std::to_string(report.thumbnails.size()) + " thumbnails",
-                out, err);
+    std::function<void()> write_report = [folder = s.out, kept = std::shared_ptr<ThumbnailKeeper>(std::move(keeper)), out = &out,
+                                          err = &err]() {
+      const ReportResult report = WriteReport(folder, kept.get());
+      PrintReport(report, std::to_string(report.plots.size()) + " plots, " + std::to_string(report.thumbnails.size()) + " thumbnails",
+                  *out, *err);
+    };
+    if (context.defer_report) context.defer_report(std::move(write_report));
+    else write_report();
   }
   return outcome;
 }

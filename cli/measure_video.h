@@ -36,6 +36,12 @@ struct MeasureVideoContext {
   // step's columns first when it is on). A sink it returns (owned by the caller; null for none)
   // sees every frame after frames.csv and the statistics.
   std::function<FrameSink*(const LandmarkScheme& scheme, const std::vector<std::vector<std::string>>& columns)> add_sink;
+  // When given, the run's report (plots, thumbnails, report.html) is not written before
+  // MeasureVideo returns but handed to it as a task, which the caller runs once, after
+  // MeasureVideo has returned and while `out` and `err` still exist (batch: while its next row
+  // is tracked, so that gnuplot's drawing does not hold the study up). The task throws as
+  // WriteReport does.
+  std::function<void(std::function<void()> write_report)> defer_report;
 };
 
 // `hemiface measure ARGS` with `context`: returns the exit code (0, or kExitTruncated,

@@ -102,7 +102,15 @@ TEST_CASE("the study report: rows, per-subject plots, statistics; its images and
   int row_reports = 0;
   for (const std::string& href : Attributes(html, "href")) {
     CHECK_MESSAGE(fs::exists(out + "/" + PercentDecoded(href)), href);
-    row_reports += href.size() > 12 && href.compare(href.size() - 12, 12, "/report.html") == 0;
+    const bool row_report = href.size() > 12 && href.compare(href.size() - 12, 12, "/report.html") == 0;
+    row_reports += row_report;
+    // A row's report is written while the worker tracks its next row; the row is recorded
+    // complete once it is there, plots and all.
+    if (row_report) {
+      const std::string row_dir = out + "/" + PercentDecoded(href.substr(0, href.size() - 12));
+      CHECK_MESSAGE(IsPng(row_dir + "/plots/asymmetry_by_frame.png"), row_dir);
+      CHECK_MESSAGE(ReadTextFile(row_dir + "/batch_row.json").find("\"state\": \"complete\"") != std::string::npos, row_dir);
+    }
   }
   CHECK(row_reports == 4);
   CHECK(html.find("href=\"%3Cb%3E%26/1_funny%2C%20loud/report.html\"") != std::string::npos);
