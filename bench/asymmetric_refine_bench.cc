@@ -13,7 +13,7 @@
 // with it. The cascade starts from the pretrained dlib tracker's landmarks on each training
 // image (and --jitter more starts per image near them).
 // Measured: held-out faces68 NME of dlib and of dlib + refinement (each photo as a still); and
-// on 2-D phantoms (the default script) of Grace Hopper and of --phantoms held-out photos
+// on 2-D phantoms (the default script) of Grace Hopper and of --phantoms (default 5) of the six phantom photos kept out of training
 // (their annotations as the neutral face), Pearson and least-squares slope of procrustes_asym
 // (image plane, all 68 points) on the injected asymmetry, for dlib, dlib + refinement and the
 // truth. The 2-D phantom's expressions are its own displacement model (phantom.h), not the 3-D
