@@ -43,6 +43,8 @@
 #include "framework/phantom.h"
 #include "framework/piecewise_affine.h"
 #include "framework/procrustes.h"
+#include "framework/shape_model.h"
+#include "framework/statistics.h"
 #include "measures/procrustes_asymmetry.h"
 
 namespace {
@@ -151,24 +153,11 @@ std::vector<std::optional<Points>> DlibStills(const std::vector<cv::Mat>& images
   return out;
 }
 
-// Landmarks found on the mirrored image, taken back to the image: point i is the reflection of
-// point partner(i).
-Points MirrorBack(const Points& p, int width, const std::vector<int>& partner) {
-  Points out(p.rows(), 2);
-  for (Eigen::Index i = 0; i < p.rows(); ++i) out.row(i) << width - 1 - p(partner[static_cast<size_t>(i)], 0), p(partner[static_cast<size_t>(i)], 1);
-  return out;
-}
-
 struct Fit {
   double pearson = 0, slope = 0;
 };
 Fit PearsonSlope(const std::vector<double>& x, const std::vector<double>& y) {
-  const size_t n = x.size();
-  double mx = 0, my = 0;
-  for (size_t i = 0; i < n; ++i) mx += x[i] / n, my += y[i] / n;
-  double sxx = 0, syy = 0, sxy = 0;
-  for (size_t i = 0; i < n; ++i) sxx += (x[i] - mx) * (x[i] - mx), syy += (y[i] - my) * (y[i] - my), sxy += (x[i] - mx) * (y[i] - my);
-  return {sxy / std::sqrt(sxx * syy), sxy / sxx};
+  return {hemiface::PearsonCorrelation(x, y), hemiface::LeastSquaresSlope(x, y)};
 }
 
 int Run(int argc, char** argv) {
@@ -282,15 +271,8 @@ int Run(int argc, char** argv) {
   ro.canvas_scale = o.canvas_scale;
   ro.cell = o.cell;
   ro.local = o.local;
-  // The mean shape: the training shapes aligned (generalised Procrustes, a few rounds).
-  Points mean = hemiface::Centred(shapes[0]);
-  mean /= hemiface::RmsSize(mean);
-  for (int round = 0; round < 3; ++round) {
-    Points sum = Points::Zero(mean.rows(), 2);
-    for (const Points& s : shapes) sum += hemiface::AlignProcrustes(s, mean, Eigen::VectorXd(), hemiface::SimilarityOptions()).aligned;
-    mean = hemiface::Centred(sum);
-    mean /= hemiface::RmsSize(mean);
-  }
+  // The mean shape (centred, unit RMS size, upright), as the ASM's shape model has it.
+  const Points mean = hemiface::GeneralisedProcrustes(shapes).mean;
   t0 = Clock::now();
   const hemiface::RegressionSearch refine = hemiface::RegressionSearch::TrainFromStarts(
       images, shapes, starts, mean, ro, [](const std::string& line) { std::printf("  %s\n", line.c_str()); std::fflush(stdout); });
@@ -325,7 +307,6 @@ int Run(int argc, char** argv) {
     std::vector<cv::Mat> flipped_images(test_images.size());
     for (size_t i = 0; i < test_images.size(); ++i) cv::flip(test_images[i], flipped_images[i], 1);
     const std::vector<std::optional<Points>> dlib_flipped = DlibStills(flipped_images);
-    const std::vector<int> partner = scheme.MirrorPartners();
     std::vector<double> before_m, after_m;
     // Near-frontal photos (the annotations' nose tip within 0.05 IOD of the outer eye corners'
     // midpoint, along the eye line): asymmetry of annotators, dlib, refined, both mirror-averaged.
@@ -341,9 +322,9 @@ int Run(int argc, char** argv) {
       after.push_back(hemiface::bench::Nme(r, held_out[i]->shape));
       if (dlib_flipped[i]) {
         const int w = test_images[i].cols;
-        const Points back = MirrorBack(*dlib_flipped[i], w, partner);
+        const Points back = hemiface::MirroredLandmarks(*dlib_flipped[i], w, scheme);
         before_m.push_back(hemiface::bench::Nme((*dlib_test[i] + back) / 2, held_out[i]->shape));
-        const Points refined_m = (r + MirrorBack(refined_of(flipped_images[i], *dlib_flipped[i]), w, partner)) / 2;
+        const Points refined_m = (r + hemiface::MirroredLandmarks(refined_of(flipped_images[i], *dlib_flipped[i]), w, scheme)) / 2;
         after_m.push_back(hemiface::bench::Nme(refined_m, held_out[i]->shape));
         const Points& a = held_out[i]->shape;
         const Eigen::RowVector2d eye = a.row(45) - a.row(36), mid = (a.row(45) + a.row(36)) / 2;
@@ -396,7 +377,6 @@ int Run(int argc, char** argv) {
     const hemiface::PhantomRenderer renderer(src.first, src.second);
     const auto tracker = hemiface::CreateDlibTracker(hemiface::DlibTrackerOptions());
     const auto mirror_tracker = hemiface::CreateDlibTracker(hemiface::DlibTrackerOptions());
-    const std::vector<int> partner = scheme.MirrorPartners();
     std::vector<double> dlib_mirror_asym, refined_mirror_asym;
     const auto measure = hemiface::CreateProcrustesAsymmetry(hemiface::ProcrustesAsymmetryOptions(), scheme);
     const std::vector<std::string> names = measure->ColumnNames();
@@ -425,9 +405,9 @@ int Run(int argc, char** argv) {
       const hemiface::TrackResult rm = mirror_tracker->Track(flipped);
       if (!r.success || !rm.success) continue;
       const int w = frame.image.cols;
-      dlib_mirror_asym.push_back(asym(frame, (r.landmarks.points + MirrorBack(rm.landmarks.points, w, partner)) / 2));
+      dlib_mirror_asym.push_back(asym(frame, (r.landmarks.points + hemiface::MirroredLandmarks(rm.landmarks.points, w, scheme)) / 2));
       refined_mirror_asym.push_back(asym(frame, (refined_of(frame.image, r.landmarks.points) +
-                                                 MirrorBack(refined_of(flipped.image, rm.landmarks.points), w, partner)) / 2));
+                                                 hemiface::MirroredLandmarks(refined_of(flipped.image, rm.landmarks.points), w, scheme)) / 2));
       injected.push_back(renderer.InjectedAsymmetry(state));
       dlib_asym.push_back(asym(frame, r.landmarks.points));
       const Points refined = refined_of(frame.image, r.landmarks.points);
