@@ -13,6 +13,7 @@ hemiface_add_library(
     common/face_detector.cc
     common/model_tracking.cc
     common/track_checks.cc
+    dlib/dlib_cascade_training.cc
     dlib/dlib_trainer.cc
     dlib/dlib_tracker.cc
     dlib/flat_shape_predictor.cc
@@ -22,3 +23,8 @@ hemiface_add_library(
   PRIVATE_LINK
     dlib::dlib
 )
+
+if(HEMIFACE_SANITIZE)
+  # dlib's trainer unchecked and at full speed in the checking build (dlib_cascade_training.h).
+  set_source_files_properties(dlib/dlib_cascade_training.cc PROPERTIES COMPILE_OPTIONS "-fno-sanitize=address,undefined;-O3")
+endif()

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# The whole test suite built with AddressSanitizer and UndefinedBehaviorSanitizer (asserts
-# on, -O3) into build-asan/. Any sanitizer report fails the test that triggered it: ASan and
-# UBSan stop the process at the first finding with a nonzero exit code, in the tests and in
+# The test suite built with AddressSanitizer and UndefinedBehaviorSanitizer (asserts on,
+# -O1) into build-asan/, all but the tests on ../shared/data (label shared-data). Any
+# sanitizer report fails the test that triggered it: ASan and UBSan stop the process at the first finding with a nonzero exit code, in the tests and in
 # every hemiface process they start. Run by CI after scripts/test.sh.
 # usage: scripts/test-sanitizers.sh   (env BUILD_DIR, default: build-asan)
 set -euo pipefail
@@ -19,4 +19,6 @@ export ASAN_OPTIONS=halt_on_error=1:abort_on_error=0:detect_leaks=1:strict_strin
 export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
 cd "$build"
 # Sanitized code runs several times slower: a longer per-test limit than CTest's default.
-ctest --output-on-failure -j2 --timeout 3000
+# The shared-data tests are scripts/test.sh's only: they run the code the other tests run,
+# on 24,000 real frames, which under the sanitizers took 13 minutes of CI's 60 (2026-12-17).
+ctest --output-on-failure -j2 --timeout 3000 -LE shared-data

@@ -1,12 +1,13 @@
 #include "backends/dlib/dlib_trainer.h"
 
-#include <dlib/image_processing.h>
-#include <dlib/opencv/cv_image.h>
 #include <dlib/image_transforms/assign_image.h>
+#include <dlib/opencv/cv_image.h>
+#include <dlib/rand.h>
 
 #include <cmath>
 #include <fstream>
 
+#include "backends/dlib/dlib_cascade_training.h"
 #include "backends/dlib/flat_shape_predictor.h"
 #include "framework/errors.h"
 
@@ -76,21 +77,7 @@ DlibTrainingSummary TrainDlibShapePredictor(const std::vector<cv::Mat>& images, 
   }
   summary.images = static_cast<int>(images.size());
 
-  dlib::shape_predictor_trainer trainer;
-  trainer.set_cascade_depth(options.cascade_depth);
-  trainer.set_num_trees_per_cascade_level(options.trees_per_level);
-  trainer.set_tree_depth(options.tree_depth);
-  trainer.set_oversampling_amount(options.oversampling);
-  trainer.set_nu(options.nu);
-  trainer.set_feature_pool_size(options.feature_pool_size);
-  trainer.set_num_threads(options.threads);
-  trainer.set_random_seed(std::to_string(options.seed));
-  const dlib::shape_predictor predictor = trainer.train(dlib_images, samples);
-  try {
-    dlib::serialize(path) << predictor;
-  } catch (const std::exception& e) {
-    throw Error(ErrorKind::kOutput, "cannot write model '" + path + "': " + e.what());
-  }
+  TrainAndWriteDlibCascade(dlib_images, samples, options, path);
   // Read back as the tracker reads it: proves the file whole and gives sub-pixel landmarks.
   FlatShapePredictor written;
   std::ifstream in(path, std::ios::binary);
