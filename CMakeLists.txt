@@ -22,14 +22,14 @@ option(HEMIFACE_BUILD_MAN "Generate the man page hemiface.1 from the CLI's --hel
 if(HEMIFACE_SANITIZE)
   # Asserts stay on in the checking build: Eigen's size checks catch a mismatched
   # expression that Release silently computes (one did in the AAM's training).
-  # The checking build was most of CI's time (2026-12-17: 74 of its 60 minutes). -O1, as
-  # ASan's documentation advises: half the compile time of -O3 (head_pose_fitter.cc 39 s
-  # against 66 s) and as fast a `measure` under the sanitizers. UBSan without its `null` and
-  # `alignment` checks, which instrument every member access and more than doubled each file's
-  # compile time (54 s against 28 s): a null dereference still stops the process as ASan's
-  # SEGV report, and Eigen's own assertion on unaligned arrays is on (-UNDEBUG). GCC's
-  # maybe-uninitialized warnings are false alarms under the sanitizers (in Eigen and
-  # libstdc++ headers here).
+  # The checking build was most of CI's time (2026-12-17: 74 minutes, the limit 60;
+  # docs/development.md). -O1, as ASan's documentation advises: about half the compile time
+  # of -O3 (head_pose.cc 39 s against 66 s) and as fast a `measure` under the sanitizers.
+  # UBSan without its `null` and `alignment` checks, which instrument every member access and
+  # more than doubled each file's compile time (head_pose_fitter.cc 54 s against 28 s): a null
+  # dereference still stops the process as ASan's SEGV report, and Eigen's own assertion on
+  # unaligned arrays is on (-UNDEBUG). GCC's maybe-uninitialized warnings are false alarms
+  # under the sanitizers (in Eigen and libstdc++ headers here).
   add_compile_options(-fsanitize=address,undefined -fno-sanitize=null,alignment -fno-omit-frame-pointer -UNDEBUG -O1
                       -Wno-maybe-uninitialized)
   add_link_options(-fsanitize=address,undefined)

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The test suite built with AddressSanitizer and UndefinedBehaviorSanitizer (asserts on,
 # -O1) into build-asan/, all but the tests on ../shared/data (label shared-data). Any
-# sanitizer report fails the test that triggered it: ASan and UBSan stop the process at the first finding with a nonzero exit code, in the tests and in
-# every hemiface process they start. Run by CI after scripts/test.sh.
+# sanitizer report fails the test that triggered it: ASan and UBSan stop the process at the
+# first finding with a nonzero exit code, in the tests and in every hemiface process they
+# start. Run by CI after scripts/test.sh.
 # usage: scripts/test-sanitizers.sh   (env BUILD_DIR, default: build-asan)
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
