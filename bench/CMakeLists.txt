@@ -12,7 +12,7 @@ hemiface_add_executable(
 
 hemiface_add_executable(
   NAME hemiface_shape_predictor_bench
-  SRCS shape_predictor_bench.cc
+  SRCS faces68_split.cc shape_predictor_bench.cc
   LINK hemiface_backends dlib::dlib
 )
 

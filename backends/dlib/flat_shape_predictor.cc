@@ -301,14 +301,16 @@ Points FlatShapePredictor::Predict(const dlib::cv_image<dlib::bgr_pixel>& image,
     leaves.resize(trees);
     for (size_t t = 0; t < trees; ++t) {
       // Walk the full binary tree as dlib does: left child 2i+1 when the pixel difference
-      // exceeds the threshold, right child 2i+2 otherwise.
+      // exceeds the threshold, right child 2i+2 otherwise. Written without a branch: which
+      // way a split goes is a coin toss to the processor, and its mispredicted branches took
+      // about a third of the predictor's time (the same leaves either way).
       const size_t first = cascade.tree_split_offset[t];
       const size_t splits = cascade.tree_split_offset[t + 1] - first;
       size_t i = 0;
       while (i < splits) {
         const size_t s = first + i;
-        i = features[cascade.split_first[s]] - features[cascade.split_second[s]] > cascade.split_threshold[s] ? 2 * i + 1
-                                                                                                              : 2 * i + 2;
+        const bool left = features[cascade.split_first[s]] - features[cascade.split_second[s]] > cascade.split_threshold[s];
+        i = 2 * i + 2 - static_cast<size_t>(left);
       }
       leaves[t] = cascade.leaves + cascade.tree_leaf_offset[t] + (i - splits) * coordinates;
     }
