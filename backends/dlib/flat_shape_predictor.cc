@@ -303,7 +303,7 @@ Points FlatShapePredictor::Predict(const dlib::cv_image<dlib::bgr_pixel>& image,
       // Walk the full binary tree as dlib does: left child 2i+1 when the pixel difference
       // exceeds the threshold, right child 2i+2 otherwise. Written without a branch: which
       // way a split goes is a coin toss to the processor, and its mispredicted branches took
-      // about a third of the predictor's time (the same leaves either way).
+      // about a quarter of the predictor's time (the same leaves either way).
       const size_t first = cascade.tree_split_offset[t];
       const size_t splits = cascade.tree_split_offset[t + 1] - first;
       size_t i = 0;
