@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
-# The dlib tracker's box ensemble (--dlib-box-samples 1, 5, 7): landmark accuracy on the
+# The dlib tracker's box ensemble (--dlib-box-samples 1, 5, 7) and mirror averaging
+# (--dlib-mirror, with 1 and 7 boxes): landmark accuracy on the
 # annotated photos of ../shared/data/faces68/train (hemiface eval), and on
 # ../shared/data/videos/talking_face.mp4 the frame-to-frame steadiness of the landmarks and
 # of procrustes_asym, the asymmetry's mean and sd over the video, and measure's fps.
-# Prints numbers only; the "Box ensemble" table of docs/trackers.md comes from it.
+# Prints numbers only; the "Box ensemble" and "Mirror averaging" tables of docs/trackers.md
+# come from it.
 # usage: bench/box_ensemble.sh [OUT_DIR]
 # env:   BUILD_DIR      build folder with cli/hemiface (default: build in the project root)
 #        HEMIFACE_DATA  data folder (default: ../shared/data from the project root)
@@ -13,9 +15,12 @@ cli_bench_setup box_ensemble "${1:-}"
 
 faces=$data/faces68/train
 if [ -d "$faces" ]; then
-  for boxes in 1 5 7; do
-    echo "== faces68/train, $boxes box(es): $("$hemiface" eval --images "$faces" --dlib-box-samples "$boxes" --out "$out/eval$boxes" \
-      --overwrite | sed -n 2p)"
+  for variant in 1 5 7 1m 7m; do
+    boxes=${variant%m}
+    mirror=() label=""
+    [ "$variant" = "$boxes" ] || { mirror=(--dlib-mirror); label=", mirror-averaged"; }
+    echo "== faces68/train, $boxes box(es)$label: $("$hemiface" eval --images "$faces" --dlib-box-samples "$boxes" "${mirror[@]}" \
+      --out "$out/eval$variant" --overwrite | sed -n 2p)"
   done
 else
   echo "SKIPPED faces68: $faces is absent"
@@ -47,10 +52,13 @@ steadiness() {
 
 video=$data/videos/talking_face.mp4
 if [ -f "$video" ]; then
-  for boxes in 1 7; do
-    fps=$("$hemiface" measure "$video" --dlib-box-samples "$boxes" --pose-correction none --out "$out/talking_face$boxes" --overwrite --no-report --quiet |
-      sed -n 's/.*without a face), \([0-9.]*\) fps.*/\1/p')
-    echo "== talking_face.mp4, $boxes box(es): $(steadiness "$out/talking_face$boxes/frames.csv"); $fps fps"
+  for variant in 1 7 1m; do
+    boxes=${variant%m}
+    mirror=() label=""
+    [ "$variant" = "$boxes" ] || { mirror=(--dlib-mirror); label=", mirror-averaged"; }
+    fps=$("$hemiface" measure "$video" --dlib-box-samples "$boxes" "${mirror[@]}" --pose-correction none --out "$out/talking_face$variant" \
+      --overwrite --no-report --quiet | sed -n 's/.*without a face), \([0-9.]*\) fps.*/\1/p')
+    echo "== talking_face.mp4, $boxes box(es)$label: $(steadiness "$out/talking_face$variant/frames.csv"); $fps fps"
   done
 else
   echo "SKIPPED talking_face: $video is absent"

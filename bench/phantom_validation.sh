@@ -2,7 +2,8 @@
 # The dlib tracker against phantoms with known asymmetry (issue 3's validation, beyond the
 # one phantom of the test suite): the default script on the Grace Hopper photo and on
 # near-frontal, closed-mouth photos of ../shared/data/faces68 (warped from their annotated
-# landmarks), each measured with the pretrained model at 1 and 7 boxes, and with a
+# landmarks), each measured with the pretrained model at 1 and 7 boxes and mirror-averaged
+# (--dlib-mirror, 1 box), and with a
 # person-specific model ("personal"): `hemiface train --tracker dlib` on 20 evenly spaced
 # frames of that phantom annotated with their true landmarks (the report's protocol, ~20
 # hand-annotated frames of the subject). Prints, per phantom and tracker, the Pearson
@@ -67,6 +68,8 @@ row() {
     measured "$dir" "dlib$boxes" --dlib-box-samples "$boxes" || true
     print_row "$name" "dlib $boxes box" "$dir" "dlib$boxes"
   done
+  measured "$dir" dlib1_mirror --dlib-mirror || true
+  print_row "$name" "dlib 1, mirror" "$dir" dlib1_mirror
   personal "$dir" personal20 20
   print_row "$name" "personal, 20" "$dir" personal20
 }

@@ -66,7 +66,8 @@ po::options_description TrackerAndMeasureOptions(MeasureSettings* s, bool model_
   po::options_description dlib("Tracker dlib");
   dlib.add_options()
       ("detect-every-frame", po::bool_switch(&d.detect_every_frame), "detect on every frame instead of tracking")
-      ("dlib-box-samples", po::value(&d.box_samples)->default_value(d.box_samples), "boxes the predictor runs from, landmarks averaged: 1, 5 (box shifted 2% each way) or 7 (also scaled)");
+      ("dlib-box-samples", po::value(&d.box_samples)->default_value(d.box_samples), "boxes the predictor runs from, landmarks averaged: 1, 5 (box shifted 2% each way) or 7 (also scaled)")
+      ("dlib-mirror", po::bool_switch(&d.mirror), "also predict on the mirrored frame and average (mirror-equivariant; twice the predictor's cost)");
   AamTrackerOptions& a = s->tracker_config.aam;
   po::options_description aam("Tracker aam");
   aam.add_options()
@@ -171,7 +172,7 @@ void CheckOwnedOptions(const po::variables_map& vm, const std::string& kind,
 void CheckOptionConflicts(const po::variables_map& vm, const std::vector<std::string>& trackers,
                           const std::vector<std::string>& measures) {
   CheckOwnedOptions(vm, "tracker",
-                    {{"dlib", {"model", "face", "verify-interval", "detect-upsample", "detect-threshold", "detect-every-frame", "dlib-box-samples"}},
+                    {{"dlib", {"model", "face", "verify-interval", "detect-upsample", "detect-threshold", "detect-every-frame", "dlib-box-samples", "dlib-mirror"}},
                      {"aam", {"model", "face", "verify-interval", "detect-upsample", "detect-threshold", "aam-fitter",
                               "aam-max-residual", "aam-iterations", "init"}},
                      {"asm", {"model", "face", "verify-interval", "detect-upsample", "detect-threshold", "asm-max-distance",

@@ -15,6 +15,7 @@
 #include "backends/common/face_detector.h"
 #include "backends/common/track_checks.h"
 #include "backends/dlib/flat_shape_predictor.h"
+#include "framework/asymmetric_augment.h"
 #include "framework/errors.h"
 #include "framework/model_cache.h"
 #include "framework/procrustes.h"
@@ -108,6 +109,7 @@ class DlibTrackerImpl final : public Tracker {
     const LoadedModel loaded = LoadModel(options.model_path);
     predictor_ = loaded.predictor;
     model_sha256_ = loaded.sha256;
+    if (options_.mirror) box_relation_.dx = 0;
   }
 
   TrackResult Track(const Frame& frame) override {
@@ -117,12 +119,15 @@ class DlibTrackerImpl final : public Tracker {
       result.message = "no image to track";
       return result;
     }
-    dlib::cv_image<dlib::bgr_pixel> image(frame.image);
+    if (options_.mirror) cv::flip(frame.image, mirrored_, 1);  // its own buffer: never the frame's
+    const Views image{dlib::cv_image<dlib::bgr_pixel>(frame.image),
+                      options_.mirror ? dlib::cv_image<dlib::bgr_pixel>(mirrored_) : dlib::cv_image<dlib::bgr_pixel>(),
+                      frame.image.cols};
     std::string lost;
     if (tracking_ && !frame.starts_sequence && !options_.detect_every_frame) {
-      Points points = Predict(image, kDetectorBox.Apply(previous_));
+      Points points = Predict(image, box_relation_.Apply(previous_));
       lost = ImplausibleTrack(points, previous_, frame.image.size());
-      if (lost.empty()) lost = confirmation_.Check(frame.image, points, kDetectorBox.Apply(points), &detector_, &score_);
+      if (lost.empty()) lost = confirmation_.Check(frame.image, points, box_relation_.Apply(points), &detector_, &score_);
       if (lost.empty()) return Succeed(std::move(points));
     }
     tracking_ = false;
@@ -135,10 +140,10 @@ class DlibTrackerImpl final : public Tracker {
     // Refine through the landmark-derived box until it settles, so a detected frame agrees
     // with the tracked frames that follow it (one pass can leave the mouth ~9 px wider).
     Points points = Predict(image, detection);
-    FaceBox box = kDetectorBox.Apply(points);
+    FaceBox box = box_relation_.Apply(points);
     for (int pass = 0; pass < kMaxRefinements; ++pass) {
       points = Predict(image, box);
-      const FaceBox next = kDetectorBox.Apply(points);
+      const FaceBox next = box_relation_.Apply(points);
       const bool settled = std::hypot(next.cx - box.cx, next.cy - box.cy) < 0.5 && std::abs(next.side - box.side) < 0.5;
       box = next;
       if (settled) break;
@@ -160,6 +165,7 @@ class DlibTrackerImpl final : public Tracker {
             {"detect_every_frame", options_.detect_every_frame},
             {"box_samples", options_.box_samples},
             {"box_shift", DlibTrackerOptions::kBoxShift},
+            {"mirror", options_.mirror},
             {"dlib_version", std::to_string(DLIB_MAJOR_VERSION) + "." + std::to_string(DLIB_MINOR_VERSION)},
             {"confidence", "1/(1+exp(-s)), s = HOG score of the latest detection confirming the face"},
             {"run_counts",
@@ -181,19 +187,32 @@ class DlibTrackerImpl final : public Tracker {
     return result;
   }
 
-  // The mean of the predictions from the box ensemble about `box`.
-  Points Predict(const dlib::cv_image<dlib::bgr_pixel>& image, const FaceBox& box) const {
+  // The frame and, with options_.mirror, the frame mirrored left to right.
+  struct Views {
+    dlib::cv_image<dlib::bgr_pixel> image, mirrored;
+    int width;
+  };
+
+  // The mean of the predictions from the box ensemble about `box`; with options_.mirror, also
+  // from each box mirrored on the mirrored frame, the points taken back with their partners.
+  Points Predict(const Views& views, const FaceBox& box) const {
     // (dx, dy, scale) in units of the box side, in symmetric pairs after the box itself.
     static constexpr double kShift = DlibTrackerOptions::kBoxShift;
     static constexpr double kOffsets[7][3] = {{0, 0, 0},       {kShift, 0, 0}, {-kShift, 0, 0}, {0, kShift, 0},
                                               {0, -kShift, 0}, {0, 0, kShift}, {0, 0, -kShift}};
-    Points sum = predictor_->Predict(image, ToDlibRectangle(box));
-    for (int k = 1; k < options_.box_samples; ++k) {
+    Points sum = Points::Zero(kNumPoints, 2), mirrored_sum = Points::Zero(kNumPoints, 2);
+    for (int k = 0; k < options_.box_samples; ++k) {
       const FaceBox shifted{box.cx + kOffsets[k][0] * box.side, box.cy + kOffsets[k][1] * box.side,
                             box.side * (1 + kOffsets[k][2]), box.score};
-      sum += predictor_->Predict(image, ToDlibRectangle(shifted));
+      sum += predictor_->Predict(views.image, ToDlibRectangle(shifted));
+      if (!options_.mirror) continue;
+      // The mirror of a box centred at x is centred at width - 1 - x (pixel centres at whole
+      // numbers, as MirroredLandmarks reflects them).
+      const FaceBox reflected{views.width - 1 - shifted.cx, shifted.cy, shifted.side, shifted.score};
+      mirrored_sum += predictor_->Predict(views.mirrored, ToDlibRectangle(reflected));
     }
-    return sum / options_.box_samples;
+    if (!options_.mirror) return sum / options_.box_samples;
+    return (sum / options_.box_samples + MirroredLandmarks(mirrored_sum / options_.box_samples, views.width, scheme_)) / 2;
   }
 
   DlibTrackerOptions options_;
@@ -207,6 +226,12 @@ class DlibTrackerImpl final : public Tracker {
   double score_ = 0;
   FaceConfirmation confirmation_;
   int64_t full_detections_ = 0;
+  cv::Mat mirrored_;  // the mirrored frame (options_.mirror)
+  // kDetectorBox; with options_.mirror its mirror average (dx = 0), so that the box of a
+  // mirrored face is the mirrored box and the tracker stays mirror-equivariant frame to frame
+  // (dlib's -0.008 of the face's size puts it ~1 px off, which moves the predictor's points
+  // by about as much).
+  FaceBoxRelation box_relation_ = kDetectorBox;
 };
 
 }  // namespace

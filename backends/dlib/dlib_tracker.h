@@ -18,7 +18,8 @@
 //     size change <= 30% and centroid jump <= 1 face size from the previous frame). On loss
 //     the same frame is re-detected on the whole image; if no face is found the frame is
 //     reported success = 0.
-//   * Every prediction is the mean of `box_samples` predictions from boxes about the box.
+//   * Every prediction is the mean of `box_samples` predictions from boxes about the box,
+//     and with `mirror` of those on the mirrored frame too.
 //   * confidence = 1 / (1 + exp(-s)), s = HOG score of the latest detection that confirmed
 //     this face (0.5 at the detector's threshold).
 
@@ -51,6 +52,11 @@ struct DlibTrackerOptions {
   // cost (docs/trackers.md, "Box ensemble").
   int box_samples = 1;
   static constexpr double kBoxShift = 0.02;
+  // Also predict on the mirrored frame, from the mirrored box, take those points back with
+  // their partners (framework MirroredLandmarks) and average the two. The tracker becomes
+  // mirror-equivariant: it cannot add an asymmetry of its own that favours one side of the
+  // image. Twice the predictor's cost (docs/trackers.md, "Mirror averaging").
+  bool mirror = false;
 
   bool Check(std::string* error) const;
 };

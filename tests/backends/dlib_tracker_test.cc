@@ -7,6 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "framework/asymmetric_augment.h"
 #include "framework/errors.h"
 #include "framework/procrustes.h"
 #include "tests/support/test_support.h"
@@ -187,6 +188,51 @@ TEST_CASE("the box ensemble: close to the single box's landmarks, and steadier a
   const double jitter_seven = JitterOnSubpixelShifts(*ensemble);
   MESSAGE("landmark jitter on sub-pixel shifts: single box " << jitter_one << " px, 7 boxes " << jitter_seven << " px");
   CHECK(jitter_seven < jitter_one);
+}
+
+namespace {
+
+// How far the landmarks of the mirrored photo are from the photo's landmarks mirrored (RMS,
+// px): 0 for a mirror-equivariant tracker given mirrored boxes. Each photo is tracked as a
+// still and then as a second frame, from its own landmarks, the second frame's points taken.
+double MirrorDisagreement(Tracker& tracker, const cv::Mat& photo, const cv::Mat& flipped) {
+  auto track_twice = [&](const cv::Mat& image) {
+    REQUIRE(tracker.Track(Still(image)).success);
+    Frame again;
+    again.image = image;
+    again.index = 1;
+    const TrackResult r = tracker.Track(again);
+    REQUIRE(r.success);
+    return r.landmarks.points;
+  };
+  const Points p = track_twice(photo), q = track_twice(flipped);
+  return std::sqrt((q - MirroredLandmarks(p, photo.cols, LandmarkScheme::IBug68())).rowwise().squaredNorm().mean());
+}
+
+}  // namespace
+
+TEST_CASE("mirror averaging: the mirrored photo gives nearly the mirrored landmarks, and the single predictor does not") {
+  DlibTrackerOptions options;
+  options.mirror = true;
+  auto averaged = CreateDlibTracker(options);
+  CHECK(averaged->Describe()["mirror"] == true);
+  CHECK(SharedTracker().Describe()["mirror"] == false);
+  const cv::Mat photo = cv::imread(testing::GraceHopperPhoto());
+  cv::Mat flipped;
+  cv::flip(photo, flipped, 1);
+  const double plain = MirrorDisagreement(SharedTracker(), photo, flipped);
+  const double mirror = MirrorDisagreement(*averaged, photo, flipped);
+  MESSAGE("mirrored photo against mirrored landmarks: single predictor " << plain << " px RMS, mirror-averaged " << mirror);
+  CHECK(mirror < 0.5 * plain);
+  // Still the photo's face: the average is near the single predictor's landmarks.
+  const TrackResult one = SharedTracker().Track(Still(photo));
+  const TrackResult both = averaged->Track(Still(photo));
+  REQUIRE(both.success);
+  const double apart = std::sqrt((one.landmarks.points - both.landmarks.points).rowwise().squaredNorm().mean());
+  MESSAGE("mirror-averaged and single-predictor landmarks of the photo: " << apart << " px RMS apart");
+  // Measured 4.1 against a disagreement of 5.5: the average lies between the predictor's two
+  // readings (a point taken back to the wrong partner would be tens of pixels off).
+  CHECK(apart < plain);
 }
 
 TEST_CASE("the face leaves and comes back: frames without it are success = 0 at once") {

@@ -47,6 +47,8 @@ TEST_CASE("unknown tracker, measure, option and command list the valid choices")
   ExpectError("measure " + Demo() + " --dlib-box-samples 3 --out '" + out + "'", kUsage, "dlib: box_samples must be 1, 5 or 7, got 3");
   ExpectError("measure " + Demo() + " --tracker replay --landmarks x.csv --dlib-box-samples 5 --out '" + out + "'", kUsage,
               "--dlib-box-samples applies to tracker 'dlib', not 'replay'");
+  ExpectError("measure " + Demo() + " --tracker replay --landmarks x.csv --dlib-mirror --out '" + out + "'", kUsage,
+              "--dlib-mirror applies to tracker 'dlib', not 'replay'");
   ExpectError("measure " + Demo() + " --face biggest --out '" + out + "'", kUsage, "face must be one of");
   ExpectError("measure " + Demo() + " --procrustes-regions mouht --out '" + out + "'", kUsage, "unknown region 'mouht'");
   ExpectError("measure " + Demo() + " --procrustes-weight mouth --out '" + out + "'", kUsage, "expected REGION=NUMBER");
