@@ -13,12 +13,18 @@ set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/cli_bench.sh"
 cli_bench_setup box_ensemble "${1:-}"
 
+# parse_variant VARIANT: a box count, with "m" after it mirror-averaged (1m: 1 box and
+# --dlib-mirror); sets boxes, mirror (the extra arguments) and label.
+parse_variant() {
+  boxes=${1%m}
+  mirror=() label=""
+  [ "$1" = "$boxes" ] || { mirror=(--dlib-mirror); label=", mirror-averaged"; }
+}
+
 faces=$data/faces68/train
 if [ -d "$faces" ]; then
   for variant in 1 5 7 1m 7m; do
-    boxes=${variant%m}
-    mirror=() label=""
-    [ "$variant" = "$boxes" ] || { mirror=(--dlib-mirror); label=", mirror-averaged"; }
+    parse_variant "$variant"
     echo "== faces68/train, $boxes box(es)$label: $("$hemiface" eval --images "$faces" --dlib-box-samples "$boxes" "${mirror[@]}" \
       --out "$out/eval$variant" --overwrite | sed -n 2p)"
   done
@@ -53,9 +59,7 @@ steadiness() {
 video=$data/videos/talking_face.mp4
 if [ -f "$video" ]; then
   for variant in 1 7 1m; do
-    boxes=${variant%m}
-    mirror=() label=""
-    [ "$variant" = "$boxes" ] || { mirror=(--dlib-mirror); label=", mirror-averaged"; }
+    parse_variant "$variant"
     fps=$("$hemiface" measure "$video" --dlib-box-samples "$boxes" "${mirror[@]}" --pose-correction none --out "$out/talking_face$variant" \
       --overwrite --no-report --quiet | sed -n 's/.*without a face), \([0-9.]*\) fps.*/\1/p')
     echo "== talking_face.mp4, $boxes box(es)$label: $(steadiness "$out/talking_face$variant/frames.csv"); $fps fps"

@@ -120,12 +120,12 @@ class DlibTrackerImpl final : public Tracker {
       return result;
     }
     if (options_.mirror) cv::flip(frame.image, mirrored_, 1);  // its own buffer: never the frame's
-    const Views image{dlib::cv_image<dlib::bgr_pixel>(frame.image),
+    const Views views{dlib::cv_image<dlib::bgr_pixel>(frame.image),
                       options_.mirror ? dlib::cv_image<dlib::bgr_pixel>(mirrored_) : dlib::cv_image<dlib::bgr_pixel>(),
                       frame.image.cols};
     std::string lost;
     if (tracking_ && !frame.starts_sequence && !options_.detect_every_frame) {
-      Points points = Predict(image, box_relation_.Apply(previous_));
+      Points points = Predict(views, box_relation_.Apply(previous_));
       lost = ImplausibleTrack(points, previous_, frame.image.size());
       if (lost.empty()) lost = confirmation_.Check(frame.image, points, box_relation_.Apply(points), &detector_, &score_);
       if (lost.empty()) return Succeed(std::move(points));
@@ -139,10 +139,10 @@ class DlibTrackerImpl final : public Tracker {
     }
     // Refine through the landmark-derived box until it settles, so a detected frame agrees
     // with the tracked frames that follow it (one pass can leave the mouth ~9 px wider).
-    Points points = Predict(image, detection);
+    Points points = Predict(views, detection);
     FaceBox box = box_relation_.Apply(points);
     for (int pass = 0; pass < kMaxRefinements; ++pass) {
-      points = Predict(image, box);
+      points = Predict(views, box);
       const FaceBox next = box_relation_.Apply(points);
       const bool settled = std::hypot(next.cx - box.cx, next.cy - box.cy) < 0.5 && std::abs(next.side - box.side) < 0.5;
       box = next;

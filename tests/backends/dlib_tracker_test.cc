@@ -230,7 +230,7 @@ TEST_CASE("mirror averaging: the mirrored photo gives nearly the mirrored landma
   REQUIRE(both.success);
   const double apart = std::sqrt((one.landmarks.points - both.landmarks.points).rowwise().squaredNorm().mean());
   MESSAGE("mirror-averaged and single-predictor landmarks of the photo: " << apart << " px RMS apart");
-  // Measured 4.1 against a disagreement of 5.5: the average lies between the predictor's two
+  // Measured 3.5 against a disagreement of 5.5: the average lies between the predictor's two
   // readings (a point taken back to the wrong partner would be tens of pixels off).
   CHECK(apart < plain);
 }
