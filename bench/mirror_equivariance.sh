@@ -7,7 +7,9 @@
 #   - procrustes_asym (pose-corrected), procrustes_asym_image, procrustes_asym_mouth: the
 #     mean, and the mean and RMS of (video - mirrored) frame by frame;
 #   - movement_laterality and pose_Ry: the mean and sd of (video + mirrored) / 2 (0 if the
-#     tracker favours neither side), and the share of frames > 0 in each (sum 1 if so).
+#     tracker favours neither side), and the share of frames > 0 in each (sum 1 if so);
+#   - on the video, issue 15's pose check: Pearson r of |pose_Ry| and procrustes_asym, and
+#     the mean procrustes_asym of the most-turned quarter of frames over the least-turned's.
 # Prints numbers only; the "Mirror averaging" table of docs/trackers.md comes from it.
 # usage: bench/mirror_equivariance.sh [OUT_DIR]       (about 2 minutes on 2 cores)
 # env:   BUILD_DIR, HEMIFACE_DATA (see bench/cli_bench.sh); VIDEO (default talking_face.mp4)
@@ -59,5 +61,14 @@ for column in ("movement_laterality", "pose_Ry"):
     up_b = sum(y > 0 for _, y in p) / len(p)
     print(f"  {column}: mean |video| {sum(abs(x) for x, _ in p) / len(p):.4f}; (video + mirrored) / 2: mean {mean:+.4f}, "
           f"sd {sd:.4f}; share > 0: video {up_a:.3f}, mirrored {up_b:.3f} (sum {up_a + up_b:.3f})")
+turn = [(abs(float(a[k]["pose_Ry"])), float(a[k]["procrustes_asym"])) for k in both
+        if a[k].get("pose_Ry", "") not in ("", "nan") and a[k].get("procrustes_asym", "") not in ("", "nan")]
+n = len(turn)
+mx, my = sum(x for x, _ in turn) / n, sum(y for _, y in turn) / n
+r = sum((x - mx) * (y - my) for x, y in turn) / math.sqrt(sum((x - mx) ** 2 for x, _ in turn) * sum((y - my) ** 2 for _, y in turn))
+by_turn = [y for _, y in sorted(turn)]
+quarter = n // 4
+ratio = (sum(by_turn[-quarter:]) / quarter) / (sum(by_turn[:quarter]) / quarter)
+print(f"  video: r(|pose_Ry|, procrustes_asym) {r:+.3f}; most- / least-turned quarter {ratio:.2f}")
 EOF
 done
