@@ -50,6 +50,8 @@ find_package(Threads REQUIRED)
 # definitions (OpenSSL, zlib, Brotli support) its class layout was built with.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+# FFmpeg's libraries, for the video reader of framework/ffmpeg_reader.h (OpenCV links them too).
+pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil libswscale)
 if(HEMIFACE_BUILD_PYTHON)
   # Debian's interpreter: the one python3-numpy and python3-pytest are installed for and whose
   # dist-packages the .deb installs into (a pyenv or venv python3 earlier in PATH is not).

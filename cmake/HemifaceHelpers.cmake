@@ -45,16 +45,17 @@ function(hemiface_add_executable)
   endif()
 endfunction()
 
-# hemiface_add_test(FOLDER folder UNIT unit LINK ... [LABELS ...] [ENV ...])
-# Builds tests/<folder>/<unit>_test.cc into its own executable; CTest name <folder>/<unit>.
+# hemiface_add_test(FOLDER folder UNIT unit LINK ... [LABELS ...] [ENV ...] [ARGS ...])
+# Builds tests/<folder>/<unit>_test.cc into its own executable; CTest name <folder>/<unit>,
+# run with ARGS (e.g. a doctest filter).
 # Exit code 77 means "skipped" (used when ../shared/data is absent; the test prints why).
 function(hemiface_add_test)
-  cmake_parse_arguments(ARG "" "FOLDER;UNIT" "LINK;LABELS;ENV;FIXTURES_REQUIRED;EXTRA_SRCS" ${ARGN})
+  cmake_parse_arguments(ARG "" "FOLDER;UNIT" "LINK;LABELS;ENV;FIXTURES_REQUIRED;EXTRA_SRCS;ARGS" ${ARGN})
   set(target test_${ARG_FOLDER}_${ARG_UNIT})
   add_executable(${target} ${ARG_UNIT}_test.cc ${ARG_EXTRA_SRCS} $<TARGET_OBJECTS:hemiface_doctest_main>)
   target_compile_options(${target} PRIVATE ${HEMIFACE_WARNINGS})
   target_link_libraries(${target} PRIVATE doctest::doctest hemiface_test_support ${ARG_LINK})
-  add_test(NAME ${ARG_FOLDER}/${ARG_UNIT} COMMAND ${target})
+  add_test(NAME ${ARG_FOLDER}/${ARG_UNIT} COMMAND ${target} ${ARG_ARGS})
   set_tests_properties(${ARG_FOLDER}/${ARG_UNIT} PROPERTIES SKIP_RETURN_CODE 77)
   if(ARG_LABELS)
     set_tests_properties(${ARG_FOLDER}/${ARG_UNIT} PROPERTIES LABELS "${ARG_LABELS}")

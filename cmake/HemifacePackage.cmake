@@ -5,7 +5,7 @@
 # Python module and an outside program each carry the code they use, so nothing depends on a
 # shared library's ABI staying put between 0.x versions, a prefix needs no rpath or ldconfig,
 # and dlib's templates stay compiled at -O3 in our own objects. Their private dependencies
-# (dlib, OpenSSL, Boost.Program_options) are link-only in the exported targets, and
+# (dlib, OpenSSL, FFmpeg's libraries, Boost.Program_options) are link-only in the exported targets, and
 # hemifaceConfig.cmake finds them.
 
 include(CMakePackageConfigHelpers)
@@ -65,5 +65,6 @@ set(CPACK_DEBIAN_PACKAGE_DEPENDS "${hemiface_depends}")
 # packages: building against the CMake package (find_dependency).
 set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "gnuplot-nox, python3-pandas, python-matplotlib-data")
 set(CPACK_DEBIAN_PACKAGE_SUGGESTS "cmake, g++, libeigen3-dev, libopencv-dev, libopencv-contrib-dev, libdlib-dev, \
-libboost-program-options-dev, nlohmann-json3-dev, libssl-dev")
+libboost-program-options-dev, nlohmann-json3-dev, libssl-dev, pkg-config, libavformat-dev, libavcodec-dev, \
+libswscale-dev")
 include(CPack)

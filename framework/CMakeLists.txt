@@ -20,6 +20,7 @@ hemiface_add_library(
     distributions.cc
     face_mesh_3d.cc
     face_model_3d.cc
+    ffmpeg_reader.cc
     file_hash.cc
     model_cache.cc
     frames_csv.cc
@@ -50,4 +51,5 @@ hemiface_add_library(
     Threads::Threads
   PRIVATE_LINK
     OpenSSL::Crypto
+    PkgConfig::LIBAV
 )

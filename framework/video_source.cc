@@ -6,11 +6,11 @@
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
-#include <opencv2/videoio.hpp>
 #include <thread>
 
 #include "framework/bounded_queue.h"
 #include "framework/errors.h"
+#include "framework/ffmpeg_reader.h"
 
 namespace hemiface {
 namespace fs = std::filesystem;
@@ -46,26 +46,27 @@ bool Mp4WithoutIndex(const std::string& path) {
   return is_mp4;
 }
 
+// A video file, decoded on the calling thread by FFmpeg (framework/ffmpeg_reader.h: the
+// frames of OpenCV's FFmpeg reader, without its decoding threads).
 class VideoFileSource final : public VideoSource {
  public:
-  explicit VideoFileSource(const std::string& path) {
+  explicit VideoFileSource(const std::string& path) : reader_(FfmpegReader::Open(path)) {
     info_.path = path;
     info_.kind = "video";
-    // Only FFmpeg: other OpenCV backends would read printf patterns or single images.
-    if (!capture_.open(path, cv::CAP_FFMPEG) || !capture_.isOpened()) {
+    if (!reader_) {
       if (Mp4WithoutIndex(path))
         throw Error(ErrorKind::kInput, "cannot decode '" + path +
                                            "': an MP4 without its index (moov box), as a file cut short or still being "
                                            "written is; no frame can be read");
       throw Error(ErrorKind::kInput, "cannot decode '" + path + "' as a video");
     }
-    info_.fps = capture_.get(cv::CAP_PROP_FPS);
+    info_.fps = reader_->fps();
     if (!(info_.fps > 0 && info_.fps < 1000)) info_.fps = 25.0;
-    const double count = capture_.get(cv::CAP_PROP_FRAME_COUNT);
-    info_.expected_frames = count > 0 ? static_cast<int64_t>(count) : -1;
-    info_.width = static_cast<int>(capture_.get(cv::CAP_PROP_FRAME_WIDTH));
-    info_.height = static_cast<int>(capture_.get(cv::CAP_PROP_FRAME_HEIGHT));
-    if (!capture_.read(first_) || first_.empty())
+    const int64_t count = reader_->frame_count();
+    info_.expected_frames = count > 0 ? count : -1;
+    info_.width = reader_->width();
+    info_.height = reader_->height();
+    if (!reader_->Read(&first_) || first_.empty())
       throw Error(ErrorKind::kInput, "'" + path + "' holds no decodable video frame");
   }
 
@@ -74,7 +75,7 @@ class VideoFileSource final : public VideoSource {
     if (!first_.empty()) {
       image = first_;
       first_.release();
-    } else if (!capture_.read(image) || image.empty()) {
+    } else if (!reader_->Read(&image) || image.empty()) {
       return false;
     }
     frame->index = next_index_++;
@@ -90,7 +91,7 @@ class VideoFileSource final : public VideoSource {
   bool Skip() override {
     if (!first_.empty()) {
       first_.release();
-    } else if (!capture_.grab()) {
+    } else if (!reader_->Grab()) {
       return false;
     }
     ++next_index_;
@@ -100,7 +101,7 @@ class VideoFileSource final : public VideoSource {
   const VideoInfo& info() const override { return info_; }
 
  private:
-  cv::VideoCapture capture_;
+  std::unique_ptr<FfmpegReader> reader_;
   cv::Mat first_;
   VideoInfo info_;
   int64_t next_index_ = 0;

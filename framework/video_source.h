@@ -1,5 +1,5 @@
 #pragma once
-// Video sources: a video file (OpenCV/FFmpeg), a folder of images (a sequence by default,
+// Video sources: a video file (FFmpeg), a folder of images (a sequence by default,
 // or independent stills), or a bare frame count for landmark-only inputs.
 // Frames are produced one at a time and not kept: memory does not grow with length.
 

@@ -12,7 +12,7 @@ PACKAGES=(
   libboost-program-options-dev
   doctest-dev
   nlohmann-json3-dev libssl-dev
-  ffmpeg
+  ffmpeg libavformat-dev libavcodec-dev libavutil-dev libswscale-dev
   python-matplotlib-data
   gnuplot-nox
   python3

@@ -2,6 +2,11 @@ foreach(unit agreement annotation_folder asymmetric_augment atomic_file bounded_
   hemiface_add_test(FOLDER framework UNIT ${unit} LINK hemiface_framework)
 endforeach()
 hemiface_add_test(FOLDER framework UNIT head_pose LINK hemiface_framework hemiface_measures)
+# The video reader against OpenCV's on generated videos; on the shared real videos apart, so
+# that their absence skips only that part.
+hemiface_add_test(FOLDER framework UNIT ffmpeg_reader LINK hemiface_framework ARGS --test-case-exclude=*shared*)
+add_test(NAME framework/ffmpeg_reader_shared_videos COMMAND test_framework_ffmpeg_reader --test-case=*shared*)
+set_tests_properties(framework/ffmpeg_reader_shared_videos PROPERTIES SKIP_RETURN_CODE 77 LABELS shared-data)
 
 # The shipped 3-D face model is what its script derives from ../shared/data/face3d.
 add_test(NAME framework/face_model_derivation COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_face_model.sh)
