@@ -17,6 +17,12 @@ hemiface_add_executable(
 )
 
 hemiface_add_executable(
+  NAME hemiface_reader_bench
+  SRCS machine.cc reader_bench.cc
+  LINK hemiface_framework
+)
+
+hemiface_add_executable(
   NAME hemiface_phantom3d_bench
   SRCS machine.cc phantom3d_bench.cc
   LINK hemiface_backends

@@ -1,8 +1,10 @@
 #include "framework/ffmpeg_reader.h"
 
+#include <algorithm>
 #include <cmath>
 #include <mutex>
 #include <opencv2/core.hpp>
+#include <opencv2/core/utility.hpp>
 
 extern "C" {
 #include <libavcodec/avcodec.h>
@@ -104,9 +106,11 @@ struct FfmpegReader::Impl {
   }
 };
 
-std::unique_ptr<FfmpegReader> FfmpegReader::Open(const std::string& path) {
+std::unique_ptr<FfmpegReader> FfmpegReader::Open(const std::string& path, int threads) {
   static std::once_flag quiet;
-  std::call_once(quiet, [] { av_log_set_level(AV_LOG_ERROR); });  // as OpenCV sets it
+  // FFmpeg's own messages ("moov atom not found") off, as OpenCV 4.6 leaves them: a file it
+  // cannot read gets hemiface's one-line error instead.
+  std::call_once(quiet, [] { av_log_set_level(AV_LOG_QUIET); });
   auto impl = std::make_unique<Impl>();
   if (avformat_open_input(&impl->format, path.c_str(), nullptr, nullptr) < 0) return nullptr;
   if (avformat_find_stream_info(impl->format, nullptr) < 0) return nullptr;
@@ -117,7 +121,10 @@ std::unique_ptr<FfmpegReader> FfmpegReader::Open(const std::string& path) {
     if (!decoder) return nullptr;
     impl->codec = avcodec_alloc_context3(decoder);
     if (!impl->codec) return nullptr;
-    impl->codec->thread_count = 1;
+    if (threads <= 0) {
+      threads = static_cast<int64_t>(par->width) * par->height <= kOneThreadMaxPixels ? 1 : std::min(16, cv::getNumberOfCPUs());
+    }
+    impl->codec->thread_count = threads;
     if (avcodec_parameters_to_context(impl->codec, par) < 0) return nullptr;
     if (avcodec_open2(impl->codec, decoder, nullptr) < 0) return nullptr;
     impl->stream_index = static_cast<int>(i);
@@ -161,5 +168,6 @@ int64_t FfmpegReader::frame_count() const {
 int FfmpegReader::width() const { return impl_->rotation % 180 == 0 ? impl_->width : impl_->height; }
 int FfmpegReader::height() const { return impl_->rotation % 180 == 0 ? impl_->height : impl_->width; }
 int FfmpegReader::rotation() const { return impl_->rotation; }
+int FfmpegReader::threads() const { return impl_->codec->thread_count; }
 
 }  // namespace hemiface

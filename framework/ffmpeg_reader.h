@@ -20,9 +20,16 @@ namespace hemiface {
 
 class FfmpegReader {
  public:
-  // Opens the first video stream of `path` and its decoder (one thread). Returns null when
+  // Frames up to this size (640 x 480) are decoded on one thread by default: a thread
+  // decodes them faster than the dlib tracker tracks them. Larger ones on as many threads as
+  // OpenCV uses, so that decoding does not set the pace (1080p takes about 8 ms a frame on
+  // one thread of the machine in docs/speed.md).
+  static constexpr int kOneThreadMaxPixels = 640 * 480;
+
+  // Opens the first video stream of `path` and its decoder, on `threads` threads (0: one up
+  // to kOneThreadMaxPixels, else one per cpu, at most 16, as OpenCV). Returns null when
   // FFmpeg cannot open the file, finds no video stream or no decoder for it.
-  static std::unique_ptr<FfmpegReader> Open(const std::string& path);
+  static std::unique_ptr<FfmpegReader> Open(const std::string& path, int threads = 0);
 
   FfmpegReader(const FfmpegReader&) = delete;
   FfmpegReader& operator=(const FfmpegReader&) = delete;
@@ -45,6 +52,8 @@ class FfmpegReader {
   // The display matrix's rotation, degrees counterclockwise (0, 90, 180 or 270); as OpenCV 4.6
   // does, the frames are turned clockwise by it.
   int rotation() const;
+  // The decoder's thread count.
+  int threads() const;
 
  private:
   struct Impl;

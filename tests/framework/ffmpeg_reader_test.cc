@@ -2,9 +2,10 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
-#include <opencv2/imgcodecs.hpp>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/videoio.hpp>
 #include <string>
 #include <vector>
@@ -36,10 +37,11 @@ struct Compared {
   int identical = 0;
 };
 
-// Every frame of `path` from FfmpegReader and from OpenCV's FFmpeg reader; with
-// `grab_every` > 0 every such frame is passed over with Grab (and OpenCV's grab).
-Compared CompareWithOpenCv(const std::string& path, int grab_every = 0, int max_frames = 1 << 30) {
-  auto reader = FfmpegReader::Open(path);
+// Every frame of `path` from FfmpegReader (on `threads` threads; 0: its default) and from
+// OpenCV's FFmpeg reader; with `grab_every` > 0 every such frame is passed over with Grab (and
+// OpenCV's grab).
+Compared CompareWithOpenCv(const std::string& path, int grab_every = 0, int max_frames = 1 << 30, int threads = 0) {
+  auto reader = FfmpegReader::Open(path, threads);
   REQUIRE(reader);
   cv::VideoCapture capture(path, cv::CAP_FFMPEG);
   REQUIRE(capture.isOpened());
@@ -100,6 +102,21 @@ TEST_CASE("the frames, frame rate, count and size of OpenCV's FFmpeg reader, byt
     // Frames passed over with Grab leave the next ones as they were.
     const Compared grabbing = CompareWithOpenCv(path, 3);
     CHECK(grabbing.identical == grabbing.frames);
+  }
+}
+
+TEST_CASE("small frames are decoded on one thread, large ones on several: the same frames either way") {
+  const std::string small = Encode("small.mp4", kPattern, "-c:v libx264");
+  CHECK(FfmpegReader::Open(small)->threads() == 1);
+  const std::string large =
+      Encode("large.mp4", "-f lavfi -i testsrc2=size=1280x720:rate=25:duration=1", "-c:v libx264 -preset veryfast");
+  CHECK(FfmpegReader::Open(large)->threads() == std::min(16, cv::getNumberOfCPUs()));
+  for (const int threads : {0, 1, 3}) {
+    CAPTURE(threads);
+    if (threads > 0) CHECK(FfmpegReader::Open(large, threads)->threads() == threads);
+    const Compared all = CompareWithOpenCv(large, 0, 1 << 30, threads);
+    CHECK(all.frames == 25);
+    CHECK(all.identical == 25);
   }
 }
 
