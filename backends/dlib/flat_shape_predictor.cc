@@ -19,6 +19,65 @@ namespace {
 // within a few); far larger finite values overflow dlib's rounding to whole pixels.
 bool InRange(float value) { return std::abs(value) <= 1000.0f; }
 
+// The 2 x 2 part of dlib's find_tform_between_shapes(from, to) (Umeyama's similarity, as
+// dlib::find_similarity_transform computes it), cast to float as extract_feature_pixel_values
+// casts it, without the singular value decomposition: for a 2 x 2 covariance C with det C >= 0
+// the rotation is atan2(C10 - C01, C00 + C11) and the sum of the singular values
+// |(C00 + C11, C10 - C01)|, so scale times rotation is [p -q; q p] / sigma_from with
+// p = C00 + C11, q = C10 - C01. dlib gets it through LAPACK's SVD, 5% of the tracker's
+// thread for 15 tiny matrices a face; this differs from it by double rounding, below what
+// the float result shows (tests/backends/flat_shape_predictor: dlib's points exactly, rounded
+// as dlib rounds). The reflected or degenerate case (det C <= 0: the shapes mirror each
+// other) and a shape of one point go to dlib.
+dlib::matrix<float, 2, 2> SimilarityMatrix(const dlib::matrix<float, 0, 1>& from, const dlib::matrix<float, 0, 1>& to) {
+  const long points = from.size() / 2;
+  double from_x = 0, from_y = 0, to_x = 0, to_y = 0;
+  for (long i = 0; i < points; ++i) {
+    from_x += from(2 * i);
+    from_y += from(2 * i + 1);
+    to_x += to(2 * i);
+    to_y += to(2 * i + 1);
+  }
+  from_x /= points;
+  from_y /= points;
+  to_x /= points;
+  to_y /= points;
+  double sigma_from = 0, c00 = 0, c01 = 0, c10 = 0, c11 = 0;
+  for (long i = 0; i < points; ++i) {
+    const double fx = from(2 * i) - from_x, fy = from(2 * i + 1) - from_y;
+    const double tx = to(2 * i) - to_x, ty = to(2 * i + 1) - to_y;
+    sigma_from += fx * fx + fy * fy;
+    c00 += tx * fx;
+    c01 += tx * fy;
+    c10 += ty * fx;
+    c11 += ty * fy;
+  }
+  if (points < 2 || sigma_from == 0 || c00 * c11 - c01 * c10 <= 0)
+    return dlib::matrix_cast<float>(dlib::impl::find_tform_between_shapes(from, to).get_m());
+  // Every sum over `points` in C and sigma_from: the 1/points factors cancel.
+  const double p = (c00 + c11) / sigma_from, q = (c10 - c01) / sigma_from;
+  dlib::matrix<float, 2, 2> m;
+  m = static_cast<float>(p), static_cast<float>(-q), static_cast<float>(q), static_cast<float>(p);
+  return m;
+}
+
+// dlib::impl::extract_feature_pixel_values with the transform above: the same points, pixels
+// and order.
+void ExtractFeaturePixelValues(const dlib::cv_image<dlib::bgr_pixel>& image, const dlib::rectangle& box,
+                               const dlib::matrix<float, 0, 1>& current_shape, const dlib::matrix<float, 0, 1>& reference_shape,
+                               const std::vector<unsigned long>& anchor_index,
+                               const std::vector<dlib::vector<float, 2>>& anchor_deltas, std::vector<float>& values) {
+  const dlib::matrix<float, 2, 2> tform = SimilarityMatrix(reference_shape, current_shape);
+  const dlib::point_transform_affine to_image = dlib::impl::unnormalizing_tform(box);
+  const dlib::rectangle area = dlib::get_rect(image);
+  const dlib::const_image_view<dlib::cv_image<dlib::bgr_pixel>> view(image);
+  values.resize(anchor_deltas.size());
+  for (size_t i = 0; i < values.size(); ++i) {
+    const dlib::point p = to_image(tform * anchor_deltas[i] + dlib::impl::location(current_shape, anchor_index[i]));
+    values[i] = area.contains(p) ? dlib::get_pixel_intensity(view[p.y()][p.x()]) : 0;
+  }
+}
+
 class BoundedInput {
  public:
   explicit BoundedInput(std::istream& in) : in_(in), end_(StreamEnd(in)) {}
@@ -292,8 +351,7 @@ Points FlatShapePredictor::Predict(const dlib::cv_image<dlib::bgr_pixel>& image,
   std::vector<float> features;
   std::vector<const float*> leaves;
   for (const Cascade& cascade : cascades_) {
-    dlib::impl::extract_feature_pixel_values(image, box, shape, initial_shape_, cascade.anchor_index, cascade.anchor_deltas,
-                                             features);
+    ExtractFeaturePixelValues(image, box, shape, initial_shape_, cascade.anchor_index, cascade.anchor_deltas, features);
     // The features are fixed within a cascade, so every tree's leaf can be chosen first;
     // summing them afterwards (in dlib's tree order, so the result is the same) lets the
     // memory reads of upcoming leaves be prefetched instead of waited for.

@@ -32,7 +32,7 @@ TEST_CASE("same landmarks as dlib::shape_predictor, before dlib's rounding") {
   const cv::Mat photo = cv::imread(testing::GraceHopperPhoto());
   cv::Mat rotated;
   cv::warpAffine(photo, rotated, cv::getRotationMatrix2D(cv::Point2f(270, 250), 12, 1.0), photo.size());
-  int compared = 0;
+  int compared = 0, rounded_differently = 0;
   double sum_abs = 0, max_abs = 0;
   for (const cv::Mat* image : {&photo, static_cast<const cv::Mat*>(&rotated)}) {
     const dlib::cv_image<dlib::bgr_pixel> view(*image);
@@ -43,6 +43,9 @@ TEST_CASE("same landmarks as dlib::shape_predictor, before dlib's rounding") {
       for (int p = 0; p < 68; ++p) {
         const double dx = std::abs(ours(p, 0) - theirs.part(static_cast<unsigned long>(p)).x());
         const double dy = std::abs(ours(p, 1) - theirs.part(static_cast<unsigned long>(p)).y());
+        // dlib's points are the unrounded ones rounded (dlib::point from a double vector).
+        const dlib::point rounded(dlib::vector<double, 2>(ours(p, 0), ours(p, 1)));
+        if (rounded != theirs.part(static_cast<unsigned long>(p))) ++rounded_differently;
         sum_abs += dx + dy;
         max_abs = std::max({max_abs, dx, dy});
         compared += 2;
@@ -51,6 +54,8 @@ TEST_CASE("same landmarks as dlib::shape_predictor, before dlib's rounding") {
   }
   MESSAGE("flat vs dlib over " << compared << " coordinates: mean |diff| " << sum_abs / compared << " px, max " << max_abs);
   CHECK(max_abs <= 0.5 + 1e-3);  // dlib rounds to the nearest pixel; nothing else differs
+  // Every tree chose the same leaf: rounded as dlib rounds, the points are dlib's exactly.
+  CHECK(rounded_differently == 0);
   CHECK(sum_abs / compared < 0.35);
 }
 
