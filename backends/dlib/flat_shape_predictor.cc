@@ -24,8 +24,9 @@ bool InRange(float value) { return std::abs(value) <= 1000.0f; }
 // casts it, without the singular value decomposition: for a 2 x 2 covariance C with det C >= 0
 // the rotation is atan2(C10 - C01, C00 + C11) and the sum of the singular values
 // |(C00 + C11, C10 - C01)|, so scale times rotation is [p -q; q p] / sigma_from with
-// p = C00 + C11, q = C10 - C01. dlib gets it through LAPACK's SVD, 5% of the tracker's
-// thread for 15 tiny matrices a face; this differs from it by double rounding, below what
+// p = C00 + C11, q = C10 - C01. dlib gets it through LAPACK's SVD and two vectors of points
+// for each of the 15 cascades a face (about 1% of the tracker's thread, docs/speed.md); this
+// differs from it by double rounding, below what
 // the float result shows (tests/backends/flat_shape_predictor: dlib's points exactly, rounded
 // as dlib rounds). The reflected or degenerate case (det C <= 0: the shapes mirror each
 // other) and a shape of one point go to dlib.
