@@ -25,7 +25,7 @@ bool InRange(float value) { return std::abs(value) <= 1000.0f; }
 // the rotation is atan2(C10 - C01, C00 + C11) and the sum of the singular values
 // |(C00 + C11, C10 - C01)|, so scale times rotation is [p -q; q p] / sigma_from with
 // p = C00 + C11, q = C10 - C01. dlib gets it through LAPACK's SVD and two vectors of points
-// for each of the 15 cascades a face (about 1% of the tracker's thread, docs/speed.md); this
+// for each of the 15 cascades a face (about 1% of the tracker's thread); this
 // differs from it by double rounding, below what
 // the float result shows (tests/backends/flat_shape_predictor: dlib's points exactly, rounded
 // as dlib rounds). The reflected or degenerate case (det C <= 0: the shapes mirror each
@@ -62,14 +62,15 @@ dlib::matrix<float, 2, 2> SimilarityMatrix(const dlib::matrix<float, 0, 1>& from
   return m;
 }
 
-// dlib::impl::extract_feature_pixel_values with the transform above: the same points, pixels
-// and order.
-void ExtractFeaturePixelValues(const dlib::cv_image<dlib::bgr_pixel>& image, const dlib::rectangle& box,
+// dlib::impl::extract_feature_pixel_values with the transform above, and with the box's
+// transform to the image (dlib::impl::unnormalizing_tform, which dlib recomputes for every
+// cascade from the box's corners by a pseudo-inverse through LAPACK: 4% of the tracker's
+// thread) computed once per face by the caller: the same points, pixels and order.
+void ExtractFeaturePixelValues(const dlib::cv_image<dlib::bgr_pixel>& image, const dlib::point_transform_affine& to_image,
                                const dlib::matrix<float, 0, 1>& current_shape, const dlib::matrix<float, 0, 1>& reference_shape,
                                const std::vector<unsigned long>& anchor_index,
                                const std::vector<dlib::vector<float, 2>>& anchor_deltas, std::vector<float>& values) {
   const dlib::matrix<float, 2, 2> tform = SimilarityMatrix(reference_shape, current_shape);
-  const dlib::point_transform_affine to_image = dlib::impl::unnormalizing_tform(box);
   const dlib::rectangle area = dlib::get_rect(image);
   const dlib::const_image_view<dlib::cv_image<dlib::bgr_pixel>> view(image);
   values.resize(anchor_deltas.size());
@@ -351,8 +352,9 @@ Points FlatShapePredictor::Predict(const dlib::cv_image<dlib::bgr_pixel>& image,
   const size_t coordinates = static_cast<size_t>(shape.size());
   std::vector<float> features;
   std::vector<const float*> leaves;
+  const dlib::point_transform_affine to_image = dlib::impl::unnormalizing_tform(box);
   for (const Cascade& cascade : cascades_) {
-    ExtractFeaturePixelValues(image, box, shape, initial_shape_, cascade.anchor_index, cascade.anchor_deltas, features);
+    ExtractFeaturePixelValues(image, to_image, shape, initial_shape_, cascade.anchor_index, cascade.anchor_deltas, features);
     // The features are fixed within a cascade, so every tree's leaf can be chosen first;
     // summing them afterwards (in dlib's tree order, so the result is the same) lets the
     // memory reads of upcoming leaves be prefetched instead of waited for.
@@ -387,7 +389,6 @@ Points FlatShapePredictor::Predict(const dlib::cv_image<dlib::bgr_pixel>& image,
       for (size_t k = 0; k < coordinates; ++k) current[k] += leaf[k];
     }
   }
-  const dlib::point_transform_affine to_image = dlib::impl::unnormalizing_tform(box);
   Points points(static_cast<Eigen::Index>(coordinates / 2), 2);
   for (Eigen::Index p = 0; p < points.rows(); ++p) {
     const dlib::vector<double, 2> q = to_image(dlib::impl::location(shape, static_cast<unsigned long>(p)));
