@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <mutex>
 #include <opencv2/core.hpp>
 #include <opencv2/core/utility.hpp>
 
@@ -91,6 +90,17 @@ struct FfmpegReader::Impl {
       sws_height = coded_height;
     }
     if (picture->height > coded_height || picture->width > coded_width) return false;
+    if (rotation == 0 && coded_width == width && picture->height == height) {
+      // Converted straight into the frame's own buffer: the rows swscale writes are the
+      // frame's (the same bytes, tests/framework/ffmpeg_reader), and a copy of each frame
+      // is saved.
+      cv::Mat image(height, width, CV_8UC3);
+      uint8_t* planes[4] = {image.data, nullptr, nullptr, nullptr};
+      int strides[4] = {static_cast<int>(image.step), 0, 0, 0};
+      sws_scale(sws, picture->data, picture->linesize, 0, picture->height, planes, strides);
+      *out = image;
+      return true;
+    }
     sws_scale(sws, picture->data, picture->linesize, 0, picture->height, bgr->data, bgr->linesize);
     const cv::Mat view(std::min(height, picture->height), std::min(width, picture->width), CV_8UC3, bgr->data[0],
                        static_cast<size_t>(bgr->linesize[0]));
@@ -107,10 +117,10 @@ struct FfmpegReader::Impl {
 };
 
 std::unique_ptr<FfmpegReader> FfmpegReader::Open(const std::string& path, int threads) {
-  static std::once_flag quiet;
   // FFmpeg's own messages ("moov atom not found") off, as OpenCV 4.6 leaves them: a file it
-  // cannot read gets hemiface's one-line error instead.
-  std::call_once(quiet, [] { av_log_set_level(AV_LOG_QUIET); });
+  // cannot read gets hemiface's one-line error instead. At every opening: OpenCV sets its own
+  // level when its FFmpeg backend first writes or reads a video.
+  av_log_set_level(AV_LOG_QUIET);
   auto impl = std::make_unique<Impl>();
   if (avformat_open_input(&impl->format, path.c_str(), nullptr, nullptr) < 0) return nullptr;
   if (avformat_find_stream_info(impl->format, nullptr) < 0) return nullptr;
