@@ -73,7 +73,10 @@ struct FfmpegReader::Impl {
   // (bicubic, swscale's default colour matrix), the visible width × height taken from it.
   bool Convert(cv::Mat* out) {
     if (!picture->data[0]) return false;
-    const int coded_width = codec->coded_width, coded_height = codec->coded_height;
+    // The coded size, which OpenCV converts at; a decoder that leaves it unset: the picture's.
+    const int coded_width = codec->coded_width > 0 ? codec->coded_width : picture->width;
+    const int coded_height = codec->coded_height > 0 ? codec->coded_height : picture->height;
+    if (coded_width <= 0 || coded_height <= 0) return false;
     if (!sws || sws_format != picture->format || sws_width != coded_width || sws_height != coded_height) {
       sws = sws_getCachedContext(sws, coded_width, coded_height, static_cast<AVPixelFormat>(picture->format),
                                  coded_width, coded_height, AV_PIX_FMT_BGR24, SWS_BICUBIC, nullptr, nullptr, nullptr);
