@@ -19,6 +19,7 @@
 
 #include "bench/machine.h"
 #include "framework/ffmpeg_reader.h"
+#include "framework/statistics.h"
 
 namespace hemiface::bench {
 namespace {
@@ -50,7 +51,7 @@ Round TimeRead(Read read) {
 
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
-  return v.empty() ? 0 : (v.size() % 2 ? v[v.size() / 2] : (v[v.size() / 2 - 1] + v[v.size() / 2]) / 2);
+  return Percentile(v, 0.5);
 }
 
 int Run(int argc, char** argv) {

@@ -31,9 +31,11 @@ struct FfmpegReader::Impl {
   int stream_index = -1;
   AVPacket* packet = nullptr;
   AVFrame* picture = nullptr;
-  AVFrame* bgr = nullptr;  // the converted picture, at the coded size (as OpenCV's buffer)
+  // The converted picture at the coded size (as OpenCV's buffer), for frames that cannot be
+  // converted straight into their own buffer; allocated when the first such frame comes.
+  AVFrame* bgr = nullptr;
   SwsContext* sws = nullptr;
-  int sws_format = -1, sws_width = 0, sws_height = 0;  // what `sws` and `bgr` were made for
+  int sws_format = -1, sws_width = 0, sws_height = 0;  // what `sws` was made for
   int width = 0, height = 0;
   int rotation = 0;
 
@@ -81,13 +83,6 @@ struct FfmpegReader::Impl {
       sws = sws_getCachedContext(sws, coded_width, coded_height, static_cast<AVPixelFormat>(picture->format),
                                  coded_width, coded_height, AV_PIX_FMT_BGR24, SWS_BICUBIC, nullptr, nullptr, nullptr);
       if (!sws) return false;
-      av_frame_free(&bgr);
-      bgr = av_frame_alloc();
-      if (!bgr) return false;
-      bgr->format = AV_PIX_FMT_BGR24;
-      bgr->width = coded_width;
-      bgr->height = coded_height;
-      if (av_frame_get_buffer(bgr, 32) != 0) return false;
       sws_format = picture->format;
       sws_width = coded_width;
       sws_height = coded_height;
@@ -103,6 +98,15 @@ struct FfmpegReader::Impl {
       sws_scale(sws, picture->data, picture->linesize, 0, picture->height, planes, strides);
       *out = image;
       return true;
+    }
+    if (!bgr || bgr->width != coded_width || bgr->height != coded_height) {
+      av_frame_free(&bgr);
+      bgr = av_frame_alloc();
+      if (!bgr) return false;
+      bgr->format = AV_PIX_FMT_BGR24;
+      bgr->width = coded_width;
+      bgr->height = coded_height;
+      if (av_frame_get_buffer(bgr, 32) != 0) return false;
     }
     sws_scale(sws, picture->data, picture->linesize, 0, picture->height, bgr->data, bgr->linesize);
     const cv::Mat view(std::min(height, picture->height), std::min(width, picture->width), CV_8UC3, bgr->data[0],

@@ -1,13 +1,13 @@
 #pragma once
-// A video file decoded by FFmpeg's libraries (libavformat, libavcodec, libswscale) on the
-// calling thread alone, with the frames and properties OpenCV 4.6's FFmpeg reader
-// (cv::VideoCapture with cv::CAP_FFMPEG) gives: the first video stream, its frames converted
-// to BGR by the same swscale call, turned as the file's display matrix says, the same frame
-// rate and frame count. What differs: OpenCV decodes on as many threads as there are cpus
-// and has no setting for it in 4.6, which costs about twice the CPU of one thread on small
-// videos (docs/speed.md); the pipeline already decodes on a thread of its own beside the
-// tracker (CreatePrefetchingSource). tests/framework/ffmpeg_reader_test checks the frames
-// against OpenCV's, byte for byte.
+// A video file decoded by FFmpeg's libraries (libavformat, libavcodec, libswscale), with the
+// frames and properties OpenCV 4.6's FFmpeg reader (cv::VideoCapture with cv::CAP_FFMPEG)
+// gives: the first video stream, its frames converted to BGR by the same swscale call, turned
+// as the file's display matrix says, the same frame rate and frame count. What differs: the
+// number of decoding threads (see Open). OpenCV decodes on as many threads as there are cpus
+// and has no setting for it in 4.6; on small videos that costs half as much CPU again as one
+// thread (bench/reader_bench.cc, docs/speed.md), while the pipeline already decodes on a
+// thread of its own beside the tracker (CreatePrefetchingSource).
+// tests/framework/ffmpeg_reader_test checks the frames against OpenCV's, byte for byte.
 //
 // Not thread safe: one thread reads a reader at a time.
 
@@ -41,8 +41,7 @@ class FfmpegReader {
   // Decodes the next frame without converting it; false as Read.
   bool Grab();
 
-  // As OpenCV's CAP_PROP_FPS: the stream's average frame rate, else FFmpeg's guess, else
-  // 1 / the time base.
+  // As OpenCV 4.6's CAP_PROP_FPS: the stream's average frame rate, else 1 / the time base.
   double fps() const;
   // As CAP_PROP_FRAME_COUNT: the container's count, else duration × fps rounded; may be 0.
   int64_t frame_count() const;

@@ -25,13 +25,14 @@ bool InRange(float value) { return std::abs(value) <= 1000.0f; }
 // the rotation is atan2(C10 - C01, C00 + C11) and the sum of the singular values
 // |(C00 + C11, C10 - C01)|, so scale times rotation is [p -q; q p] / sigma_from with
 // p = C00 + C11, q = C10 - C01. dlib gets it through LAPACK's SVD and two vectors of points
-// for each of the 15 cascades a face (about 1% of the tracker's thread); this
-// differs from it by double rounding, below what
-// the float result shows (tests/backends/flat_shape_predictor: dlib's points exactly, rounded
-// as dlib rounds). The reflected or degenerate case (det C <= 0: the shapes mirror each
-// other) and a shape of one point go to dlib.
+// for each of the 15 cascades a face (about 1% of the tracker's thread); this differs from it
+// by double rounding, below what the float result shows (tests/backends/flat_shape_predictor:
+// dlib's points exactly, rounded as dlib rounds). The reflected or degenerate case (det C <= 0:
+// the shapes mirror each other) and a shape of one point go to dlib.
 dlib::matrix<float, 2, 2> SimilarityMatrix(const dlib::matrix<float, 0, 1>& from, const dlib::matrix<float, 0, 1>& to) {
+  auto dlibs = [&] { return dlib::matrix_cast<float>(dlib::impl::find_tform_between_shapes(from, to).get_m()); };
   const long points = from.size() / 2;
+  if (points < 2) return dlibs();
   double from_x = 0, from_y = 0, to_x = 0, to_y = 0;
   for (long i = 0; i < points; ++i) {
     from_x += from(2 * i);
@@ -53,8 +54,7 @@ dlib::matrix<float, 2, 2> SimilarityMatrix(const dlib::matrix<float, 0, 1>& from
     c10 += ty * fx;
     c11 += ty * fy;
   }
-  if (points < 2 || sigma_from == 0 || c00 * c11 - c01 * c10 <= 0)
-    return dlib::matrix_cast<float>(dlib::impl::find_tform_between_shapes(from, to).get_m());
+  if (sigma_from == 0 || c00 * c11 - c01 * c10 <= 0) return dlibs();
   // Every sum over `points` in C and sigma_from: the 1/points factors cancel.
   const double p = (c00 + c11) / sigma_from, q = (c10 - c01) / sigma_from;
   dlib::matrix<float, 2, 2> m;
