@@ -1,6 +1,6 @@
 // hemiface_pose_bench MEASURE_DIR [--identity-modes K] [--identity-prior W] [--noise-mm S]
 //     [--expression-sd S] [--expressions all|A,B,...] [--contour-weight W]
-//     [--identity-contour-weight W] [--max-iterations N] [--focal-length PX]
+//     [--identity-contour-weight W] [--estimate-contour-weight 0|1] [--max-iterations N] [--focal-length PX]
 //     [--contour-radius-scale S] [--contour circle|strip] [--strip-softness MM] [--truth TRUTH_CSV]
 //     [--tracker-bias auto|none|dlib68] [--turn-calibration all|jaw|none]
 //     [--turn-max-expression W] [--dump FILE]
@@ -145,6 +145,7 @@ int Run(int argc, char** argv) {
     else if (key == "--expression-sd") options.fit.expression_sd = value;
     else if (key == "--contour-weight") options.fit.contour_weight = value;
     else if (key == "--identity-contour-weight") options.fit.identity_contour_weight = value;
+    else if (key == "--estimate-contour-weight") options.fit.estimate_contour_weight = value != 0;
     else if (key == "--max-iterations") options.fit.max_iterations = static_cast<int>(value);
     else if (key == "--turn-max-expression") options.turn_calibration_max_expression = value;
     else if (key == "--strip-softness") options.fit.strip_softness_mm = value;
@@ -192,6 +193,7 @@ int Run(int argc, char** argv) {
   std::FILE* dump_file = dump.empty() ? nullptr : std::fopen(dump.c_str(), "w");
   int64_t tracked = 0, fitted = 0;
   double fit_s = 0;
+  double residual2[2] = {};  // summed per frame: inner points, jaw
   for (size_t r = 0; r < table.frame.size(); ++r) {
     Frame frame;
     frame.index = table.frame[r];
@@ -207,6 +209,10 @@ int Run(int argc, char** argv) {
     if (!track.pose || !track.pose->success) continue;
     ++fitted;
     const Points& p = track.landmarks.points;
+    for (int i = 0; i < 68; ++i) {  // RMS residual over the IOD: the inner points and the jaw's
+      const Eigen::Vector2d q = stage.camera().Project(track.pose->points_mm.row(i).transpose());
+      residual2[i < 17 ? 1 : 0] += (p.row(i).transpose() - q).squaredNorm() / (p.row(45) - p.row(36)).squaredNorm() / (i < 17 ? 17 : 51);
+    }
     proxy.push_back(NoseOffset(p));
     yaw.push_back(track.pose->euler.y());
     if (!truth.empty()) injected.push_back(truth.at(static_cast<size_t>(frame.index)));
@@ -240,6 +246,12 @@ int Run(int argc, char** argv) {
             << "identity: " << used << " frames of the first 3 s, weights norm " << bench::Fixed(stage.Describe()["identity"]["weights"].size() ? Eigen::Map<const Eigen::VectorXd>(stage.Describe()["identity"]["weights"].get<std::vector<double>>().data(), stage.Describe()["identity"]["weights"].size()).norm() : 0.0, 2) << ", " << bench::Fixed(1000 * identity_s, 1) << " ms\n"
             << "tracker bias removed: " << (options.tracker_bias ? options.tracker_bias->name : std::string("none")) << "\n"
             << "turn calibration: " << (stage.RunCounts().contains("turn_calibration") ? stage.RunCounts()["turn_calibration"]["frames"].dump() + " frames in its slopes" : std::string("none")) << "\n"
+            << "jaw: RMS residual " << bench::Fixed(std::sqrt(residual2[1] / fitted), 4) << " of the IOD against "
+            << bench::Fixed(std::sqrt(residual2[0] / fitted), 4) << " for the inner points; weight estimate "
+            << (stage.Describe()["fit"]["contour_weight_estimate"].is_number()
+                    ? bench::Fixed(stage.Describe()["fit"]["contour_weight_estimate"].get<double>(), 4)
+                    : std::string("none")) << ", used "
+            << bench::Fixed(stage.Describe()["fit"]["contour_weight"].get<double>(), 3) << "\n"
             << "pose step: " << bench::Fixed(1000 * fit_s / std::max<int64_t>(1, tracked), 3) << " ms per tracked frame\n"
             << "|yaw| deg: median " << bench::Fixed(Percentile(sorted, 0.5) * 57.29578, 1) << ", p95 "
             << bench::Fixed(Percentile(sorted, 0.95) * 57.29578, 1) << ", max " << bench::Fixed(sorted.back() * 57.29578, 1) << "\n"

@@ -136,6 +136,8 @@ bool HeadPoseFitOptions::Check(const FaceModel3d& model, std::string* error) con
   if (!(contour_weight >= 0 && std::isfinite(contour_weight))) return fail("contour_weight must be >= 0");
   if (!(identity_contour_weight >= 0 && std::isfinite(identity_contour_weight)))
     return fail("identity_contour_weight must be >= 0");
+  if (!(max_contour_weight >= contour_weight && max_contour_weight >= identity_contour_weight && std::isfinite(max_contour_weight)))
+    return fail("max_contour_weight must be at least contour_weight and identity_contour_weight");
   if (max_iterations < 1 || max_iterations > 1000) return fail("max_iterations must be in [1, 1000]");
   if (contour_model != "circle" && contour_model != "strip") return fail("contour_model must be circle or strip");
   if (contour_model == "strip" && model.num_points != 68) return fail("only the built-in 68-point model has contour strips");
@@ -309,7 +311,10 @@ bool Minimise(const FitContext& ctx, int max_iterations, PoseFitState* s, int* i
 }  // namespace
 
 HeadPoseFitter::HeadPoseFitter(const FaceModel3d& model, const HeadPoseFitOptions& options)
-    : model_(model), options_(options) {
+    : model_(model),
+      options_(options),
+      floor_contour_weight_(options.contour_weight),
+      floor_identity_contour_weight_(options.identity_contour_weight) {
   std::string error;
   if (!options.Check(model, &error)) throw Error(ErrorKind::kUsage, error);
   if (options.expressions.empty()) {
@@ -426,6 +431,57 @@ HeadPose HeadPoseFitter::Fit(const Landmarks& landmarks, const Camera& camera, P
 }
 
 int HeadPoseFitter::FitIdentity(const std::vector<Landmarks>& frames, const Camera& camera) {
+  options_.contour_weight = floor_contour_weight_;
+  options_.identity_contour_weight = floor_identity_contour_weight_;
+  int used = FitIdentityOnce(frames, camera);
+  contour_weight_estimate_ = std::nan("");
+  if (!options_.estimate_contour_weight || used == 0) return used;
+  // Two passes, each refitting the identity at the weight the last one's residuals give (the
+  // jaw's residual shrinks as its weight grows, so the estimate rises toward its bound for
+  // landmarks on the model's outline); none when the first estimate is within the floor. A
+  // fixed number of passes keeps the result a continuous function of the landmarks (a resumed
+  // run, which reads them rounded from frames.csv, gets the same weights).
+  for (int pass = 0; pass < 2; ++pass) {
+    contour_weight_estimate_ = ContourVarianceRatio(frames, camera);
+    const double w = std::min(options_.max_contour_weight, contour_weight_estimate_);
+    if (!(w > floor_contour_weight_ || w > floor_identity_contour_weight_)) break;  // also NaN
+    options_.contour_weight = std::max(floor_contour_weight_, w);
+    options_.identity_contour_weight = std::max(floor_identity_contour_weight_, w);
+    used = FitIdentityOnce(frames, camera);
+    if (used == 0) break;
+  }
+  return used;
+}
+
+double HeadPoseFitter::ContourVarianceRatio(const std::vector<Landmarks>& frames, const Camera& camera) const {
+  std::vector<bool> contour(static_cast<size_t>(model_.num_points), false);
+  for (const ContourCircle& c : model_.contour) contour[static_cast<size_t>(c.point)] = true;
+  double inner = 0, jaw = 0;
+  int64_t n_inner = 0, n_jaw = 0;
+  for (const Landmarks& landmarks : frames) {
+    PoseFitState state;
+    const HeadPose pose = Fit(landmarks, camera, &state);
+    if (!pose.success) continue;
+    const double iod2 = (landmarks.points.row(model_.normalisation_a) - landmarks.points.row(model_.normalisation_b)).squaredNorm();
+    for (int i = 0; i < model_.num_points; ++i) {
+      if (!(landmarks.visible.empty() || landmarks.visible[static_cast<size_t>(i)]) || !landmarks.points.row(i).allFinite())
+        continue;
+      const double d2 =
+          (camera.Project(pose.points_mm.row(i).transpose()) - landmarks.points.row(i).transpose()).squaredNorm() / iod2;
+      if (contour[static_cast<size_t>(i)]) {
+        jaw += d2;
+        ++n_jaw;
+      } else {
+        inner += d2;
+        ++n_inner;
+      }
+    }
+  }
+  if (n_inner == 0 || n_jaw == 0 || !(jaw > 0)) return std::nan("");
+  return (inner / static_cast<double>(n_inner)) / (jaw / static_cast<double>(n_jaw));
+}
+
+int HeadPoseFitter::FitIdentityOnce(const std::vector<Landmarks>& frames, const Camera& camera) {
   const int k_id = std::min<int>(options_.identity_modes, static_cast<int>(model_.identity.cols()));
   if (k_id == 0 || frames.empty()) return 0;
   const ModelGeometry geometry(model_, options_.contour_model, options_.strip_softness_mm);

@@ -6,6 +6,7 @@
 // outline as seen along each point's ray (ContourCircle), re-chosen at every iteration.
 
 #include <Eigen/Core>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -53,6 +54,16 @@ struct HeadPoseFitOptions {
   double strip_softness_mm = 0.5;
   // The same while the identity is fitted.
   double identity_contour_weight = 0.05;
+  // Weigh the jaw points by how well they agree with the outline model on this video:
+  // FitIdentity estimates their inverse-variance weight from its frames' residuals (the inner
+  // points' mean squared residual over the jaw points', each over the frame's inter-ocular
+  // distance) and uses it for both weights above when it is larger, up to
+  // max_contour_weight. dlib's jaw lies 0.18-0.24 of the inter-ocular distance off the circle
+  // outline (RMS) against 0.02-0.04 for the inner points on six real videos and seven 3-D
+  // phantoms (the truth and dlib), an estimate of 0.010-0.031, so 0.05 holds there; landmarks
+  // on the model's own outline (synthetic faces) reach 0.13-1 (docs/pose.md, The jaw).
+  bool estimate_contour_weight = true;
+  double max_contour_weight = 1;
   int max_iterations = 30;
   // A fit whose RMS residual exceeds this fraction of the inter-ocular distance has failed.
   double max_residual = 0.15;
@@ -95,14 +106,27 @@ class HeadPoseFitter {
   // The fitted expressions, in the order of HeadPose::expression.
   const std::vector<std::string>& expression_names() const { return expression_names_; }
   const HeadPoseFitOptions& options() const { return options_; }
+  // FitIdentity's estimate of the jaw points' inverse-variance weight before it was bounded
+  // (see HeadPoseFitOptions::estimate_contour_weight; the weights in use: options()); NaN
+  // before FitIdentity or without the estimate.
+  double contour_weight_estimate() const { return contour_weight_estimate_; }
 
  private:
+  // FitIdentity at the current options' weights.
+  int FitIdentityOnce(const std::vector<Landmarks>& frames, const Camera& camera);
+  // The inner points' mean squared residual over the jaw points' (each over the frame's
+  // inter-ocular distance) in the fits of `frames` with the current identity; NaN without
+  // jaw points or residuals.
+  double ContourVarianceRatio(const std::vector<Landmarks>& frames, const Camera& camera) const;
+
   const FaceModel3d& model_;
-  HeadPoseFitOptions options_;
+  HeadPoseFitOptions options_;  // its jaw weights as FitIdentity last set them
+  const double floor_contour_weight_, floor_identity_contour_weight_;  // as given
   Eigen::MatrixXd expression_;  // 3N x K, the fitted expressions' columns
   std::vector<std::string> expression_names_;
   Eigen::VectorXd identity_;
   Eigen::VectorXd identity_mean_;  // mean + identity terms, 3N
+  double contour_weight_estimate_ = std::nan("");
 };
 
 }  // namespace hemiface

@@ -251,7 +251,16 @@ nlohmann::json HeadPoseStage::Describe() const {
           {"identity", {{"weights", identity}, {"frames_given", identity_frames_given_}, {"frames_used", identity_frames_used_}}},
           {"fit", {{"identity_modes", f.identity_modes}, {"identity_prior_per_frame", f.identity_prior_per_frame},
                    {"noise_mm", f.noise_mm}, {"expression_sd", f.expression_sd},
-                   {"expressions", fitter_.expression_names()}, {"contour_weight", f.contour_weight},
+                   {"expressions", fitter_.expression_names()}, {"contour_weight", fitter_.options().contour_weight},
+                   {"identity_contour_weight", fitter_.options().identity_contour_weight},
+                   {"contour_weight_estimate", std::isfinite(fitter_.contour_weight_estimate())
+                                                   ? nlohmann::json(fitter_.contour_weight_estimate())
+                                                   : nlohmann::json(nullptr)},
+                   {"contour_weight_rule", f.estimate_contour_weight
+                                               ? "the jaw's inverse-variance weight from the identity frames' residuals, "
+                                                 "within contour_weight_bounds"
+                                               : "fixed"},
+                   {"contour_weight_bounds", {f.contour_weight, f.max_contour_weight}},
                    {"max_iterations", f.max_iterations}, {"max_residual", f.max_residual}}},
           {"angles", "pose_Rx, pose_Ry, pose_Rz: R = Rx Ry Rz relative to the camera ray through the face; Ry > 0: the "
                      "subject turns to their own right"}};
