@@ -394,19 +394,27 @@ SweepResult VideoSweep(double noise, int persons, const HeadPoseStageOptions& op
 // the prior holds near the mean face); at 0.5 px the smile 10.5% / 39 of 40; yaw MAE 0.46
 // and 0.48 deg. The symmetric and smile bars are NOT met for every person: the checks below
 // hold the measured distribution, the yaw bar holds as the issue asks.
+// Under the sanitizers (ten times slower) the sweeps take the first 8 people: they look for
+// memory errors there, and the distribution is the plain build's.
+#ifdef __SANITIZE_ADDRESS__
+constexpr int kPeople = 8;
+#else
+constexpr int kPeople = 40;
+#endif
+
 TEST_CASE("synthetic faces as videos through the pose stage, default options: the issue's bars") {
-  const SweepResult exact = VideoSweep(0.0, 40);
+  const SweepResult exact = VideoSweep(0.0, kPeople);
   CHECK(exact.yaw_mae <= 2.0);
-  CHECK(Within(exact.person_symmetric, 0.01) >= 38);
-  CHECK(Within(exact.person_smile, 0.10) >= 36);
+  CHECK(Within(exact.person_symmetric, 0.01) >= kPeople - 2);
+  CHECK(Within(exact.person_smile, 0.10) >= kPeople - 4);
   // The first four people (the sweep before 2026-12-17): all within both bars.
   for (int p = 0; p < 4; ++p) {
     CHECK(exact.person_symmetric[static_cast<size_t>(p)] <= 0.01);
     CHECK(exact.person_smile[static_cast<size_t>(p)] <= 0.10);
   }
-  const SweepResult noisy = VideoSweep(0.5, 40);
+  const SweepResult noisy = VideoSweep(0.5, kPeople);
   CHECK(noisy.yaw_mae <= 2.0);
-  CHECK(Within(noisy.person_smile, 0.10) >= 38);
+  CHECK(Within(noisy.person_smile, 0.10) >= kPeople - 2);
   CHECK(noisy.worst_smile <= 0.13);
   const SweepResult rough = VideoSweep(1.5, 4);
   CHECK(rough.yaw_mae <= 2.0);
@@ -426,9 +434,9 @@ TEST_CASE("synthetic faces: pose error and pose-corrected asymmetry against the 
   HeadPoseFitOptions exact;
   exact.identity_prior_per_frame = 0.1;
   exact.contour_weight = exact.identity_contour_weight = 1;
-  const SweepResult many = Sweep(exact, 0.0, "weak identity prior", 40);
+  const SweepResult many = Sweep(exact, 0.0, "weak identity prior", kPeople);
   CHECK(many.yaw_mae <= 2.0);
-  CHECK(Within(many.person_symmetric, 0.01) >= 34);
+  CHECK(Within(many.person_symmetric, 0.01) >= kPeople - 6);
   CHECK(many.worst_smile <= 0.10);
   for (double noise : {0.0, 0.5, 1.5}) {
     const SweepResult r = Sweep(exact, noise, "weak identity prior");
