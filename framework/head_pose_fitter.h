@@ -60,7 +60,7 @@ struct HeadPoseFitOptions {
   // distance) and uses it for both weights above when it is larger, up to
   // max_contour_weight. dlib's jaw lies 0.18-0.24 of the inter-ocular distance off the circle
   // outline (RMS) against 0.02-0.04 for the inner points on six real videos and seven 3-D
-  // phantoms (the truth and dlib), an estimate of 0.010-0.031, so 0.05 holds there; landmarks
+  // phantoms (the truth and dlib), an estimate of 0.010-0.030, so 0.05 holds there; landmarks
   // on the model's own outline (synthetic faces) reach 0.13-1 (docs/pose.md, The jaw).
   bool estimate_contour_weight = true;
   double max_contour_weight = 1;
