@@ -146,6 +146,7 @@ int Run(int argc, char** argv) {
     else if (key == "--contour-weight") options.fit.contour_weight = value;
     else if (key == "--identity-contour-weight") options.fit.identity_contour_weight = value;
     else if (key == "--estimate-contour-weight") options.fit.estimate_contour_weight = value != 0;
+    else if (key == "--identity-expressions") options.fit.identity_expressions = value != 0;
     else if (key == "--max-iterations") options.fit.max_iterations = static_cast<int>(value);
     else if (key == "--turn-max-expression") options.turn_calibration_max_expression = value;
     else if (key == "--strip-softness") options.fit.strip_softness_mm = value;

@@ -485,6 +485,11 @@ int HeadPoseFitter::FitIdentityOnce(const std::vector<Landmarks>& frames, const 
   const int k_id = std::min<int>(options_.identity_modes, static_cast<int>(model_.identity.cols()));
   if (k_id == 0 || frames.empty()) return 0;
   const ModelGeometry geometry(model_, options_.contour_model, options_.strip_softness_mm);
+  // Per frame, its pose and (with identity_expressions) its expression weights are fitted
+  // with the shared identity; without, the frames are taken to be neutral.
+  const int k_exp = options_.identity_expressions && options_.expression_sd > 0 ? static_cast<int>(expression_.cols()) : 0;
+  const double expression_sd = k_exp > 0 ? options_.expression_sd : 0;
+  const int block = kPoseParams + k_exp;
   // Start: each frame's pose with the mean face, no expression.
   HeadPoseFitter rigid(model_, options_);
   rigid.options_.expression_sd = 0;
@@ -493,12 +498,13 @@ int HeadPoseFitter::FitIdentityOnce(const std::vector<Landmarks>& frames, const 
   std::vector<Observations> observations(frames.size());
   for (size_t f = 0; f < frames.size(); ++f) {
     rigid.Fit(frames[f], camera, &states[f]);
+    states[f].expression = Eigen::VectorXd::Zero(k_exp);
     double iod = 0;
     std::string why;
     if (states[f].valid) Gather(frames[f], model_, options_.identity_contour_weight, &observations[f], &iod, &why);
   }
-  // Gauss-Newton on every frame's pose and the shared identity together (prior N(0, 1) on
-  // each identity weight), the poses eliminated frame by frame (Schur complement).
+  // Gauss-Newton on every frame's pose (and expression) and the shared identity together
+  // (prior N(0, 1) on each identity weight), each frame's block eliminated (Schur complement).
   Eigen::VectorXd weights = Eigen::VectorXd::Zero(k_id);
   int valid_frames = 0;
   for (const PoseFitState& st : states) valid_frames += st.valid ? 1 : 0;
@@ -508,38 +514,43 @@ int HeadPoseFitter::FitIdentityOnce(const std::vector<Landmarks>& frames, const 
     double cost = prior * w.squaredNorm();
     for (size_t f = 0; f < frames.size(); ++f) {
       if (!st[f].valid) continue;
-      FitContext ctx{model_, expression_, geometry, rigid.identity_mean_, camera, observations[f], options_.noise_mm, 0, 0, 0};
-      cost += Linearise(ctx, st[f], false).data_cost;
+      FitContext ctx{model_, expression_, geometry, rigid.identity_mean_, camera, observations[f], options_.noise_mm, expression_sd, k_exp, 0};
+      cost += Cost(ctx, st[f], Linearise(ctx, st[f], false).data_cost);
     }
     return cost;
   };
   double cost = total_cost(weights, states);
+  const double expression_prior = k_exp > 0 ? 1.0 / (expression_sd * expression_sd) : 0;
   for (int round = 0; round < options_.identity_rounds; ++round) {
     rigid.set_identity(weights);
     Eigen::MatrixXd schur = prior * Eigen::MatrixXd::Identity(k_id, k_id);
     Eigen::VectorXd rhs = prior * weights;
     struct Block {
-      Eigen::Matrix<double, 6, 6> pose_inverse;
-      Eigen::Matrix<double, 6, Eigen::Dynamic> pose_identity;
-      Eigen::Matrix<double, 6, 1> pose_gradient;
+      Eigen::MatrixXd inverse;        // block x block
+      Eigen::MatrixXd block_identity;  // block x k_id
+      Eigen::VectorXd gradient;        // block
     };
     std::vector<Block> blocks(frames.size());
     for (size_t f = 0; f < frames.size(); ++f) {
       if (!states[f].valid) continue;
-      FitContext ctx{model_, expression_, geometry, rigid.identity_mean_, camera, observations[f], options_.noise_mm, 0, 0, k_id};
+      FitContext ctx{model_, expression_, geometry, rigid.identity_mean_, camera, observations[f], options_.noise_mm, expression_sd, k_exp, k_id};
       const Linearisation lin = Linearise(ctx, states[f], true);
-      const auto jp = lin.jacobian.leftCols<kPoseParams>();
+      const auto jp = lin.jacobian.leftCols(block);
       const auto ja = lin.jacobian.rightCols(k_id);
-      Eigen::Matrix<double, 6, 6> app = jp.transpose() * jp;
+      Eigen::MatrixXd app = jp.transpose() * jp;
       app.diagonal() *= 1.0 + 1e-6;
       Block& b = blocks[f];
-      b.pose_inverse = app.inverse();
-      b.pose_identity = jp.transpose() * ja;
-      b.pose_gradient = jp.transpose() * lin.residuals;
+      b.gradient = jp.transpose() * lin.residuals;
+      for (int j = 0; j < k_exp; ++j) {
+        app(kPoseParams + j, kPoseParams + j) += expression_prior;
+        b.gradient(kPoseParams + j) += expression_prior * states[f].expression(j);
+      }
+      b.inverse = app.inverse();
+      b.block_identity = jp.transpose() * ja;
       // Only the lower triangle: the LDLT below reads no other.
       schur.selfadjointView<Eigen::Lower>().rankUpdate(ja.transpose());
-      schur.noalias() -= b.pose_identity.transpose() * (b.pose_inverse * b.pose_identity);
-      rhs.noalias() += ja.transpose() * lin.residuals - b.pose_identity.transpose() * b.pose_inverse * b.pose_gradient;
+      schur.noalias() -= b.block_identity.transpose() * (b.inverse * b.block_identity);
+      rhs.noalias() += ja.transpose() * lin.residuals - b.block_identity.transpose() * b.inverse * b.gradient;
     }
     const Eigen::VectorXd step = -schur.ldlt().solve(rhs);
     // Halve the step until the cost falls.
@@ -548,10 +559,10 @@ int HeadPoseFitter::FitIdentityOnce(const std::vector<Landmarks>& frames, const 
       std::vector<PoseFitState> trial = states;
       for (size_t f = 0; f < frames.size(); ++f) {
         if (!trial[f].valid) continue;
-        const Eigen::Matrix<double, 6, 1> dp =
-            -blocks[f].pose_inverse * (blocks[f].pose_gradient + blocks[f].pose_identity * (scale * step));
+        const Eigen::VectorXd dp = -blocks[f].inverse * (blocks[f].gradient + blocks[f].block_identity * (scale * step));
         trial[f].camera_from_head = ExpSO3(scale * dp.head<3>()) * trial[f].camera_from_head;
-        trial[f].translation += scale * dp.tail<3>();
+        trial[f].translation += scale * dp.segment<3>(3);
+        if (k_exp > 0) trial[f].expression = (trial[f].expression + scale * dp.tail(k_exp)).cwiseMax(0.0).cwiseMin(1.0);
       }
       const Eigen::VectorXd trial_weights = weights + scale * step;
       const double trial_cost = total_cost(trial_weights, trial);

@@ -64,6 +64,10 @@ struct HeadPoseFitOptions {
   // on the model's own outline (synthetic faces) reach 0.13-1 (docs/pose.md, The jaw).
   bool estimate_contour_weight = true;
   double max_contour_weight = 1;
+  // FitIdentity fits each frame's expression weights (the prior and bounds above) with the
+  // identity, instead of taking its frames to be neutral. An experiment, off by default: a
+  // little better on real video, worse on the synthetic faces (docs/pose.md, Choices).
+  bool identity_expressions = false;
   int max_iterations = 30;
   // A fit whose RMS residual exceeds this fraction of the inter-ocular distance has failed.
   double max_residual = 0.15;

@@ -212,6 +212,37 @@ TEST_CASE("the jaw's weight, estimated from the identity frames") {
   CHECK(error.find("max_contour_weight") != std::string::npos);
 }
 
+// The identity fitted with each frame's expression (HeadPoseFitOptions::identity_expressions,
+// an experiment, off by default): frames that hold an expression (the mouth open, a smile)
+// no longer pass it into the identity.
+TEST_CASE("the identity fitted with the frames' expressions") {
+  const FaceModel3d& model = BuiltinFaceModel3d();
+  const Camera camera = Camera::ForImage(640, 480);
+  std::mt19937 rng(11);
+  SyntheticFace3d face;
+  face.identity = RandomIdentity(&rng, 1.0);
+  face.position_mm = Eigen::Vector3d(0, 0, 650);
+  std::vector<Landmarks> frames;
+  std::uniform_real_distribution<double> angle(-20 * kDeg, 20 * kDeg);
+  for (int f = 0; f < 12; ++f) {
+    SyntheticFace3d at = face;
+    at.expression = Expression("jawOpen", 0.6) + Expression(f % 2 ? "mouthSmile_L" : "mouthSmile_R", 0.7);
+    at.euler = Eigen::Vector3d(0.5 * angle(rng), angle(rng), 0.5 * angle(rng));
+    frames.push_back(ProjectSyntheticFace3d(model, at, camera, 0.0, &rng));
+  }
+  auto identity_error = [&](bool with_expressions) {
+    HeadPoseFitOptions options;
+    options.identity_expressions = with_expressions;
+    HeadPoseFitter fitter(model, options);
+    REQUIRE(fitter.FitIdentity(frames, camera) == 12);
+    const Eigen::VectorXd truth = face.identity.head(fitter.identity().size());
+    return (model.identity.leftCols(truth.size()) * (fitter.identity() - truth)).norm();
+  };
+  const double neutral = identity_error(false), with = identity_error(true);
+  MESSAGE("identity shape error (mm, all points): frames taken as neutral " << neutral << ", with their expressions " << with);
+  CHECK(with < 0.8 * neutral);
+}
+
 // Person `person` (0-3) of the sweeps: a random identity (1.5 SD for the last), placed at random.
 SyntheticFace3d Person(int person, std::mt19937* rng) {
   std::uniform_real_distribution<double> distance(500, 1200), shift(-60, 60);
