@@ -163,6 +163,14 @@ TEST_CASE("bad landmarks: NaN, collapsed, too few, wrong count fail the frame wi
   CHECK(HeadPoseFitOptions().Check(model, &error));
 }
 
+// One person of the model (identity weights at 1 SD) at `position_mm`.
+SyntheticFace3d PersonAt(const Eigen::Vector3d& position_mm, std::mt19937* rng) {
+  SyntheticFace3d face;
+  face.identity = RandomIdentity(rng, 1.0);
+  face.position_mm = position_mm;
+  return face;
+}
+
 // The jaw's weight from the identity frames' residuals: landmarks on the model's own outline
 // raise it above the floor; a jaw displaced as dlib's is (0.2 of the inter-ocular distance,
 // toward the chin's side, by a face-specific amount) keeps the floor, as does the estimate
@@ -171,9 +179,7 @@ TEST_CASE("the jaw's weight, estimated from the identity frames") {
   const FaceModel3d& model = BuiltinFaceModel3d();
   const Camera camera = Camera::ForImage(640, 480);
   std::mt19937 rng(7);
-  SyntheticFace3d face;
-  face.identity = RandomIdentity(&rng, 1.0);
-  face.position_mm = Eigen::Vector3d(10, -20, 700);
+  const SyntheticFace3d face = PersonAt(Eigen::Vector3d(10, -20, 700), &rng);
   const std::vector<Landmarks> exact = IdentityFrames(face, camera, 0.0, &rng);
   HeadPoseFitter fitter(model, HeadPoseFitOptions());
   REQUIRE(fitter.FitIdentity(exact, camera) == 12);
@@ -219,9 +225,7 @@ TEST_CASE("the identity fitted with the frames' expressions") {
   const FaceModel3d& model = BuiltinFaceModel3d();
   const Camera camera = Camera::ForImage(640, 480);
   std::mt19937 rng(11);
-  SyntheticFace3d face;
-  face.identity = RandomIdentity(&rng, 1.0);
-  face.position_mm = Eigen::Vector3d(0, 0, 650);
+  const SyntheticFace3d face = PersonAt(Eigen::Vector3d(0, 0, 650), &rng);
   std::vector<Landmarks> frames;
   std::uniform_real_distribution<double> angle(-20 * kDeg, 20 * kDeg);
   for (int f = 0; f < 12; ++f) {
