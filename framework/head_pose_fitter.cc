@@ -337,6 +337,18 @@ void HeadPoseFitter::set_identity(const Eigen::VectorXd& weights) {
 
 namespace {
 
+// Which of the model's points are jaw-contour points (matched to an outline).
+std::vector<bool> ContourPoints(const FaceModel3d& model) {
+  std::vector<bool> contour(static_cast<size_t>(model.num_points), false);
+  for (const ContourCircle& c : model.contour) contour[static_cast<size_t>(c.point)] = true;
+  return contour;
+}
+
+// Landmark i is visible and finite.
+bool Usable(const Landmarks& landmarks, int i) {
+  return (landmarks.visible.empty() || landmarks.visible[static_cast<size_t>(i)]) && landmarks.points.row(i).allFinite();
+}
+
 // The usable landmarks, or a reason why there are too few.
 bool Gather(const Landmarks& landmarks, const FaceModel3d& model, double contour_weight, Observations* obs,
             double* iod, std::string* why) {
@@ -344,13 +356,9 @@ bool Gather(const Landmarks& landmarks, const FaceModel3d& model, double contour
     *why = "pose: " + std::to_string(landmarks.size()) + " landmarks, the 3-D model has " + std::to_string(model.num_points);
     return false;
   }
-  std::vector<bool> contour(static_cast<size_t>(model.num_points), false);
-  for (const ContourCircle& c : model.contour) contour[static_cast<size_t>(c.point)] = true;
-  auto usable = [&](int i) {
-    return (landmarks.visible.empty() || landmarks.visible[static_cast<size_t>(i)]) && landmarks.points.row(i).allFinite();
-  };
+  const std::vector<bool> contour = ContourPoints(model);
   for (int i = 0; i < model.num_points; ++i) {
-    if (!usable(i)) continue;
+    if (!Usable(landmarks, i)) continue;
     const double w = contour[static_cast<size_t>(i)] ? contour_weight : 1.0;
     if (w <= 0) continue;
     obs->index.push_back(i);
@@ -362,7 +370,7 @@ bool Gather(const Landmarks& landmarks, const FaceModel3d& model, double contour
     return false;
   }
   const int a = model.normalisation_a, b = model.normalisation_b;
-  *iod = usable(a) && usable(b) ? (landmarks.points.row(a) - landmarks.points.row(b)).norm() : 0;
+  *iod = Usable(landmarks, a) && Usable(landmarks, b) ? (landmarks.points.row(a) - landmarks.points.row(b)).norm() : 0;
   if (!(*iod > 1e-3)) {
     *why = "pose: collapsed landmarks (inter-ocular distance " + std::to_string(*iod) + " px)";
     return false;
@@ -430,44 +438,24 @@ HeadPose HeadPoseFitter::Fit(const Landmarks& landmarks, const Camera& camera, P
   return pose;
 }
 
-int HeadPoseFitter::FitIdentity(const std::vector<Landmarks>& frames, const Camera& camera) {
-  options_.contour_weight = floor_contour_weight_;
-  options_.identity_contour_weight = floor_identity_contour_weight_;
-  int used = FitIdentityOnce(frames, camera);
-  contour_weight_estimate_ = std::nan("");
-  if (!options_.estimate_contour_weight || used == 0) return used;
-  // Two passes, each refitting the identity at the weight the last one's residuals give (the
-  // jaw's residual shrinks as its weight grows, so the estimate rises toward its bound for
-  // landmarks on the model's outline); none when the first estimate is within the floor. A
-  // fixed number of passes keeps the result a continuous function of the landmarks (a resumed
-  // run, which reads them rounded from frames.csv, gets the same weights).
-  for (int pass = 0; pass < 2; ++pass) {
-    contour_weight_estimate_ = ContourVarianceRatio(frames, camera);
-    const double w = std::min(options_.max_contour_weight, contour_weight_estimate_);
-    if (!(w > floor_contour_weight_ || w > floor_identity_contour_weight_)) break;  // also NaN
-    options_.contour_weight = std::max(floor_contour_weight_, w);
-    options_.identity_contour_weight = std::max(floor_identity_contour_weight_, w);
-    used = FitIdentityOnce(frames, camera);
-    if (used == 0) break;
-  }
-  return used;
-}
+namespace {
 
-double HeadPoseFitter::ContourVarianceRatio(const std::vector<Landmarks>& frames, const Camera& camera) const {
-  std::vector<bool> contour(static_cast<size_t>(model_.num_points), false);
-  for (const ContourCircle& c : model_.contour) contour[static_cast<size_t>(c.point)] = true;
+// The inner points' mean squared residual over the jaw points' (each over the frame's
+// inter-ocular distance) in `fits` of `frames` (failed fits left out); NaN without jaw points
+// or residuals.
+double ContourVarianceRatio(const FaceModel3d& model, const Camera& camera, const std::vector<Landmarks>& frames,
+                            const std::vector<HeadPose>& fits) {
+  const std::vector<bool> contour = ContourPoints(model);
   double inner = 0, jaw = 0;
   int64_t n_inner = 0, n_jaw = 0;
-  for (const Landmarks& landmarks : frames) {
-    PoseFitState state;
-    const HeadPose pose = Fit(landmarks, camera, &state);
-    if (!pose.success) continue;
-    const double iod2 = (landmarks.points.row(model_.normalisation_a) - landmarks.points.row(model_.normalisation_b)).squaredNorm();
-    for (int i = 0; i < model_.num_points; ++i) {
-      if (!(landmarks.visible.empty() || landmarks.visible[static_cast<size_t>(i)]) || !landmarks.points.row(i).allFinite())
-        continue;
+  for (size_t f = 0; f < frames.size(); ++f) {
+    const Landmarks& landmarks = frames[f];
+    if (!fits[f].success) continue;
+    const double iod2 = (landmarks.points.row(model.normalisation_a) - landmarks.points.row(model.normalisation_b)).squaredNorm();
+    for (int i = 0; i < model.num_points; ++i) {
+      if (!Usable(landmarks, i)) continue;
       const double d2 =
-          (camera.Project(pose.points_mm.row(i).transpose()) - landmarks.points.row(i).transpose()).squaredNorm() / iod2;
+          (camera.Project(fits[f].points_mm.row(i).transpose()) - landmarks.points.row(i).transpose()).squaredNorm() / iod2;
       if (contour[static_cast<size_t>(i)]) {
         jaw += d2;
         ++n_jaw;
@@ -481,7 +469,34 @@ double HeadPoseFitter::ContourVarianceRatio(const std::vector<Landmarks>& frames
   return (inner / static_cast<double>(n_inner)) / (jaw / static_cast<double>(n_jaw));
 }
 
-int HeadPoseFitter::FitIdentityOnce(const std::vector<Landmarks>& frames, const Camera& camera) {
+}  // namespace
+
+int HeadPoseFitter::FitIdentity(const std::vector<Landmarks>& frames, const Camera& camera) {
+  options_.contour_weight = floor_contour_weight_;
+  options_.identity_contour_weight = floor_identity_contour_weight_;
+  std::vector<HeadPose> fits;
+  int used = FitIdentityOnce(frames, camera, &fits);
+  contour_weight_estimate_ = std::nan("");
+  if (!options_.estimate_contour_weight || used == 0) return used;
+  // Two passes, each refitting the identity at the weight the last one's residuals give (the
+  // jaw's residual shrinks as its weight grows, so the estimate rises toward its bound for
+  // landmarks on the model's outline); none when the first estimate is within the floor. A
+  // fixed number of passes keeps the result a continuous function of the landmarks (a resumed
+  // run, which reads them rounded from frames.csv, gets the same weights).
+  for (int pass = 0; pass < 2; ++pass) {
+    contour_weight_estimate_ = ContourVarianceRatio(model_, camera, frames, fits);
+    const double w = std::min(options_.max_contour_weight, contour_weight_estimate_);
+    if (!(w > floor_contour_weight_ || w > floor_identity_contour_weight_)) break;  // also NaN
+    options_.contour_weight = std::max(floor_contour_weight_, w);
+    options_.identity_contour_weight = std::max(floor_identity_contour_weight_, w);
+    used = FitIdentityOnce(frames, camera, &fits);
+    if (used == 0) break;
+  }
+  return used;
+}
+
+int HeadPoseFitter::FitIdentityOnce(const std::vector<Landmarks>& frames, const Camera& camera, std::vector<HeadPose>* fits) {
+  fits->assign(frames.size(), HeadPose());
   const int k_id = std::min<int>(options_.identity_modes, static_cast<int>(model_.identity.cols()));
   if (k_id == 0 || frames.empty()) return 0;
   const ModelGeometry geometry(model_, options_.contour_model, options_.strip_softness_mm);
@@ -582,7 +597,8 @@ int HeadPoseFitter::FitIdentityOnce(const std::vector<Landmarks>& frames, const 
   int used = 0;
   for (size_t f = 0; f < frames.size(); ++f) {
     PoseFitState state;
-    if (Fit(frames[f], camera, &state).success) ++used;
+    (*fits)[f] = Fit(frames[f], camera, &state);
+    if ((*fits)[f].success) ++used;
   }
   if (used == 0) set_identity(Eigen::VectorXd());
   return used;

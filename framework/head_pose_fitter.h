@@ -116,12 +116,9 @@ class HeadPoseFitter {
   double contour_weight_estimate() const { return contour_weight_estimate_; }
 
  private:
-  // FitIdentity at the current options' weights.
-  int FitIdentityOnce(const std::vector<Landmarks>& frames, const Camera& camera);
-  // The inner points' mean squared residual over the jaw points' (each over the frame's
-  // inter-ocular distance) in the fits of `frames` with the current identity; NaN without
-  // jaw points or residuals.
-  double ContourVarianceRatio(const std::vector<Landmarks>& frames, const Camera& camera) const;
+  // FitIdentity at the current options' weights; `fits`: each frame's fit with the identity
+  // it sets.
+  int FitIdentityOnce(const std::vector<Landmarks>& frames, const Camera& camera, std::vector<HeadPose>* fits);
 
   const FaceModel3d& model_;
   HeadPoseFitOptions options_;  // its jaw weights as FitIdentity last set them

@@ -3,6 +3,7 @@
 // same faces as videos through the pose stage with its defaults (the turn calibration).
 #include "framework/head_pose_fitter.h"
 #include "framework/head_pose_stage.h"
+#include "framework/statistics.h"
 
 #include <doctest/doctest.h>
 
@@ -269,8 +270,8 @@ int Within(const std::vector<double>& values, double bar) {
   return static_cast<int>(std::count_if(values.begin(), values.end(), [&](double x) { return x <= bar; }));
 }
 
-// The acceptance sweep: faces of 4 people (identity over all 100 modes; the fit uses 60; one
-// person at 1.5 SD), each symmetric and with a one-sided smile, at yaw -40..40 (pitch and roll
+// The acceptance sweep: faces of `persons` people (identity over all 100 modes; the fit uses
+// 60; every fourth person at 1.5 SD), each symmetric and with a one-sided smile, at yaw -40..40 (pitch and roll
 // within +-20 deg, 50-120 cm, 640 x 480 camera: inter-ocular distance 37-89 px), with `noise`
 // px of noise. The frontal value is the same face at the same place measured the same way at
 // yaw, pitch and roll 0; with noise, each value is the mean over 12 draws (a held expression
@@ -411,7 +412,7 @@ SweepResult VideoSweep(double noise, int persons, const HeadPoseStageOptions& op
   result.roll_mae /= fits;
   auto median = [](std::vector<double> v) {
     std::sort(v.begin(), v.end());
-    return v[v.size() / 2];
+    return Percentile(v, 0.5);
   };
   std::printf("pose stage, %d people, noise %.1f px: pose MAE yaw %.2f, pitch %.2f, roll %.2f deg; |yaw| <= 30: symmetric face at "
               "most %.4f (median person %.4f, %d within 0.01), one-sided smile within %.1f%% of its frontal value (median person "
