@@ -1,6 +1,7 @@
 // hemiface_pose_bench MEASURE_DIR [--identity-modes K] [--identity-prior W] [--noise-mm S]
 //     [--expression-sd S] [--expressions all|A,B,...] [--contour-weight W]
-//     [--identity-contour-weight W] [--estimate-contour-weight 0|1] [--max-iterations N] [--focal-length PX]
+//     [--identity-contour-weight W] [--estimate-contour-weight 0|1] [--identity-expressions 0|1]
+//     [--symmetric-identity 0|1] [--max-iterations N] [--focal-length PX]
 //     [--contour-radius-scale S] [--contour circle|strip] [--strip-softness MM] [--truth TRUTH_CSV]
 //     [--tracker-bias auto|none|dlib68] [--turn-calibration all|jaw|none]
 //     [--turn-max-expression W] [--dump FILE]
@@ -147,6 +148,7 @@ int Run(int argc, char** argv) {
     else if (key == "--identity-contour-weight") options.fit.identity_contour_weight = value;
     else if (key == "--estimate-contour-weight") options.fit.estimate_contour_weight = value != 0;
     else if (key == "--identity-expressions") options.fit.identity_expressions = value != 0;
+    else if (key == "--symmetric-identity") options.fit.symmetric_identity = value != 0;
     else if (key == "--max-iterations") options.fit.max_iterations = static_cast<int>(value);
     else if (key == "--turn-max-expression") options.turn_calibration_max_expression = value;
     else if (key == "--strip-softness") options.fit.strip_softness_mm = value;
@@ -223,13 +225,16 @@ int Run(int argc, char** argv) {
     corrected_inner.push_back(Asymmetry(*inner, track.pose->frontal));
     if (dump_file) {
       // frame, yaw, then the frontal points over their outer-eye-corner distance, centred on
-      // the eye-corner midpoint, then pitch and roll (radians).
+      // the eye-corner midpoint, then pitch and roll (radians), then the fitted expression
+      // weights (HeadPoseFitter::expression_names' order).
       const Points& f = track.pose->frontal;
       const double iod = (f.row(45) - f.row(36)).norm();
       const Eigen::RowVector2d c = 0.5 * (f.row(45) + f.row(36));
       std::fprintf(dump_file, "%lld %.5f", static_cast<long long>(frame.index), yaw.back());
       for (int i = 0; i < f.rows(); ++i) std::fprintf(dump_file, " %.5f %.5f", (f(i, 0) - c(0)) / iod, (f(i, 1) - c(1)) / iod);
-      std::fprintf(dump_file, " %.5f %.5f\n", track.pose->euler.x(), track.pose->euler.z());
+      std::fprintf(dump_file, " %.5f %.5f", track.pose->euler.x(), track.pose->euler.z());
+      for (Eigen::Index k = 0; k < track.pose->expression.size(); ++k) std::fprintf(dump_file, " %.3f", track.pose->expression(k));
+      std::fprintf(dump_file, "\n");
     }
   }
   if (dump_file) std::fclose(dump_file);

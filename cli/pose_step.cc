@@ -18,7 +18,8 @@ po::options_description PoseOptions(PoseSettings* s) {
       ("image-size", po::value(&s->image_size), "WIDTHxHEIGHT of the video the landmarks came from, for inputs without images")
       ("write-3d", po::bool_switch(&s->write_3d), "also write the fitted 3-D landmarks X_0..X_N, Y_, Z_ (mm, camera frame)")
       ("tracker-bias", po::value(&s->tracker_bias)->default_value(s->tracker_bias), "remove the tracker's own pose-dependent landmark placement from the frontal view: auto (the pretrained dlib model's, when the landmarks are its), dlib68 (that table, whatever the tracker), none")
-      ("turn-calibration", po::value(&s->turn_calibration)->default_value(s->turn_calibration), "remove from the frontal view each landmark's displacement in proportion to the yaw, measured on this video's frames so far: all (every landmark), jaw (the jaw outline only), none");
+      ("turn-calibration", po::value(&s->turn_calibration)->default_value(s->turn_calibration), "remove from the frontal view each landmark's displacement in proportion to the yaw, measured on this video's frames so far: all (every landmark), jaw (the jaw outline only), none")
+      ("pose-landmarks", po::value(&s->landmarks)->default_value(s->landmarks), "what the landmarks are, for the fit of the face's 3-D shape: tracker (a tracker's, whose conventions the 3-D model does not share: a strong prior holds the shape near the mean face), exact (the 3-D model's own points, e.g. synthetic faces made from it: a weak prior, the shape kept mirror-symmetric)");
   return pose;
 }
 
@@ -32,8 +33,11 @@ void CheckPoseOptions(const po::variables_map& vm, const PoseSettings& s) {
     throw Error(ErrorKind::kUsage, "--tracker-bias: expected auto, none or dlib68, got '" + s.tracker_bias + "'");
   if (s.turn_calibration != "all" && s.turn_calibration != "jaw" && s.turn_calibration != "none")
     throw Error(ErrorKind::kUsage, "--turn-calibration: expected all, jaw or none, got '" + s.turn_calibration + "'");
+  if (s.landmarks != "tracker" && s.landmarks != "exact")
+    throw Error(ErrorKind::kUsage, "--pose-landmarks: expected tracker or exact, got '" + s.landmarks + "'");
   if (s.enabled()) return;
-  for (const char* name : {"max-yaw", "focal-length", "image-size", "write-3d", "texture-max-angle", "tracker-bias", "turn-calibration"})
+  for (const char* name :
+       {"max-yaw", "focal-length", "image-size", "write-3d", "texture-max-angle", "tracker-bias", "turn-calibration", "pose-landmarks"})
     if (Given(vm, name))
       throw Error(ErrorKind::kUsage, std::string("--") + name + " applies to the pose step, which --pose-correction none turns off");
 }
@@ -100,6 +104,7 @@ std::unique_ptr<HeadPoseStage> CreatePoseStage(const PoseSettings& s, const Land
       throw Error(ErrorKind::kUsage, "--image-size: expected WIDTHxHEIGHT in pixels, got '" + s.image_size + "'");
   }
   HeadPoseStageOptions options;
+  if (s.landmarks == "exact") options.fit = HeadPoseFitOptions::ForExactLandmarks();
   options.max_yaw_deg = s.max_yaw_deg;
   options.focal_length_px = s.focal_length_px;
   options.tracker_bias = ResolveTrackerBias(s.tracker_bias, scheme, tracker, tracker_settings);

@@ -21,6 +21,7 @@ struct PoseSettings {
   bool write_3d = false;
   std::string tracker_bias = "auto";  // auto | none | dlib68
   std::string turn_calibration = "all";  // all | jaw | none
+  std::string landmarks = "tracker";     // tracker | exact (HeadPoseFitOptions::ForExactLandmarks)
 
   bool enabled() const { return correction != "none"; }
 };

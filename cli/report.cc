@@ -193,6 +193,11 @@ std::string PoseHtml(const nlohmann::json& summary) {
                                   std::to_string(bias.value("faces", 0)) + " 3-D phantom faces)"
                             : std::string("none"))
        << "</td></tr>\n";
+  const bool exact = pose.contains("fit") && pose["fit"].value("symmetric_identity", false);
+  html << "<tr><td>the landmarks, for the fit of the face's shape (<code>--pose-landmarks</code>)</td><td>"
+       << (exact ? "exact: the 3-D model's own points (a weak prior, the shape kept mirror-symmetric)"
+                 : "a tracker's (a strong prior holds the shape near the mean face)")
+       << "</td></tr>\n";
   html << "<tr><td>frames fitted</td><td>" << JsonText(counts["fitted"]) << "</td></tr>\n"
        << "<tr><td>frames without values: " << HtmlEscaped(counts.value("excluded_reason", std::string("excluded"))) << "</td><td>"
        << JsonText(counts["excluded"]) << "</td></tr>\n"

@@ -35,6 +35,41 @@ Points3 FaceModel3d::Shape(const Eigen::VectorXd& identity_weights, const Eigen:
   return points;
 }
 
+std::vector<int> MirrorPartners(const FaceModel3d& model) {
+  constexpr double kTolerance = 0.5;  // mm; the built-in file rounds to 0.1 mm
+  const int n = model.num_points;
+  std::vector<int> partner(static_cast<size_t>(n), -1);
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d mirrored(-model.mean(3 * i), model.mean(3 * i + 1), model.mean(3 * i + 2));
+    double best = kTolerance;
+    for (int j = 0; j < n; ++j) {
+      const double d = (model.mean.segment<3>(3 * j) - mirrored).norm();
+      if (d <= best) {
+        best = d;
+        partner[static_cast<size_t>(i)] = j;
+      }
+    }
+    if (partner[static_cast<size_t>(i)] < 0) return {};
+  }
+  for (int i = 0; i < n; ++i)
+    if (partner[static_cast<size_t>(partner[static_cast<size_t>(i)])] != i) return {};
+  return partner;
+}
+
+Eigen::MatrixXd SymmetricIdentityModes(const FaceModel3d& model) {
+  const std::vector<int> partner = MirrorPartners(model);
+  if (partner.empty()) return Eigen::MatrixXd();
+  Eigen::MatrixXd modes = model.identity;
+  for (Eigen::Index k = 0; k < modes.cols(); ++k) {
+    for (int i = 0; i < model.num_points; ++i) {
+      const int j = partner[static_cast<size_t>(i)];
+      const Eigen::Vector3d mirrored(-model.identity(3 * j, k), model.identity(3 * j + 1, k), model.identity(3 * j + 2, k));
+      modes.block<3, 1>(3 * i, k) = 0.5 * (model.identity.block<3, 1>(3 * i, k) + mirrored);
+    }
+  }
+  return modes;
+}
+
 int FaceModel3d::ExpressionIndex(const std::string& wanted) const {
   for (size_t k = 0; k < expression_names.size(); ++k)
     if (expression_names[k] == wanted) return static_cast<int>(k);

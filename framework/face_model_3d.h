@@ -58,6 +58,17 @@ struct FaceModel3d {
   int ExpressionIndex(const std::string& name) const;
 };
 
+// Each point's mirror partner (the point at its mirror image, x -> -x) in the mean face,
+// found from the geometry: the nearest point to each point's mirror image (a point on the
+// midline is its own). Empty when the mean face is not mirror-symmetric: some point's mirror
+// image lies more than 0.5 mm from every point, or the pairing is not mutual.
+std::vector<int> MirrorPartners(const FaceModel3d& model);
+
+// The identity modes' mirror-symmetric parts (3N x K_id): each mode plus its mirror image
+// (each point's displacement taken from its partner, x negated), halved. A face over them is
+// the symmetric part of the face the same weights give. Empty without MirrorPartners.
+Eigen::MatrixXd SymmetricIdentityModes(const FaceModel3d& model);
+
 // Reads the text format written by scripts/derive_face_model.py (cm, ICT's axes: x left,
 // y up, z toward the viewer; converted to the head frame above). `name` stands for the file
 // in messages. Throws Error(kModel) naming the problem.

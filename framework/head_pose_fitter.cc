@@ -121,6 +121,13 @@ std::vector<std::string> DefaultPoseExpressions() {
           "browOuterUp_L", "browOuterUp_R",   "eyeBlink_L",       "eyeBlink_R",     "jawOpen"};
 }
 
+HeadPoseFitOptions HeadPoseFitOptions::ForExactLandmarks() {
+  HeadPoseFitOptions options;
+  options.symmetric_identity = true;
+  options.identity_prior_per_frame = 0.3;
+  return options;
+}
+
 bool HeadPoseFitOptions::Check(const FaceModel3d& model, std::string* error) const {
   auto fail = [&](const std::string& what) {
     if (error) *error = "pose: " + what;
@@ -131,6 +138,8 @@ bool HeadPoseFitOptions::Check(const FaceModel3d& model, std::string* error) con
     return fail("identity_prior_per_frame must be > 0");
   if (identity_modes < 0 || identity_modes > model.identity.cols())
     return fail("identity_modes must be in [0, " + std::to_string(model.identity.cols()) + "]");
+  if (symmetric_identity && MirrorPartners(model).empty())
+    return fail("symmetric_identity needs a 3-D model whose mean face is mirror-symmetric");
   if (!(noise_mm > 0 && std::isfinite(noise_mm))) return fail("noise_mm must be > 0");
   if (!(expression_sd >= 0 && std::isfinite(expression_sd))) return fail("expression_sd must be >= 0");
   if (!(contour_weight >= 0 && std::isfinite(contour_weight))) return fail("contour_weight must be >= 0");
@@ -157,6 +166,7 @@ struct FitContext {
   const Eigen::MatrixXd& expression;     // 3N x K: the fitted expressions' displacements
   const ModelGeometry& geometry;
   const Eigen::VectorXd& identity_mean;  // 3N
+  const Eigen::MatrixXd& identity_basis;  // 3N x K_id: the identity modes fitted
   const Camera& camera;
   const Observations& obs;
   double sd = 1;             // noise, mm
@@ -203,7 +213,7 @@ Linearisation Linearise(const FitContext& ctx, const PoseFitState& s, bool jacob
     if (k_exp > 0) lin.jacobian.block(2 * k, kPoseParams, 2, k_exp).noalias() = jr * ctx.expression.middleRows<3>(3 * i);
     if (k_id > 0)
       lin.jacobian.block(2 * k, kPoseParams + k_exp, 2, k_id).noalias() =
-          jr * ctx.model.identity.block(3 * i, 0, 3, k_id);
+          jr * ctx.identity_basis.block(3 * i, 0, 3, k_id);
   }
   lin.data_cost = lin.residuals.squaredNorm();
   return lin;
@@ -326,13 +336,14 @@ HeadPoseFitter::HeadPoseFitter(const FaceModel3d& model, const HeadPoseFitOption
       expression_.col(static_cast<Eigen::Index>(k)) = model.expression.col(model.ExpressionIndex(options.expressions[k]));
     expression_names_ = options.expressions;
   }
+  identity_basis_ = options.symmetric_identity ? SymmetricIdentityModes(model) : model.identity;
   set_identity(Eigen::VectorXd());
 }
 
 void HeadPoseFitter::set_identity(const Eigen::VectorXd& weights) {
   identity_ = weights;
   identity_mean_ = model_.mean;
-  if (weights.size() > 0) identity_mean_.noalias() += model_.identity.leftCols(weights.size()) * weights;
+  if (weights.size() > 0) identity_mean_.noalias() += identity_basis_.leftCols(weights.size()) * weights;
 }
 
 namespace {
@@ -389,7 +400,7 @@ HeadPose HeadPoseFitter::Fit(const Landmarks& landmarks, const Camera& camera, P
     return pose;
   }
   const ModelGeometry geometry(model_, options_.contour_model, options_.strip_softness_mm);
-  FitContext ctx{model_, expression_, geometry, identity_mean_, camera, obs, options_.noise_mm, options_.expression_sd,
+  FitContext ctx{model_, expression_, geometry, identity_mean_, identity_basis_, camera, obs, options_.noise_mm, options_.expression_sd,
                  options_.expression_sd > 0 ? static_cast<int>(expression_.cols()) : 0, 0};
   PoseFitState s = state->valid && state->expression.size() == ctx.expression_count ? *state : FrontalStart(ctx);
   const bool converged = Minimise(ctx, options_.max_iterations, &s, &pose.iterations);
@@ -529,7 +540,7 @@ int HeadPoseFitter::FitIdentityOnce(const std::vector<Landmarks>& frames, const 
     double cost = prior * w.squaredNorm();
     for (size_t f = 0; f < frames.size(); ++f) {
       if (!st[f].valid) continue;
-      FitContext ctx{model_, expression_, geometry, rigid.identity_mean_, camera, observations[f], options_.noise_mm, expression_sd, k_exp, 0};
+      FitContext ctx{model_, expression_, geometry, rigid.identity_mean_, identity_basis_, camera, observations[f], options_.noise_mm, expression_sd, k_exp, 0};
       cost += Cost(ctx, st[f], Linearise(ctx, st[f], false).data_cost);
     }
     return cost;
@@ -548,7 +559,7 @@ int HeadPoseFitter::FitIdentityOnce(const std::vector<Landmarks>& frames, const 
     std::vector<Block> blocks(frames.size());
     for (size_t f = 0; f < frames.size(); ++f) {
       if (!states[f].valid) continue;
-      FitContext ctx{model_, expression_, geometry, rigid.identity_mean_, camera, observations[f], options_.noise_mm, expression_sd, k_exp, k_id};
+      FitContext ctx{model_, expression_, geometry, rigid.identity_mean_, identity_basis_, camera, observations[f], options_.noise_mm, expression_sd, k_exp, k_id};
       const Linearisation lin = Linearise(ctx, states[f], true);
       const auto jp = lin.jacobian.leftCols(block);
       const auto ja = lin.jacobian.rightCols(k_id);

@@ -32,6 +32,11 @@ struct HeadPoseFitOptions {
   // at 10, 0.58 at 0.1 for the inner points). 0.1 suits landmarks the model can produce
   // exactly (synthetic faces).
   double identity_prior_per_frame = 10;
+  // Fit the identity within the mirror-symmetric part of the model's identity modes
+  // (SymmetricIdentityModes), so the face's own asymmetry and any one-sided expression in the
+  // identity frames stay in the landmarks' residual, where the measures read them, instead of
+  // becoming the face's shape and depth. Needs a model whose mean face is mirror-symmetric.
+  bool symmetric_identity = false;
   // Expected sd of a landmark's 2-D error, in mm at the face (weighs the priors).
   double noise_mm = 1.0;
   // Prior sd of an expression weight (weights in [0, 1]); 0 = no expression fit.
@@ -73,6 +78,16 @@ struct HeadPoseFitOptions {
   double max_residual = 0.15;
 
   bool Check(const FaceModel3d& model, std::string* error) const;
+
+  // The options for landmarks that follow the 3-D model's own points, with no tracker's
+  // conventions in them (synthetic faces made from the model): the identity within the
+  // model's mirror-symmetric identity modes (symmetric_identity) under a weak prior, 0.3 per
+  // frame; the rest as the defaults. On the synthetic faces of head_pose_test (as videos, 120
+  // people in three draws) every person meets issue 15's bars with them, and no person with
+  // the defaults' prior of 10, which holds faces far from the mean near it; on a tracker's
+  // landmarks a weak prior lets the identity absorb the tracker's conventions and breaks the
+  // pose of expressive videos (docs/pose.md, Choices).
+  static HeadPoseFitOptions ForExactLandmarks();
 };
 
 // The state a fit starts from (the previous frame's) and ends in.
@@ -124,6 +139,7 @@ class HeadPoseFitter {
   HeadPoseFitOptions options_;  // its jaw weights as FitIdentity last set them
   const double floor_contour_weight_, floor_identity_contour_weight_;  // as given
   Eigen::MatrixXd expression_;  // 3N x K, the fitted expressions' columns
+  Eigen::MatrixXd identity_basis_;  // 3N x K_id: the model's, or their symmetric parts
   std::vector<std::string> expression_names_;
   Eigen::VectorXd identity_;
   Eigen::VectorXd identity_mean_;  // mean + identity terms, 3N

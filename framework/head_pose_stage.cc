@@ -250,6 +250,7 @@ nlohmann::json HeadPoseStage::Describe() const {
                                                                        {"max_one_sided_expression", options_.turn_calibration_max_expression}})},
           {"identity", {{"weights", identity}, {"frames_given", identity_frames_given_}, {"frames_used", identity_frames_used_}}},
           {"fit", {{"identity_modes", f.identity_modes}, {"identity_prior_per_frame", f.identity_prior_per_frame},
+                   {"symmetric_identity", f.symmetric_identity},
                    {"noise_mm", f.noise_mm}, {"expression_sd", f.expression_sd},
                    {"expressions", fitter_.expression_names()}, {"contour_weight", fitter_.options().contour_weight},
                    {"identity_contour_weight", fitter_.options().identity_contour_weight},

@@ -31,14 +31,16 @@ struct SyntheticFrame {
   bool smile = false;
 };
 
-// A landmarks-only frames.csv: 3 s of the face at poses within +-15 deg (the identity frames),
-// then a symmetric face and a left smile at yaw -30..30 in steps of 10, pitch 5, roll -5,
-// 0.3 px of noise; frame `collapsed_frame` has all its points on one spot.
-std::vector<SyntheticFrame> WriteSyntheticCsv(const std::string& path, int collapsed_frame) {
+// A landmarks-only frames.csv: 3 s of the face (identity weights N(0, identity_sd)) at poses
+// within +-15 deg (the identity frames), then a symmetric face and a left smile at yaw -30..30
+// in steps of 10, pitch 5, roll -5, `noise` px of noise; frame `collapsed_frame` (if >= 0)
+// has all its points on one spot.
+std::vector<SyntheticFrame> WriteSyntheticCsv(const std::string& path, int collapsed_frame, double identity_sd = 1.0,
+                                              double noise = 0.3) {
   const FaceModel3d& model = BuiltinFaceModel3d();
   const Camera camera = Camera::ForImage(640, 480);
   std::mt19937 rng(7);
-  std::normal_distribution<double> normal(0, 1);
+  std::normal_distribution<double> normal(0, identity_sd);
   SyntheticFace3d face;
   face.identity = Eigen::VectorXd(100);
   for (int k = 0; k < 100; ++k) face.identity(k) = normal(rng);
@@ -48,7 +50,7 @@ std::vector<SyntheticFrame> WriteSyntheticCsv(const std::string& path, int colla
   std::uniform_real_distribution<double> turn(-15, 15);
   for (int f = 0; f < 75; ++f) {
     face.euler = Eigen::Vector3d(0.3 * turn(rng), turn(rng), 0.3 * turn(rng)) * kDeg;
-    frames.push_back({ProjectSyntheticFace3d(model, face, camera, 0.3, &rng), face.euler.y() / kDeg, false});
+    frames.push_back({ProjectSyntheticFace3d(model, face, camera, noise, &rng), face.euler.y() / kDeg, false});
   }
   for (int smile = 0; smile < 2; ++smile) {
     face.expression = Eigen::VectorXd::Zero(model.expression.cols());
@@ -56,10 +58,10 @@ std::vector<SyntheticFrame> WriteSyntheticCsv(const std::string& path, int colla
     for (int yaw = -30; yaw <= 30; yaw += 10)
       for (int repeat = 0; repeat < 4; ++repeat) {
         face.euler = Eigen::Vector3d(5, yaw, -5) * kDeg;
-        frames.push_back({ProjectSyntheticFace3d(model, face, camera, 0.3, &rng), static_cast<double>(yaw), smile == 1});
+        frames.push_back({ProjectSyntheticFace3d(model, face, camera, noise, &rng), static_cast<double>(yaw), smile == 1});
       }
   }
-  frames[static_cast<size_t>(collapsed_frame)].landmarks.points.rowwise() = frames[0].landmarks.points.row(30);
+  if (collapsed_frame >= 0) frames[static_cast<size_t>(collapsed_frame)].landmarks.points.rowwise() = frames[0].landmarks.points.row(30);
   std::ofstream out(path);
   for (const std::string& name : FramesCsvHeader(68, {})) out << (name == "frame" ? "" : ",") << name;
   out << "\n";
@@ -74,6 +76,44 @@ std::vector<SyntheticFrame> WriteSyntheticCsv(const std::string& path, int colla
   return frames;
 }
 
+// What a replayed synthetic video's frames.csv says, against its truth (frames 75 on, the
+// frame `skip` left out): the yaw error, the symmetric face's corrected asymmetry at most, the
+// image plane's at 30 deg, and how far the smile's corrected asymmetry strays from its mean at 0 deg.
+struct ReplayResult {
+  double yaw_mae = 0, worst_symmetric = 0, image_at_30 = 0, frontal_smile = 0, worst_smile = 0;
+};
+
+ReplayResult Evaluate(const FramesTable& t, const std::vector<SyntheticFrame>& truth, int skip) {
+  auto column = [&](const std::string& name) -> const std::vector<double>& {
+    const auto it = std::find(t.value_columns.begin(), t.value_columns.end(), name);
+    REQUIRE(it != t.value_columns.end());
+    return t.values[static_cast<size_t>(it - t.value_columns.begin())];
+  };
+  const std::vector<double>&ry = column("pose_Ry"), &asym = column("procrustes_asym"), &image = column("procrustes_asym_image");
+  ReplayResult r;
+  int n = 0;
+  for (int pass = 0; pass < 2; ++pass) {
+    for (size_t f = 75; f < truth.size(); ++f) {
+      if (static_cast<int>(f) == skip) continue;
+      REQUIRE(std::isfinite(asym[f]));
+      if (pass == 0) {
+        r.yaw_mae += std::abs(ry[f] / kDeg - truth[f].yaw_deg);
+        ++n;
+        if (!truth[f].smile) r.worst_symmetric = std::max(r.worst_symmetric, asym[f]);
+        if (!truth[f].smile && std::abs(truth[f].yaw_deg) == 30) r.image_at_30 = std::max(r.image_at_30, image[f]);
+        if (truth[f].smile && truth[f].yaw_deg == 0) r.frontal_smile += asym[f] / 4;
+      } else if (truth[f].smile) {
+        r.worst_smile = std::max(r.worst_smile, std::abs(asym[f] / r.frontal_smile - 1));
+      }
+    }
+  }
+  r.yaw_mae /= n;
+  MESSAGE("replayed synthetic faces: yaw MAE " << r.yaw_mae << " deg; symmetric face at most " << r.worst_symmetric
+                                              << " (image plane at 30 deg: " << r.image_at_30 << "); left smile within "
+                                              << 100 * r.worst_smile << "% of its frontal value " << r.frontal_smile);
+  return r;
+}
+
 TEST_CASE("synthetic faces through the replay tracker: pose_Ry, and procrustes_asym seen from the front") {
   const std::string dir = testing::FreshDir("cli_pose_synthetic");
   const int collapsed = 80;
@@ -83,46 +123,50 @@ TEST_CASE("synthetic faces through the replay tracker: pose_Ry, and procrustes_a
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   const FramesTable t = ReadFramesCsv(dir + "/out/frames.csv");
-  auto column = [&](const std::string& name) -> const std::vector<double>& {
-    const auto it = std::find(t.value_columns.begin(), t.value_columns.end(), name);
-    REQUIRE(it != t.value_columns.end());
-    return t.values[static_cast<size_t>(it - t.value_columns.begin())];
-  };
-  const std::vector<double>&ry = column("pose_Ry"), &asym = column("procrustes_asym"), &image = column("procrustes_asym_image");
-  CHECK(column("Z_67").size() == truth.size());  // --write-3d
+  const auto z67 = std::find(t.value_columns.begin(), t.value_columns.end(), "Z_67");
+  REQUIRE(z67 != t.value_columns.end());  // --write-3d
+  CHECK(t.values[static_cast<size_t>(z67 - t.value_columns.begin())].size() == truth.size());
   // The collapsed frame: landmarks, but no pose and no measure value.
-  CHECK(column("pose_success")[collapsed] == 0);
-  CHECK(std::isnan(ry[collapsed]));
-  CHECK(std::isnan(asym[collapsed]));
+  auto at = [&](const std::string& name, size_t f) {
+    return t.values[static_cast<size_t>(std::find(t.value_columns.begin(), t.value_columns.end(), name) - t.value_columns.begin())][f];
+  };
+  CHECK(at("pose_success", collapsed) == 0);
+  CHECK(std::isnan(at("pose_Ry", collapsed)));
+  CHECK(std::isnan(at("procrustes_asym", collapsed)));
   const nlohmann::json summary = testing::ReadJsonFile(dir + "/out/summary.json");
   CHECK(summary["pose"]["run_counts"]["failed"] == 1);
   CHECK(summary["pose"]["run_counts"]["failure_reasons"].dump().find("collapsed landmarks") != std::string::npos);
   CHECK(summary["pose"]["identity"]["frames_used"].get<int>() >= 29);
+  const ReplayResult e = Evaluate(t, truth, collapsed);
+  CHECK(e.yaw_mae <= 2.0);
+  CHECK(e.image_at_30 > 0.15);
+  CHECK(e.worst_symmetric <= 0.03);
+  CHECK(e.worst_smile <= 0.25);
+}
 
-  double yaw_error = 0, worst_symmetric = 0, frontal_smile = 0, worst_smile = 0, image_at_30 = 0;
-  int n = 0;
-  for (int pass = 0; pass < 2; ++pass) {
-    for (size_t f = 75; f < truth.size(); ++f) {
-      if (static_cast<int>(f) == collapsed) continue;
-      REQUIRE(std::isfinite(asym[f]));
-      if (pass == 0) {
-        yaw_error += std::abs(ry[f] / kDeg - truth[f].yaw_deg);
-        ++n;
-        if (!truth[f].smile) worst_symmetric = std::max(worst_symmetric, asym[f]);
-        if (!truth[f].smile && std::abs(truth[f].yaw_deg) == 30) image_at_30 = std::max(image_at_30, image[f]);
-        if (truth[f].smile && truth[f].yaw_deg == 0) frontal_smile += asym[f] / 4;
-      } else if (truth[f].smile) {
-        worst_smile = std::max(worst_smile, std::abs(asym[f] / frontal_smile - 1));
-      }
-    }
+// Issue 15's synthetic bars through the replay tracker, for a face at 1.5 SD without noise,
+// with --pose-landmarks exact (the options for landmarks that follow the 3-D model): the
+// symmetric face at most 0.01 and the smile within 10% over |yaw| <= 30. Measured 2026-12-18:
+// exact 0.0033 and 1.4%, the defaults 0.0065 and 3.4% (on this face; over 40 people they
+// miss for three, framework/head_pose_test).
+TEST_CASE("a face far from the mean through the replay tracker: --pose-landmarks exact") {
+  const std::string dir = testing::FreshDir("cli_pose_exact");
+  const std::vector<SyntheticFrame> truth = WriteSyntheticCsv(dir + "/faces.csv", -1, 1.5, 0.0);
+  ReplayResult e[2];
+  for (int exact = 0; exact < 2; ++exact) {
+    const std::string out = dir + (exact ? "/exact" : "/default");
+    const auto r = RunHemiface("measure '" + dir + "/faces.csv' --tracker replay --image-size 640x480 --out '" + out +
+                               "' --quiet --no-report" + (exact ? " --pose-landmarks exact" : ""));
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    const nlohmann::json fit = testing::ReadJsonFile(out + "/summary.json")["pose"]["fit"];
+    CHECK(fit["symmetric_identity"] == (exact == 1));
+    CHECK(fit["identity_prior_per_frame"].get<double>() == (exact ? 0.3 : 10.0));
+    e[exact] = Evaluate(ReadFramesCsv(out + "/frames.csv"), truth, -1);
   }
-  MESSAGE("replayed synthetic faces: yaw MAE " << yaw_error / n << " deg; symmetric face at most " << worst_symmetric
-                                              << " (image plane at 30 deg: " << image_at_30 << "); left smile within "
-                                              << 100 * worst_smile << "% of its frontal value " << frontal_smile);
-  CHECK(yaw_error / n <= 2.0);
-  CHECK(image_at_30 > 0.15);
-  CHECK(worst_symmetric <= 0.03);
-  CHECK(worst_smile <= 0.25);
+  CHECK(e[1].yaw_mae <= 2.0);
+  CHECK(e[1].worst_symmetric <= 0.01);
+  CHECK(e[1].worst_smile <= 0.10);
 }
 
 // `csv` (a frames.csv with pose columns) copied to `path` with `edit` applied to each data
@@ -246,6 +290,10 @@ TEST_CASE("the tracker bias: the pretrained dlib model's for its landmarks, repl
                      "--turn-calibration: expected all, jaw or none, got 'inner'");
   ExpectOneLineError("measure '" + csv + "' --tracker replay --pose-correction none --turn-calibration jaw" + out, kUsage,
                      "--turn-calibration applies to the pose step, which --pose-correction none turns off");
+  ExpectOneLineError("measure '" + csv + "' --tracker replay --image-size 640x480 --pose-landmarks model" + out, kUsage,
+                     "--pose-landmarks: expected tracker or exact, got 'model'");
+  ExpectOneLineError("measure '" + csv + "' --tracker replay --pose-correction none --pose-landmarks exact" + out, kUsage,
+                     "--pose-landmarks applies to the pose step, which --pose-correction none turns off");
 }
 
 TEST_CASE("pose options: bad values, options of a step that is off, a scheme without a 3-D model") {
