@@ -473,8 +473,10 @@ SweepResult VideoSweep(double noise, int persons, const HeadPoseStageOptions& op
 // docs/pose.md). Measured 2026-12-17, worst person / people within the bar: without noise,
 // symmetric 0.0316 / 39 of 40, smile 62.6% / 37 of 40 (a person at 1.5 SD whose identity
 // the prior holds near the mean face); at 0.5 px the smile 10.5% / 39 of 40; yaw MAE 0.46
-// and 0.48 deg. The symmetric and smile bars are NOT met for every person: the checks below
-// hold the measured distribution, the yaw bar holds as the issue asks.
+// and 0.48 deg. With the defaults, which are for a tracker's landmarks, the symmetric and
+// smile bars are NOT met for every person: the checks below hold the measured distribution,
+// the yaw bar holds as the issue asks. The options for landmarks that follow the model
+// (--pose-landmarks exact) meet every bar for every person (the test after this one).
 // Under the sanitizers (ten times slower) the sweeps take the first 8 people: they look for
 // memory errors there, and the distribution is the plain build's.
 #ifdef __SANITIZE_ADDRESS__
@@ -483,7 +485,7 @@ constexpr int kPeople = 8;
 constexpr int kPeople = 40;
 #endif
 
-TEST_CASE("synthetic faces as videos through the pose stage, default options: the issue's bars") {
+TEST_CASE("synthetic faces as videos through the pose stage, default options: the issue's bars, as far as they are met") {
   const SweepResult exact = VideoSweep(0.0, kPeople);
   CHECK(exact.yaw_mae <= 2.0);
   CHECK(Within(exact.person_symmetric, 0.01) >= kPeople - 2);
