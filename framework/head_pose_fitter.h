@@ -103,7 +103,9 @@ class HeadPoseFitter {
   // `model` must outlive the fitter. Throws Error(kUsage) when options.Check fails.
   HeadPoseFitter(const FaceModel3d& model, const HeadPoseFitOptions& options);
 
-  // Identity weights used by Fit (size <= options.identity_modes); default none (the mean face).
+  // Identity weights used by Fit (size <= options.identity_modes), over the model's identity
+  // modes or, with options.symmetric_identity, over their symmetric parts; default none (the
+  // mean face).
   void set_identity(const Eigen::VectorXd& weights);
   const Eigen::VectorXd& identity() const { return identity_; }
 
