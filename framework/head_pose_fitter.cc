@@ -336,14 +336,14 @@ HeadPoseFitter::HeadPoseFitter(const FaceModel3d& model, const HeadPoseFitOption
       expression_.col(static_cast<Eigen::Index>(k)) = model.expression.col(model.ExpressionIndex(options.expressions[k]));
     expression_names_ = options.expressions;
   }
-  identity_basis_ = options.symmetric_identity ? SymmetricIdentityModes(model) : model.identity;
+  if (options.symmetric_identity) symmetric_identity_modes_ = SymmetricIdentityModes(model);
   set_identity(Eigen::VectorXd());
 }
 
 void HeadPoseFitter::set_identity(const Eigen::VectorXd& weights) {
   identity_ = weights;
   identity_mean_ = model_.mean;
-  if (weights.size() > 0) identity_mean_.noalias() += identity_basis_.leftCols(weights.size()) * weights;
+  if (weights.size() > 0) identity_mean_.noalias() += identity_basis().leftCols(weights.size()) * weights;
 }
 
 namespace {
@@ -400,7 +400,7 @@ HeadPose HeadPoseFitter::Fit(const Landmarks& landmarks, const Camera& camera, P
     return pose;
   }
   const ModelGeometry geometry(model_, options_.contour_model, options_.strip_softness_mm);
-  FitContext ctx{model_, expression_, geometry, identity_mean_, identity_basis_, camera, obs, options_.noise_mm, options_.expression_sd,
+  FitContext ctx{model_, expression_, geometry, identity_mean_, identity_basis(), camera, obs, options_.noise_mm, options_.expression_sd,
                  options_.expression_sd > 0 ? static_cast<int>(expression_.cols()) : 0, 0};
   PoseFitState s = state->valid && state->expression.size() == ctx.expression_count ? *state : FrontalStart(ctx);
   const bool converged = Minimise(ctx, options_.max_iterations, &s, &pose.iterations);
@@ -540,7 +540,7 @@ int HeadPoseFitter::FitIdentityOnce(const std::vector<Landmarks>& frames, const 
     double cost = prior * w.squaredNorm();
     for (size_t f = 0; f < frames.size(); ++f) {
       if (!st[f].valid) continue;
-      FitContext ctx{model_, expression_, geometry, rigid.identity_mean_, identity_basis_, camera, observations[f], options_.noise_mm, expression_sd, k_exp, 0};
+      FitContext ctx{model_, expression_, geometry, rigid.identity_mean_, identity_basis(), camera, observations[f], options_.noise_mm, expression_sd, k_exp, 0};
       cost += Cost(ctx, st[f], Linearise(ctx, st[f], false).data_cost);
     }
     return cost;
@@ -559,7 +559,7 @@ int HeadPoseFitter::FitIdentityOnce(const std::vector<Landmarks>& frames, const 
     std::vector<Block> blocks(frames.size());
     for (size_t f = 0; f < frames.size(); ++f) {
       if (!states[f].valid) continue;
-      FitContext ctx{model_, expression_, geometry, rigid.identity_mean_, identity_basis_, camera, observations[f], options_.noise_mm, expression_sd, k_exp, k_id};
+      FitContext ctx{model_, expression_, geometry, rigid.identity_mean_, identity_basis(), camera, observations[f], options_.noise_mm, expression_sd, k_exp, k_id};
       const Linearisation lin = Linearise(ctx, states[f], true);
       const auto jp = lin.jacobian.leftCols(block);
       const auto ja = lin.jacobian.rightCols(k_id);

@@ -141,7 +141,12 @@ class HeadPoseFitter {
   HeadPoseFitOptions options_;  // its jaw weights as FitIdentity last set them
   const double floor_contour_weight_, floor_identity_contour_weight_;  // as given
   Eigen::MatrixXd expression_;  // 3N x K, the fitted expressions' columns
-  Eigen::MatrixXd identity_basis_;  // 3N x K_id: the model's, or their symmetric parts
+  // The identity modes fitted (3N x K_id): the model's, or with symmetric_identity their
+  // symmetric parts (held in symmetric_identity_modes_, empty otherwise).
+  const Eigen::MatrixXd& identity_basis() const {
+    return options_.symmetric_identity ? symmetric_identity_modes_ : model_.identity;
+  }
+  Eigen::MatrixXd symmetric_identity_modes_;
   std::vector<std::string> expression_names_;
   Eigen::VectorXd identity_;
   Eigen::VectorXd identity_mean_;  // mean + identity terms, 3N
