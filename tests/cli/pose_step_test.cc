@@ -76,6 +76,13 @@ std::vector<SyntheticFrame> WriteSyntheticCsv(const std::string& path, int colla
   return frames;
 }
 
+// The values of `column` in a frames.csv, by row.
+const std::vector<double>& Column(const FramesTable& t, const std::string& column) {
+  const auto it = std::find(t.value_columns.begin(), t.value_columns.end(), column);
+  REQUIRE(it != t.value_columns.end());
+  return t.values[static_cast<size_t>(it - t.value_columns.begin())];
+}
+
 // What a replayed synthetic video's frames.csv says, against its truth (frames 75 on, the
 // frame `skip` left out): the yaw error, the symmetric face's corrected asymmetry at most, the
 // image plane's at 30 deg, and how far the smile's corrected asymmetry strays from its mean at 0 deg.
@@ -84,12 +91,8 @@ struct ReplayResult {
 };
 
 ReplayResult Evaluate(const FramesTable& t, const std::vector<SyntheticFrame>& truth, int skip) {
-  auto column = [&](const std::string& name) -> const std::vector<double>& {
-    const auto it = std::find(t.value_columns.begin(), t.value_columns.end(), name);
-    REQUIRE(it != t.value_columns.end());
-    return t.values[static_cast<size_t>(it - t.value_columns.begin())];
-  };
-  const std::vector<double>&ry = column("pose_Ry"), &asym = column("procrustes_asym"), &image = column("procrustes_asym_image");
+  const std::vector<double>&ry = Column(t, "pose_Ry"), &asym = Column(t, "procrustes_asym"),
+                           &image = Column(t, "procrustes_asym_image");
   ReplayResult r;
   int n = 0;
   for (int pass = 0; pass < 2; ++pass) {
@@ -123,16 +126,11 @@ TEST_CASE("synthetic faces through the replay tracker: pose_Ry, and procrustes_a
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   const FramesTable t = ReadFramesCsv(dir + "/out/frames.csv");
-  const auto z67 = std::find(t.value_columns.begin(), t.value_columns.end(), "Z_67");
-  REQUIRE(z67 != t.value_columns.end());  // --write-3d
-  CHECK(t.values[static_cast<size_t>(z67 - t.value_columns.begin())].size() == truth.size());
+  CHECK(Column(t, "Z_67").size() == truth.size());  // --write-3d
   // The collapsed frame: landmarks, but no pose and no measure value.
-  auto at = [&](const std::string& name, size_t f) {
-    return t.values[static_cast<size_t>(std::find(t.value_columns.begin(), t.value_columns.end(), name) - t.value_columns.begin())][f];
-  };
-  CHECK(at("pose_success", collapsed) == 0);
-  CHECK(std::isnan(at("pose_Ry", collapsed)));
-  CHECK(std::isnan(at("procrustes_asym", collapsed)));
+  CHECK(Column(t, "pose_success")[collapsed] == 0);
+  CHECK(std::isnan(Column(t, "pose_Ry")[collapsed]));
+  CHECK(std::isnan(Column(t, "procrustes_asym")[collapsed]));
   const nlohmann::json summary = testing::ReadJsonFile(dir + "/out/summary.json");
   CHECK(summary["pose"]["run_counts"]["failed"] == 1);
   CHECK(summary["pose"]["run_counts"]["failure_reasons"].dump().find("collapsed landmarks") != std::string::npos);
@@ -232,13 +230,6 @@ TEST_CASE("a replayed file's pose columns: compared with the fit, never used for
                     [](size_t row, const std::string& value) { return row == 3 ? std::string("abc") : value; });
   ExpectOneLineError("measure '" + dir + "/bad.csv'" + options + " --out '" + dir + "/bad'", kData,
                      "bad.csv' line 5: pose_Ry is not a finite number");
-}
-
-// The values of `column` in a frames.csv, by row.
-std::vector<double> Column(const FramesTable& t, const std::string& column) {
-  const auto it = std::find(t.value_columns.begin(), t.value_columns.end(), column);
-  REQUIRE(it != t.value_columns.end());
-  return t.values[static_cast<size_t>(it - t.value_columns.begin())];
 }
 
 TEST_CASE("the tracker bias: the pretrained dlib model's for its landmarks, replayed or not; none for others") {
