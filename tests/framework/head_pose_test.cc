@@ -506,18 +506,18 @@ TEST_CASE("synthetic faces as videos through the pose stage, default options: th
 
 // The issue's bars for every person with HeadPoseFitOptions::ForExactLandmarks (the identity
 // within the model's mirror-symmetric identity modes, prior 0.3 per frame), as videos through
-// the pose stage, on the sweep's 40 people and on 40 others (another seed). Measured
-// 2026-12-18, worst person: without noise, symmetric 0.0060 and 0.0060 (every person within
-// 0.01), smile 4.8% and 4.3%; at 0.5 px the smile 9.7% and 8.7% (every person within 10%); yaw
-// MAE 0.23-0.30 deg. The prior was chosen among 0.1, 0.3, 1 and 3 on these two draws and a
-// third (seed 99: 0.0035, 5.4%, 8.7%); 1 missed on the second (11.2% at 0.5 px), 0.1 on the
-// first (10.4%), 3 on the first without noise (11.8%, 0.0127). Without the symmetric modes,
-// prior 1 left the symmetric face at 0.0136 and prior 0.3 at 0.0165 for a face at 1.5 SD
-// whose identity took an asymmetric shape.
+// the pose stage, on the sweep's 40 people and on two other draws of 40 (seeds 7 and 99).
+// Measured 2026-12-18, worst person: without noise, symmetric 0.0060, 0.0060 and 0.0035 (every
+// person within 0.01), smile 4.8%, 4.3% and 5.4%; at 0.5 px the smile 9.7%, 8.7% and 8.7%
+// (every person within 10%); yaw MAE 0.20-0.33 deg. The prior was chosen among 0.1, 0.3, 1
+// and 3 on the sweep's people (0.1: 10.4% at 0.5 px; 3: 0.0127 and 11.8% without noise),
+// then between 0.3 and 1 on the other two (1: 11.2% at 0.5 px on seed 7), so these draws are
+// not held out. Without the symmetric modes, prior 1 left the symmetric face at 0.0136 and
+// prior 0.3 at 0.0165 for a face at 1.5 SD whose identity took an asymmetric shape.
 TEST_CASE("synthetic faces as videos, the options for exact landmarks: every person within the issue's bars") {
   HeadPoseStageOptions options;
   options.fit = HeadPoseFitOptions::ForExactLandmarks();
-  for (unsigned seed : {20261216u, 7u}) {
+  for (unsigned seed : {20261216u, 7u, 99u}) {
     const SweepResult exact = VideoSweep(0.0, kPeople, options, seed);
     CHECK(exact.yaw_mae <= 2.0);
     CHECK(exact.worst_symmetric <= 0.01);
