@@ -15,6 +15,7 @@ hemiface_add_library(
     agreement.cc
     asymmetric_augment.cc
     annotation_folder.cc
+    chimeric_face.cc
     atomic_file.cc
     csv.cc
     distributions.cc
