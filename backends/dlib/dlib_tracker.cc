@@ -16,6 +16,7 @@
 #include "backends/common/track_checks.h"
 #include "backends/dlib/flat_shape_predictor.h"
 #include "framework/asymmetric_augment.h"
+#include "framework/chimeric_face.h"
 #include "framework/errors.h"
 #include "framework/model_cache.h"
 #include "framework/procrustes.h"
@@ -128,7 +129,7 @@ class DlibTrackerImpl final : public Tracker {
       Points points = Predict(views, box_relation_.Apply(previous_));
       lost = ImplausibleTrack(points, previous_, frame.image.size());
       if (lost.empty()) lost = confirmation_.Check(frame.image, points, box_relation_.Apply(points), &detector_, &score_);
-      if (lost.empty()) return Succeed(std::move(points));
+      if (lost.empty()) return Succeed(Final(frame.image, std::move(points)));
     }
     tracking_ = false;
     FaceBox detection;
@@ -150,7 +151,7 @@ class DlibTrackerImpl final : public Tracker {
     }
     score_ = detection.score;
     confirmation_.Start(frame.image, points);
-    return Succeed(std::move(points));
+    return Succeed(Final(frame.image, std::move(points)));
   }
 
   const LandmarkScheme& scheme() const override { return scheme_; }
@@ -166,6 +167,7 @@ class DlibTrackerImpl final : public Tracker {
             {"box_samples", options_.box_samples},
             {"box_shift", DlibTrackerOptions::kBoxShift},
             {"mirror", options_.mirror},
+            {"chimeric", options_.chimeric},
             {"dlib_version", std::to_string(DLIB_MAJOR_VERSION) + "." + std::to_string(DLIB_MINOR_VERSION)},
             {"confidence", "1/(1+exp(-s)), s = HOG score of the latest detection confirming the face"},
             {"run_counts",
@@ -196,23 +198,54 @@ class DlibTrackerImpl final : public Tracker {
   // The mean of the predictions from the box ensemble about `box`; with options_.mirror, also
   // from each box mirrored on the mirrored frame, the points taken back with their partners.
   Points Predict(const Views& views, const FaceBox& box) const {
+    const Points direct = PredictEnsemble(views.image, box);
+    if (!options_.mirror) return direct;
+    // The mirror of a box centred at x is centred at width - 1 - x (pixel centres at whole
+    // numbers, as MirroredLandmarks reflects them).
+    const FaceBox reflected{views.width - 1 - box.cx, box.cy, box.side, box.score};
+    return (direct + MirroredLandmarks(PredictEnsemble(views.mirrored, reflected), views.width, scheme_)) / 2;
+  }
+
+  // The mean of the predictions from the box ensemble about `box` on `image`.
+  Points PredictEnsemble(const dlib::cv_image<dlib::bgr_pixel>& image, const FaceBox& box) const {
     // (dx, dy, scale) in units of the box side, in symmetric pairs after the box itself.
     static constexpr double kShift = DlibTrackerOptions::kBoxShift;
     static constexpr double kOffsets[7][3] = {{0, 0, 0},       {kShift, 0, 0}, {-kShift, 0, 0}, {0, kShift, 0},
                                               {0, -kShift, 0}, {0, 0, kShift}, {0, 0, -kShift}};
-    Points sum = Points::Zero(kNumPoints, 2), mirrored_sum = Points::Zero(kNumPoints, 2);
+    Points sum = Points::Zero(kNumPoints, 2);
     for (int k = 0; k < options_.box_samples; ++k) {
       const FaceBox shifted{box.cx + kOffsets[k][0] * box.side, box.cy + kOffsets[k][1] * box.side,
                             box.side * (1 + kOffsets[k][2]), box.score};
-      sum += predictor_->Predict(views.image, ToDlibRectangle(shifted));
-      if (!options_.mirror) continue;
-      // The mirror of a box centred at x is centred at width - 1 - x (pixel centres at whole
-      // numbers, as MirroredLandmarks reflects them).
-      const FaceBox reflected{views.width - 1 - shifted.cx, shifted.cy, shifted.side, shifted.score};
-      mirrored_sum += predictor_->Predict(views.mirrored, ToDlibRectangle(reflected));
+      sum += predictor_->Predict(image, ToDlibRectangle(shifted));
     }
-    if (!options_.mirror) return sum / options_.box_samples;
-    return (sum / options_.box_samples + MirroredLandmarks(mirrored_sum / options_.box_samples, views.width, scheme_)) / 2;
+    return sum / options_.box_samples;
+  }
+
+  // The frame's landmarks: `points`, or with options_.chimeric each half's points read from
+  // the face's chimera that kept that half (framework/chimeric_face.h), about the midline
+  // fitted to `points`, from the box of `points` moved onto the midline; the midline points
+  // stay those of `points` (a chimera puts them on the midline whatever the face does).
+  Points Final(const cv::Mat& image, Points points) {
+    if (!options_.chimeric) return points;
+    const FaceMidline midline = FitFaceMidline(points, scheme_);
+    FaceBox box = box_relation_.Apply(points);
+    Eigen::Vector2d centre(box.cx, box.cy);
+    centre -= midline.SignedDistance(centre) * midline.normal;
+    box.cx = centre.x();
+    box.cy = centre.y();
+    // The predictor reads pixels within about a box side of the box's centre.
+    const int half = static_cast<int>(std::ceil(box.side));
+    const cv::Rect region(static_cast<int>(box.cx) - half, static_cast<int>(box.cy) - half, 2 * half + 1, 2 * half + 1);
+    Points kept[2];
+    for (int k = 0; k < 2; ++k) {
+      MakeChimera(image, midline, k == 0 ? 1 : -1, region, &chimera_);
+      if (options_.mirror) cv::flip(chimera_, mirrored_chimera_, 1);
+      const Views views{dlib::cv_image<dlib::bgr_pixel>(chimera_),
+                        options_.mirror ? dlib::cv_image<dlib::bgr_pixel>(mirrored_chimera_) : dlib::cv_image<dlib::bgr_pixel>(),
+                        image.cols};
+      kept[k] = Predict(views, box);
+    }
+    return CombineChimeras(points, kept[0], kept[1], scheme_);
   }
 
   DlibTrackerOptions options_;
@@ -227,6 +260,7 @@ class DlibTrackerImpl final : public Tracker {
   FaceConfirmation confirmation_;
   int64_t full_detections_ = 0;
   cv::Mat mirrored_;  // the mirrored frame (options_.mirror)
+  cv::Mat chimera_, mirrored_chimera_;  // a chimera of the face and its mirror image (options_.chimeric)
   // kDetectorBox; with options_.mirror its mirror average (dx = 0), so that the box of a
   // mirrored face is the mirrored box and the tracker stays mirror-equivariant frame to frame
   // (dlib's -0.008 of the face's size puts it ~1 px off, which moves the predictor's points

@@ -19,7 +19,8 @@
 //     the same frame is re-detected on the whole image; if no face is found the frame is
 //     reported success = 0.
 //   * Every prediction is the mean of `box_samples` predictions from boxes about the box,
-//     and with `mirror` of those on the mirrored frame too.
+//     and with `mirror` of those on the mirrored frame too; with `chimeric`, each half of
+//     the face is then read again from its chimera.
 //   * confidence = 1 / (1 + exp(-s)), s = HOG score of the latest detection that confirmed
 //     this face (0.5 at the detector's threshold).
 
@@ -57,6 +58,15 @@ struct DlibTrackerOptions {
   // mirror-equivariant: it cannot add an asymmetry of its own that favours one side of the
   // image. Twice the predictor's cost (docs/trackers.md, "Mirror averaging").
   bool mirror = false;
+  // Read each half's points from a chimera: the frame with the half of the face on one side of
+  // its midline (fitted to the eyes and nose of the prediction) kept and the other half
+  // replaced by its mirror image (framework/chimeric_face.h). A generic model's shape prior
+  // pulls a one-sided expression toward symmetry; on a chimera the true shape is symmetric.
+  // With `mirror` each chimera's prediction is mirror-averaged too. Three times the
+  // predictor's cost. An experiment of issue 18, not a command-line option: it
+  // reads more of a one-sided phantom expression but is less accurate on photos
+  // (docs/asymmetric_model.md, "Chimeric faces").
+  bool chimeric = false;
 
   bool Check(std::string* error) const;
 };

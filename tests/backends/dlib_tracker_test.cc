@@ -2,6 +2,8 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
@@ -9,7 +11,10 @@
 
 #include "framework/asymmetric_augment.h"
 #include "framework/errors.h"
+#include "framework/phantom.h"
 #include "framework/procrustes.h"
+#include "framework/statistics.h"
+#include "measures/procrustes_asymmetry.h"
 #include "tests/support/test_support.h"
 
 using namespace hemiface;
@@ -233,6 +238,75 @@ TEST_CASE("mirror averaging: the mirrored photo gives nearly the mirrored landma
   // Measured 3.5 against a disagreement of 5.5: the average lies between the predictor's two
   // readings (a point taken back to the wrong partner would be tens of pixels off).
   CHECK(apart < plain);
+}
+
+namespace {
+
+struct PhantomReading {
+  double pearson = 0, slope = 0;  // of procrustes_asym on the injected asymmetry
+  int frames = 0;                 // with a face
+};
+
+// The default 2-D phantom of the Grace Hopper photo (`hemiface phantom`'s, its frames as
+// rendered, not encoded; every second frame, 175 of 350) tracked as a video by each tracker;
+// the truth reads slope 1.76 on it.
+std::vector<PhantomReading> ReadPhantom(const std::vector<Tracker*>& trackers) {
+  const cv::Mat photo = cv::imread(testing::GraceHopperPhoto());
+  const PhantomRenderer renderer(photo, testing::RealFace68());
+  const PhantomScript script = ParsePhantomScript(kDefaultPhantomScript, "default");
+  const auto measure = CreateProcrustesAsymmetry(ProcrustesAsymmetryOptions(), LandmarkScheme::IBug68());
+  const std::vector<std::string> columns = measure->ColumnNames();
+  const size_t column = static_cast<size_t>(std::find(columns.begin(), columns.end(), "procrustes_asym") - columns.begin());
+  std::vector<std::vector<double>> injected(trackers.size()), measured(trackers.size());
+  for (int64_t k = 0; k < script.FrameCount(); k += 2) {
+    const PhantomState state = PhantomStateAt(script, k);
+    Frame frame;
+    frame.index = k / 2;
+    frame.image = renderer.Render(state);
+    frame.starts_sequence = k == 0;
+    for (size_t t = 0; t < trackers.size(); ++t) {
+      const TrackResult r = trackers[t]->Track(frame);
+      if (!r.success) continue;
+      injected[t].push_back(renderer.InjectedAsymmetry(state));
+      measured[t].push_back(measure->Compute(frame, r).values[column]);
+    }
+  }
+  std::vector<PhantomReading> readings;
+  for (size_t t = 0; t < trackers.size(); ++t)
+    readings.push_back({PearsonCorrelation(injected[t], measured[t]), LeastSquaresSlope(injected[t], measured[t]),
+                        static_cast<int>(injected[t].size())});
+  return readings;
+}
+
+}  // namespace
+
+TEST_CASE("chimeric faces: the default phantom's one-sided expressions are read more fully than by the single predictor") {
+  DlibTrackerOptions options;
+  options.chimeric = true;
+  const auto chimeric = CreateDlibTracker(options);
+  CHECK(chimeric->Describe()["chimeric"] == true);
+  CHECK(SharedTracker().Describe()["chimeric"] == false);
+  const auto single = CreateDlibTracker(DlibTrackerOptions());
+  const std::vector<PhantomReading> read = ReadPhantom({single.get(), chimeric.get()});
+  const PhantomReading& plain = read[0];
+  const PhantomReading& chimeras = read[1];
+  MESSAGE("Grace Hopper's phantom, Pearson and slope of procrustes_asym on the injected asymmetry: single predictor "
+          << plain.pearson << ", " << plain.slope << "; chimeric " << chimeras.pearson << ", " << chimeras.slope << " ("
+          << plain.frames << " and " << chimeras.frames << " frames with a face)");
+  CHECK(plain.frames == 175);
+  CHECK(chimeras.frames == 175);
+  // Measured 0.34, 0.25 against 0.64, 0.55 (all 350 frames of the video `hemiface phantom`
+  // writes, bench/chimeric_faces.sh: 0.37, 0.28 against 0.64, 0.51). Issue 18's bars (Pearson
+  // 0.9, slope 60% of the truth's 1.76) are not met by either.
+  CHECK(chimeras.pearson > plain.pearson + 0.15);
+  CHECK(chimeras.slope > 1.4 * plain.slope);
+  // Still the photo's face: a still's points are near the single predictor's.
+  const cv::Mat photo = cv::imread(testing::GraceHopperPhoto());
+  const TrackResult one = SharedTracker().Track(Still(photo)), two = chimeric->Track(Still(photo));
+  REQUIRE(two.success);
+  const double apart = std::sqrt((one.landmarks.points - two.landmarks.points).rowwise().squaredNorm().mean());
+  MESSAGE("chimeric and single-predictor landmarks of the photo: " << apart << " px RMS apart");
+  CHECK(apart < 5);
 }
 
 TEST_CASE("the face leaves and comes back: frames without it are success = 0 at once") {
