@@ -1,6 +1,6 @@
 // hemiface_asymmetric_refine_bench [--faces DIR] [--train N] [--deform K] [--min-weight W] [--max-weight W]
 //     [--max-shapes M] [--shapes all|no-phantom3d] [--stages S] [--lambda L] [--canvas-scale C] [--cell PX]
-//     [--jitter J] [--seed S] [--phantoms N]
+//     [--jitter J] [--seed S] [--phantoms N] [--chimeric 0|1]
 //
 // Issue 18, a refinement stage after the pretrained dlib predictor: a supervised-descent
 // cascade (backends/asm/regression_search.h) trained to move dlib's landmarks to the truth on
@@ -17,7 +17,9 @@
 // (their annotations as the neutral face), Pearson and least-squares slope of procrustes_asym
 // (image plane, all 68 points) on the injected asymmetry, for dlib, dlib + refinement and the
 // truth. The 2-D phantom's expressions are its own displacement model (phantom.h), not the 3-D
-// model's blendshapes. Prints numbers, asserts nothing.
+// model's blendshapes. With --chimeric 1 every dlib tracker of the bench reads the face's
+// halves from its chimeras (DlibTrackerOptions::chimeric), so "dlib" is that tracker
+// throughout. Prints numbers, asserts nothing.
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -61,6 +63,7 @@ struct Options {
   std::string shapes = "all";
   bool local = false;
   int pull = 0;
+  bool chimeric = false;  // the dlib trackers read each half from its chimera
   bool keep_jaw = false;  // the refinement leaves dlib's jaw points (0-16) as they are  // starts per deformation at the truth less a share (uniform 0.3..1) of the deformation
 };
 
@@ -135,10 +138,10 @@ bool Deform(const cv::Mat& image, const Points& landmarks, const hemiface::FaceM
 }
 
 // Pretrained dlib on each image as a still, on two threads; false where it found no face.
-std::vector<std::optional<Points>> DlibStills(const std::vector<cv::Mat>& images) {
+std::vector<std::optional<Points>> DlibStills(const std::vector<cv::Mat>& images, const hemiface::DlibTrackerOptions& dlib) {
   std::vector<std::optional<Points>> out(images.size());
   auto work = [&](size_t first) {
-    const auto tracker = hemiface::CreateDlibTracker(hemiface::DlibTrackerOptions());
+    const auto tracker = hemiface::CreateDlibTracker(dlib);
     for (size_t i = first; i < images.size(); i += 2) {
       hemiface::Frame frame;
       frame.image = images[i];
@@ -181,12 +184,16 @@ int Run(int argc, char** argv) {
     else if (k == "--local") o.local = std::stoi(v) != 0;
     else if (k == "--pull") o.pull = std::stoi(v);
     else if (k == "--keep-jaw") o.keep_jaw = std::stoi(v) != 0;
+    else if (k == "--chimeric") o.chimeric = std::stoi(v) != 0;
     else {
       std::cerr << "unknown option " << k << "\n";
       return 2;
     }
   }
   std::printf("machine: %s, %u threads\n", hemiface::bench::CpuModel().c_str(), std::thread::hardware_concurrency());
+  hemiface::DlibTrackerOptions dlib;
+  dlib.chimeric = o.chimeric;
+  std::printf("dlib tracker: pretrained model%s\n", o.chimeric ? ", each half read from its chimera (--chimeric 1)" : "");
   std::vector<hemiface::bench::Faces68Face> faces;
   if (!hemiface::bench::LoadFaces68Split(o.faces, &faces)) return 0;
   const hemiface::FaceModel3d& model = hemiface::BuiltinFaceModel3d();
@@ -244,7 +251,7 @@ int Run(int argc, char** argv) {
               std::chrono::duration<double>(Clock::now() - t0).count());
 
   t0 = Clock::now();
-  const std::vector<std::optional<Points>> dlib_train = DlibStills(images);
+  const std::vector<std::optional<Points>> dlib_train = DlibStills(images, dlib);
   std::vector<hemiface::RegressionSearch::Start> starts;
   std::mt19937 jitter_rng(o.seed);
   double start_nme = 0;
@@ -303,10 +310,10 @@ int Run(int argc, char** argv) {
   {
     std::vector<cv::Mat> test_images;
     for (const auto* f : held_out) test_images.push_back(f->image);
-    const std::vector<std::optional<Points>> dlib_test = DlibStills(test_images);
+    const std::vector<std::optional<Points>> dlib_test = DlibStills(test_images, dlib);
     std::vector<cv::Mat> flipped_images(test_images.size());
     for (size_t i = 0; i < test_images.size(); ++i) cv::flip(test_images[i], flipped_images[i], 1);
-    const std::vector<std::optional<Points>> dlib_flipped = DlibStills(flipped_images);
+    const std::vector<std::optional<Points>> dlib_flipped = DlibStills(flipped_images, dlib);
     std::vector<double> before_m, after_m;
     // Near-frontal photos (the annotations' nose tip within 0.05 IOD of the outer eye corners'
     // midpoint, along the eye line): asymmetry of annotators, dlib, refined, both mirror-averaged.
@@ -363,7 +370,8 @@ int Run(int argc, char** argv) {
   {
     const std::string grace = "/usr/share/matplotlib/mpl-data/sample_data/grace_hopper.jpg";
     const cv::Mat photo = cv::imread(grace, cv::IMREAD_COLOR);
-    const auto lm = DlibStills({photo});
+    // The phantom's neutral face: the pretrained model's points on the photo, as `hemiface phantom` takes them.
+    const auto lm = DlibStills({photo}, hemiface::DlibTrackerOptions());
     if (lm[0]) sources.push_back({"grace_hopper", {photo, *lm[0]}});
     for (size_t k = 0; k < phantom_faces.size() && static_cast<int>(sources.size()) < 1 + o.phantoms; ++k)
       sources.push_back({phantom_faces[k]->name, {phantom_faces[k]->image, phantom_faces[k]->shape}});
@@ -375,8 +383,8 @@ int Run(int argc, char** argv) {
               "refined, mirror-avg.", "truth");
   for (const auto& [name, src] : sources) {
     const hemiface::PhantomRenderer renderer(src.first, src.second);
-    const auto tracker = hemiface::CreateDlibTracker(hemiface::DlibTrackerOptions());
-    const auto mirror_tracker = hemiface::CreateDlibTracker(hemiface::DlibTrackerOptions());
+    const auto tracker = hemiface::CreateDlibTracker(dlib);
+    const auto mirror_tracker = hemiface::CreateDlibTracker(dlib);
     std::vector<double> dlib_mirror_asym, refined_mirror_asym;
     const auto measure = hemiface::CreateProcrustesAsymmetry(hemiface::ProcrustesAsymmetryOptions(), scheme);
     const std::vector<std::string> names = measure->ColumnNames();
