@@ -1,0 +1,100 @@
+#!/usr/bin/env bash
+# Issue 18: how much of the phantoms' lost slope the tracker's error on the neutral face alone
+# explains. For each 2-D phantom of bench/phantom_validation.sh (the default script on Grace
+# Hopper and on six near-frontal faces68 photos), the pretrained dlib model's error on the
+# neutral segment (segment 0: its mean, point by point, against the truth) is added to every
+# frame's true landmarks, at its size and at half of it, and the result is replayed. That is
+# a tracker that follows every expression exactly but keeps the pretrained model's error on
+# this face. A third set adds dlib's frame-to-frame jitter too: each frame's error less the
+# mean error of the 7 frames about it. What dlib loses beyond that is its slow error, which
+# follows the expressions: the pull toward symmetry. Prints per phantom the Pearson
+# correlation and least-squares slope of procrustes_asym on injected_asym for the truth, dlib
+# and the three bounds, with the slope as a share of the truth's. Asserts nothing.
+# usage: bench/phantom_bias_bound.sh [OUT_DIR]      (about 2 minutes on 2 cores)
+# env:   BUILD_DIR, HEMIFACE_DATA (see bench/cli_bench.sh)
+set -euo pipefail
+source "$(dirname "${BASH_SOURCE[0]}")/cli_bench.sh"
+cli_bench_setup phantom_bias_bound "${1:-}"
+photos=(helen_107288942_1 helen_1422700214_1 helen_212409770_1 lfpw_image_0017 lfpw_image_0327 lfpw_image_0568)
+
+# with_bias DIR SCALE OUT_CSV [jitter]: DIR/landmarks.csv plus SCALE times dlib's mean error on
+# segment 0; with "jitter", also each frame's error less its 7-frame moving mean (frames dlib
+# did not track are left out).
+with_bias() {
+  python3 - "$1" "$2" "$3" "${4:-}" <<'EOF'
+import csv, sys
+folder, scale, out, jitter = sys.argv[1], float(sys.argv[2]), sys.argv[3], sys.argv[4] == "jitter"
+segments = [r["segment"] for r in csv.DictReader(open(folder + "/truth.csv"))]
+truth = list(csv.DictReader(open(folder + "/landmarks.csv")))
+tracked = list(csv.DictReader(open(folder + "/dlib/frames.csv")))
+coordinates = [f"{a}_{i}" for a in "xy" for i in range(68)]
+bias, frames = dict.fromkeys(coordinates, 0.0), 0
+for segment, t, r in zip(segments, truth, tracked):
+    if segment != "0" or r["success"] != "1":
+        continue
+    frames += 1
+    for c in coordinates:
+        bias[c] += float(r[c]) - float(t[c])
+if frames == 0:
+    sys.exit(f"{folder}: dlib found no face on the neutral segment")
+errors = [{c: float(r[c]) - float(t[c]) for c in coordinates} if r["success"] == "1" else None
+          for t, r in zip(truth, tracked)]
+writer = csv.DictWriter(open(out, "w", newline=""), fieldnames=list(truth[0].keys()))
+writer.writeheader()
+for k, t in enumerate(truth):
+    row = dict(t)
+    if jitter and errors[k] is None:
+        row["success"] = "0"
+        writer.writerow(row)
+        continue
+    near = [e for e in errors[max(0, k - 3):k + 4] if e is not None]
+    for c in coordinates:
+        shake = errors[k][c] - sum(e[c] for e in near) / len(near) if jitter else 0.0
+        row[c] = f"{float(t[c]) + scale * bias[c] / frames + shake:.4f}"
+    writer.writerow(row)
+EOF
+}
+
+# measured DIR NAME ARGS...: the phantom's video measured with ARGS into DIR/NAME.
+measured() {
+  local dir=$1 name=$2
+  shift 2
+  "$hemiface" measure "$dir/video.avi" "$@" --pose-correction none --out "$dir/$name" --quiet --no-report --overwrite >/dev/null
+}
+
+# share DIR NAME: "pearson slope (share%)" of DIR/NAME against the truth's slope.
+share() {
+  local fit truth_slope
+  fit=$(pearson_slope "$1/truth.csv" "$1/$2/frames.csv")
+  truth_slope=$(pearson_slope "$1/truth.csv" "$1/truth/frames.csv" | cut -d' ' -f2)
+  awk -v fit="$fit" -v t="$truth_slope" 'BEGIN { split(fit, f, " "); printf "%s (%.0f%%)", fit, 100 * f[2] / t }'
+}
+
+row() {
+  local name=$1 dir=$2
+  measured "$dir" truth --tracker replay --landmarks "$dir/landmarks.csv"
+  measured "$dir" dlib || true
+  for scale in 1 0.5; do
+    with_bias "$dir" "$scale" "$dir/bias_$scale.csv"
+    measured "$dir" "bias_$scale" --tracker replay --landmarks "$dir/bias_$scale.csv"
+  done
+  with_bias "$dir" 1 "$dir/jitter.csv" jitter
+  measured "$dir" jitter --tracker replay --landmarks "$dir/jitter.csv"
+  printf '%-20s %-14s %-40s %-22s %-22s %s\n' "$name" "$(pearson_slope "$dir/truth.csv" "$dir/truth/frames.csv")" \
+    "$(share "$dir" dlib)" "$(share "$dir" bias_1)" "$(share "$dir" bias_0.5)" "$(share "$dir" jitter)"
+}
+
+echo "Pearson, slope (share of the truth's) of procrustes_asym on injected_asym; the bounds are the truth plus:"
+echo "  neutral error: dlib's mean error on the neutral segment; half: half of it; + jitter: also dlib's frame-to-frame jitter"
+printf '%-20s %-14s %-40s %-22s %-22s %s\n' phantom truth dlib "neutral error" half "+ jitter"
+"$hemiface" phantom --out "$out/grace_hopper" --overwrite >/dev/null
+row grace_hopper "$out/grace_hopper"
+if [ ! -d "$data/faces68/train" ]; then
+  echo "SKIPPED the faces68 phantoms: $data/faces68/train is absent"
+  exit 0
+fi
+for photo in "${photos[@]}"; do
+  "$hemiface" phantom --image "$data/faces68/train/$photo.jpg" --landmarks "$data/faces68/train/$photo.pts" \
+    --out "$out/$photo" --overwrite >/dev/null
+  row "$photo" "$out/$photo"
+done
