@@ -9,7 +9,12 @@
 # mean error of the 7 frames about it. What dlib loses beyond that is its slow error, which
 # follows the expressions: the pull toward symmetry. Prints per phantom the Pearson
 # correlation and least-squares slope of procrustes_asym on injected_asym for the truth, dlib
-# and the three bounds, with the slope as a share of the truth's. Asserts nothing.
+# and the three bounds, with the slope as a share of the truth's. Then, for dlib at the smiles'
+# peaks (amount >= 0.8), how much of a smiling mouth corner's movement it finds (the projection
+# of its corner's movement from its own neutral-segment mean onto the true movement, as a
+# share of that) in the smile of both sides and in the one-sided smiles, and how far the still
+# corner of a one-sided smile moves along the mirror image of that movement (the pull toward
+# symmetry; 0 for a tracker without it). Asserts nothing.
 # usage: bench/phantom_bias_bound.sh [OUT_DIR]      (about 2 minutes on 2 cores)
 # env:   BUILD_DIR, HEMIFACE_DATA (see bench/cli_bench.sh)
 set -euo pipefail
@@ -70,6 +75,41 @@ share() {
   awk -v fit="$fit" -v t="$truth_slope" 'BEGIN { split(fit, f, " "); printf "%s (%.0f%%)", fit, 100 * f[2] / t }'
 }
 
+# corners NAME DIR: the corner figures of the header for dlib.
+corners() {
+  python3 - "$1" "$2" <<'EOF'
+import csv, sys
+name, folder = sys.argv[1], sys.argv[2]
+truth = list(csv.DictReader(open(folder + "/truth.csv")))
+landmarks = list(csv.DictReader(open(folder + "/landmarks.csv")))
+tracked = list(csv.DictReader(open(folder + "/dlib/frames.csv")))
+def point(row, i):
+    return float(row[f"x_{i}"]), float(row[f"y_{i}"])
+neutral = [r for t, r in zip(truth, tracked) if t["segment"] == "0" and r["success"] == "1"]
+if not neutral:
+    sys.exit(f"{folder}: dlib found no face on the neutral segment")
+reference = {i: tuple(sum(point(r, i)[a] for r in neutral) / len(neutral) for a in (0, 1)) for i in (48, 54)}
+start = landmarks[0]
+found = {"both": [], "one": []}
+pull = []
+for t, g, r in zip(truth, landmarks, tracked):
+    if r["success"] != "1" or t["expression"] != "smile":
+        continue
+    for corner, other, amount in ((54, 48, float(t["amount_left"])), (48, 54, float(t["amount_right"]))):
+        if amount < 0.8:
+            continue
+        tx, ty = point(g, corner)[0] - point(start, corner)[0], point(g, corner)[1] - point(start, corner)[1]
+        norm = tx * tx + ty * ty
+        mx, my = point(r, corner)[0] - reference[corner][0], point(r, corner)[1] - reference[corner][1]
+        found["both" if t["side"] == "both" else "one"].append((mx * tx + my * ty) / norm)
+        if t["side"] != "both":
+            sx, sy = point(r, other)[0] - reference[other][0], point(r, other)[1] - reference[other][1]
+            pull.append((-sx * tx + sy * ty) / norm)
+mean = lambda v: sum(v) / len(v) if v else float("nan")
+print(f"{name:<20} {mean(found['both']):<22.2f} {mean(found['one']):<22.2f} {mean(pull):+.2f}")
+EOF
+}
+
 row() {
   local name=$1 dir=$2
   measured "$dir" truth --tracker replay --landmarks "$dir/landmarks.csv"
@@ -89,12 +129,18 @@ echo "  neutral error: dlib's mean error on the neutral segment; half: half of i
 printf '%-20s %-14s %-40s %-22s %-22s %s\n' phantom truth dlib "neutral error" half "+ jitter"
 "$hemiface" phantom --out "$out/grace_hopper" --overwrite >/dev/null
 row grace_hopper "$out/grace_hopper"
-if [ ! -d "$data/faces68/train" ]; then
+names=(grace_hopper)
+if [ -d "$data/faces68/train" ]; then
+  for photo in "${photos[@]}"; do
+    "$hemiface" phantom --image "$data/faces68/train/$photo.jpg" --landmarks "$data/faces68/train/$photo.pts" \
+      --out "$out/$photo" --overwrite >/dev/null
+    row "$photo" "$out/$photo"
+    names+=("$photo")
+  done
+else
   echo "SKIPPED the faces68 phantoms: $data/faces68/train is absent"
-  exit 0
 fi
-for photo in "${photos[@]}"; do
-  "$hemiface" phantom --image "$data/faces68/train/$photo.jpg" --landmarks "$data/faces68/train/$photo.pts" \
-    --out "$out/$photo" --overwrite >/dev/null
-  row "$photo" "$out/$photo"
-done
+echo
+echo "dlib at the smiles' peaks: share of a smiling corner's movement found; the still corner's movement toward symmetry"
+printf '%-20s %-22s %-22s %s\n' phantom "found, both sides" "found, one side" "still corner"
+for name in "${names[@]}"; do corners "$name" "$out/$name"; done
