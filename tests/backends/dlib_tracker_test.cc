@@ -295,9 +295,9 @@ TEST_CASE("chimeric faces: the default phantom's one-sided expressions are read 
           << plain.frames << " and " << chimeras.frames << " frames with a face)");
   CHECK(plain.frames == 175);
   CHECK(chimeras.frames == 175);
-  // Measured 0.34, 0.25 against 0.64, 0.55 (all 350 frames of the video `hemiface phantom`
-  // writes, bench/chimeric_faces.sh: 0.37, 0.28 against 0.64, 0.51). Issue 18's bars (Pearson
-  // 0.9, slope 60% of the truth's 1.76) are not met by either.
+  // Measured 0.34, 0.25 against 0.64, 0.55 (all 350 frames, `hemiface_asymmetric_refine_bench
+  // --chimeric 0|1`: 0.37, 0.28 against 0.64, 0.51). Issue 18's bars (Pearson 0.9, slope 60%
+  // of the truth's 1.76) are not met by either.
   CHECK(chimeras.pearson > plain.pearson + 0.15);
   CHECK(chimeras.slope > 1.4 * plain.slope);
   // Still the photo's face: a still's points are near the single predictor's.
