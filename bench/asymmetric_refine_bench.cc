@@ -137,7 +137,8 @@ bool Deform(const cv::Mat& image, const Points& landmarks, const hemiface::FaceM
   return true;
 }
 
-// Pretrained dlib on each image as a still, on two threads; false where it found no face.
+// The dlib tracker with options `dlib` on each image as a still, on two threads; false where it
+// found no face.
 std::vector<std::optional<Points>> DlibStills(const std::vector<cv::Mat>& images, const hemiface::DlibTrackerOptions& dlib) {
   std::vector<std::optional<Points>> out(images.size());
   auto work = [&](size_t first) {
