@@ -14,8 +14,8 @@
 # of its corner's movement from its own neutral-segment mean onto the true movement, as a
 # share of that) in the smile of both sides and in the one-sided smiles, and how far the still
 # corner of a one-sided smile moves along the mirror image of that movement (the pull toward
-# symmetry; 0 for a tracker without it); the corner figures also for the three smiles rendered
-# in 3-D on Grace Hopper (`phantom --render 3d`, frontal). Asserts nothing.
+# symmetry; 0 for a tracker without it). Both also for smiles of both sides, the left and the
+# right rendered in 3-D on Grace Hopper (`phantom --render 3d`, frontal). Asserts nothing.
 # usage: bench/phantom_bias_bound.sh [OUT_DIR]      (about 2 minutes on 2 cores)
 # env:   BUILD_DIR, HEMIFACE_DATA (see bench/cli_bench.sh)
 set -euo pipefail
@@ -141,17 +141,17 @@ if [ -d "$data/faces68/train" ]; then
 else
   echo "SKIPPED the faces68 phantoms: $data/faces68/train is absent"
 fi
-# The same smiles rendered in 3-D (the face mesh's mouthSmile, the head frontal), whose
-# cheeks and folds move with the mouth as a real smile's do; only the corner figures.
+# Smiles of both sides, the left and the right rendered in 3-D (the face mesh's mouthSmile,
+# the head frontal), whose cheeks and folds move with the mouth as a real smile's do.
 smiles3d="$out/grace_hopper_3d_smiles"
 mkdir -p "$smiles3d"
 printf 'fps 25\n1.0 neutral\n2.0 smile side=both amount=1\n2.0 smile side=left amount=1\n2.0 smile side=right amount=1\n' \
   >"$smiles3d.txt"
 "$hemiface" phantom --render 3d --script "$smiles3d.txt" --out "$smiles3d" --overwrite >/dev/null
-measured "$smiles3d" dlib
+row grace_hopper_3d_smiles "$smiles3d"
 names+=(grace_hopper_3d_smiles)
 echo
 echo "dlib at the smiles' peaks: share of a smiling corner's movement found; the still corner's movement toward symmetry"
 printf '%-20s %-22s %-22s %s\n' phantom "found, both sides" "found, one side" "still corner"
 for name in "${names[@]}"; do corners "$name" "$out/$name"; done
-echo "(grace_hopper_3d_smiles: the same three smiles rendered in 3-D, frontal; no bound rows)"
+echo "(grace_hopper_3d_smiles: smiles of both sides, the left and the right rendered in 3-D, frontal, 7 s)"
