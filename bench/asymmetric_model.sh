@@ -29,7 +29,7 @@ pretrained=/usr/share/dlib/shape_predictor_68_face_landmarks.dat
 faces=$data/faces68/train
 [ -d "$faces" ] || { echo "SKIPPED: $faces is absent"; exit 0; }
 [ -d "$data/face3d" ] || { echo "SKIPPED: $data/face3d is absent"; exit 0; }
-phantom_photos=" helen_107288942_1 helen_1422700214_1 helen_212409770_1 lfpw_image_0017 lfpw_image_0327 lfpw_image_0568 "
+phantom_list=" ${phantom_photos[*]} "
 
 # The split: links to the photos and their .pts files.
 mkdir -p "$out/train" "$out/held_out"
@@ -39,7 +39,7 @@ for i in "${!all[@]}"; do
   stem=${all[$i]%.jpg}
   if (( i % 5 == 4 )); then
     ln -sf "$faces/$stem.jpg" "$faces/$stem.pts" "$out/held_out/"
-  elif [[ $phantom_photos != *" $stem "* ]]; then
+  elif [[ $phantom_list != *" $stem "* ]]; then
     pool+=("$stem")
   fi
 done

@@ -3,7 +3,8 @@
 # (the built CLI: $BUILD_DIR, default build/), data ($HEMIFACE_DATA, default ../shared/data)
 # and out (OUT_DIR, default a fresh /tmp/hemiface_NAME.XXXXXX), exits 2 with one line when
 # the CLI is not built, and prints the run's header line: date, commit, CPU, cpus, out.
-# The helpers after it: cli_bench_need_videos, cli_bench_video_or_demo, cli_bench_median.
+# The helpers after it: phantom_photos, cli_bench_need_videos, cli_bench_video_or_demo,
+# cli_bench_median.
 cli_bench_setup() {
   local name=$1
   root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -15,6 +16,12 @@ cli_bench_setup() {
   echo "$name: $(date -u +%Y-%m-%dT%H:%MZ), commit $(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo unknown)," \
     "$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(nproc) cpus; results in $out"
 }
+
+# The faces68 photos of the phantom validations (bench/phantom_validation.sh and the scripts
+# that follow it): near-frontal (nose within 3% of the IOD of the eyes' midpoint, roll < 0.1
+# rad), IOD >= 90 px, inner lips within 5% of the IOD; every 26th of the 159 such photos.
+# (bench/asymmetric_refine_bench.cc keeps the same list, kPhantomPhotos.)
+phantom_photos=(helen_107288942_1 helen_1422700214_1 helen_212409770_1 lfpw_image_0017 lfpw_image_0327 lfpw_image_0568)
 
 # cli_bench_need_videos NAME...: exits 0 with a SKIPPED line unless every $data/videos/NAME exists.
 cli_bench_need_videos() {

@@ -93,10 +93,9 @@ PY
 printf '%-34s %7s %-20s %-15s %-15s %-12s %-12s\n' "phantom, landmarks" "face" "pose MAE p/y/r deg" "corrected r/slope" \
   "image r/slope" "neutral corr" "neutral image"
 report "$ph" truth truth_inner dlib dlib_inner personal personal_inner personal_augmented personal_augmented_inner
-# Near-frontal, closed-mouth faces68 photos (as bench/phantom_validation.sh chooses them).
-photos=(helen_107288942_1 helen_1422700214_1 helen_212409770_1 lfpw_image_0017 lfpw_image_0327 lfpw_image_0568)
+# Near-frontal, closed-mouth faces68 photos (cli_bench.sh's phantom_photos).
 if [ -d "$data/faces68/train" ]; then
-  for photo in "${photos[@]}"; do
+  for photo in "${phantom_photos[@]}"; do
     ph="$out/$photo"
     "$hemiface" phantom --render 3d --image "$data/faces68/train/$photo.jpg" --landmarks "$data/faces68/train/$photo.pts" \
       --out "$ph" --overwrite >/dev/null || { echo "$photo: the 3-D phantom could not be made"; continue; }

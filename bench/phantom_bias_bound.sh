@@ -21,7 +21,6 @@
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/cli_bench.sh"
 cli_bench_setup phantom_bias_bound "${1:-}"
-photos=(helen_107288942_1 helen_1422700214_1 helen_212409770_1 lfpw_image_0017 lfpw_image_0327 lfpw_image_0568)
 
 # with_bias DIR SCALE OUT_CSV [jitter]: DIR/landmarks.csv plus SCALE times dlib's mean error on
 # segment 0; with "jitter", also each frame's error less its 7-frame moving mean (frames dlib
@@ -68,12 +67,11 @@ measured() {
   "$hemiface" measure "$dir/video.avi" "$@" --pose-correction none --out "$dir/$name" --quiet --no-report --overwrite >/dev/null
 }
 
-# share DIR NAME: "pearson slope (share%)" of DIR/NAME against the truth's slope.
+# share DIR NAME TRUTH_FIT: "pearson slope (share%)" of DIR/NAME against TRUTH_FIT's slope.
 share() {
-  local fit truth_slope
+  local fit
   fit=$(pearson_slope "$1/truth.csv" "$1/$2/frames.csv")
-  truth_slope=$(pearson_slope "$1/truth.csv" "$1/truth/frames.csv" | cut -d' ' -f2)
-  awk -v fit="$fit" -v t="$truth_slope" 'BEGIN { split(fit, f, " "); printf "%s (%.0f%%)", fit, 100 * f[2] / t }'
+  awk -v fit="$fit" -v truth="$3" 'BEGIN { split(fit, f, " "); split(truth, t, " "); printf "%s (%.0f%%)", fit, 100 * f[2] / t[2] }'
 }
 
 # corners NAME DIR: the corner figures of the header for dlib.
@@ -121,8 +119,10 @@ row() {
   done
   with_bias "$dir" 1 "$dir/jitter.csv" jitter
   measured "$dir" jitter --tracker replay --landmarks "$dir/jitter.csv"
-  printf '%-20s %-14s %-40s %-22s %-22s %s\n' "$name" "$(pearson_slope "$dir/truth.csv" "$dir/truth/frames.csv")" \
-    "$(share "$dir" dlib)" "$(share "$dir" bias_1)" "$(share "$dir" bias_0.5)" "$(share "$dir" jitter)"
+  local truth
+  truth=$(pearson_slope "$dir/truth.csv" "$dir/truth/frames.csv")
+  printf '%-20s %-14s %-40s %-22s %-22s %s\n' "$name" "$truth" "$(share "$dir" dlib "$truth")" \
+    "$(share "$dir" bias_1 "$truth")" "$(share "$dir" bias_0.5 "$truth")" "$(share "$dir" jitter "$truth")"
 }
 
 echo "Pearson, slope (share of the truth's) of procrustes_asym on injected_asym; the bounds are the truth plus:"
@@ -132,7 +132,7 @@ printf '%-20s %-14s %-40s %-22s %-22s %s\n' phantom truth dlib "neutral error" h
 row grace_hopper "$out/grace_hopper"
 names=(grace_hopper)
 if [ -d "$data/faces68/train" ]; then
-  for photo in "${photos[@]}"; do
+  for photo in "${phantom_photos[@]}"; do
     "$hemiface" phantom --image "$data/faces68/train/$photo.jpg" --landmarks "$data/faces68/train/$photo.pts" \
       --out "$out/$photo" --overwrite >/dev/null
     row "$photo" "$out/$photo"

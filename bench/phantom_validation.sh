@@ -20,9 +20,6 @@ set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/cli_bench.sh"
 cli_bench_setup phantom_validation "${1:-}"
 inner=brows,eyes,nose,mouth
-# Near-frontal (nose within 3% of the IOD of the eyes' midpoint, roll < 0.1 rad), IOD >= 90 px,
-# inner lips within 5% of the IOD: every 26th of the 159 such faces68 photos.
-photos=(helen_107288942_1 helen_1422700214_1 helen_212409770_1 lfpw_image_0017 lfpw_image_0327 lfpw_image_0568)
 
 # measured PHANTOM_DIR NAME MEASURE_ARGS...: measures the phantom's video with MEASURE_ARGS into
 # PHANTOM_DIR/NAME, and the 51 inner points of those landmarks, replayed, into NAME_inner. It
@@ -91,7 +88,7 @@ if [ ! -d "$data/faces68/train" ]; then
   echo "SKIPPED the faces68 phantoms: $data/faces68/train is absent"
   exit 0
 fi
-for photo in "${photos[@]}"; do
+for photo in "${phantom_photos[@]}"; do
   "$hemiface" phantom --image "$data/faces68/train/$photo.jpg" --landmarks "$data/faces68/train/$photo.pts" \
     --out "$out/$photo" --overwrite >/dev/null
   row "$photo" "$out/$photo"
