@@ -28,6 +28,7 @@ FaceMidline FitFaceMidline(const Points& landmarks, const LandmarkScheme& scheme
   if (landmarks.rows() != scheme.num_points)
     throw Error(ErrorKind::kData, "face midline: " + std::to_string(landmarks.rows()) + " landmarks for the " +
                                       std::to_string(scheme.num_points) + " points of scheme '" + scheme.name + "'");
+  if (!landmarks.allFinite()) throw Error(ErrorKind::kData, "face midline: a landmark is not finite");
   std::vector<bool> fit(static_cast<size_t>(scheme.num_points), false);
   for (int i : MidlineFitPoints(scheme)) fit[static_cast<size_t>(i)] = true;
   std::vector<Eigen::Vector2d> centres, vectors;
@@ -40,7 +41,6 @@ FaceMidline FitFaceMidline(const Points& landmarks, const LandmarkScheme& scheme
   if (vectors.empty()) throw Error(ErrorKind::kData, "face midline: scheme '" + scheme.name + "' has no mirror pair to fit it to");
   for (int m : scheme.midline)
     if (fit[static_cast<size_t>(m)]) centres.push_back(landmarks.row(m).transpose());
-  if (!landmarks.allFinite()) throw Error(ErrorKind::kData, "face midline: a landmark is not finite");
 
   Eigen::Vector2d mean = Eigen::Vector2d::Zero();
   for (const Eigen::Vector2d& c : centres) mean += c;
@@ -62,7 +62,7 @@ FaceMidline FitFaceMidline(const Points& landmarks, const LandmarkScheme& scheme
 
 void MakeChimera(const cv::Mat& image, const FaceMidline& midline, int side, const cv::Rect& region, cv::Mat* out) {
   assert(out != &image && (side == 1 || side == -1));
-  if (out->size() != image.size() || out->type() != image.type() || out->data == image.data) *out = cv::Mat();
+  if (out->data == image.data) *out = cv::Mat();  // copyTo would copy the image onto itself
   image.copyTo(*out);
   const cv::Rect roi = region & cv::Rect(0, 0, image.cols, image.rows);
   if (roi.empty()) return;
