@@ -264,7 +264,7 @@ int RunTrain(const std::vector<std::string>& args) {
       ("augment-shapes", po::value<std::vector<std::string>>(&s.augment_shapes)->multitoken()->composing(), shapes_help.c_str())
       ("augment-max-shapes", po::value(&s.augmentation.max_shapes)->default_value(s.augmentation.max_shapes), "asymmetric: a deformation combines 1..N shapes of one side")
       ("augment-min-weight", po::value(&s.augmentation.min_weight)->default_value(s.augmentation.min_weight), "asymmetric: least weight of a shape (1: its full extent)")
-      ("augment-max-weight", po::value(&s.augmentation.max_weight)->default_value(s.augmentation.max_weight), "asymmetric: greatest weight of a shape")
+      ("augment-max-weight", po::value(&s.augmentation.max_weight)->default_value(s.augmentation.max_weight), "asymmetric: greatest weight of a shape (at most 3; above 1 extrapolates the blendshape)")
       ("face3d", po::value(&s.face3d), "asymmetric: a face3d folder (ICT-FaceKit, ../shared/data/face3d) for its 57 blendshapes; the defaults need it");
   po::variables_map vm;
   ParseStrict("train", args, options, po::positional_options_description(), &vm);

@@ -62,13 +62,14 @@ struct AsymmetricAugmentOptions {
   int deformations = 2;  // one-sided deformations per photo
   std::vector<std::string> shapes = DefaultAsymmetricShapes();  // the blendshapes drawn from (each one-sided)
   int max_shapes = 2;    // a deformation combines 1..max_shapes shapes of one side
-  // Each shape's weight is uniform in [min_weight, max_weight] (1 is the blendshape's full extent).
+  // Each shape's weight is uniform in [min_weight, max_weight] (1 is the blendshape's full extent;
+  // up to 3, a weight above 1 extrapolates it, as an expression stronger than the mesh's).
   double min_weight = 0.3;
   double max_weight = 1.0;
   unsigned seed = 1;     // with the photo's index, all draws: the same inputs give the same faces
 
   // Names the field and its bound in *error: deformations in 0..100, max_shapes in 1..5,
-  // 0 < min_weight <= max_weight <= 1, shapes not empty and each one-sided.
+  // 0 < min_weight <= max_weight <= 3, shapes not empty and each one-sided.
   bool Check(std::string* error) const;
 };
 

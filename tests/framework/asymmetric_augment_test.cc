@@ -137,6 +137,11 @@ TEST_CASE("augmentation options: defaults pass; each bound is named; shapes the 
   o.max_weight = 0.5;
   fails(o, "min_weight <= max_weight");
   o = options;
+  o.max_weight = 3;  // a blendshape extrapolated to three times its extent, the most allowed
+  CHECK(o.Check(&error));
+  o.max_weight = 3.01;
+  fails(o, "max_weight <= 3, got");
+  o = options;
   o.shapes = {"jawOpen"};
   fails(o, "shape 'jawOpen' is not one-sided");
   o = options;
