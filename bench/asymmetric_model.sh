@@ -15,8 +15,12 @@
 # usage: bench/asymmetric_model.sh [OUT_DIR]
 # env:   BUILD_DIR, HEMIFACE_DATA (cli_bench.sh); COUNT (training photos, default 200);
 #        AUGMENT_COUNT (deformations per photo, default 2); SEED (default 1);
+#        AUGMENT_ARGS (more options for the asymmetric model: --augment-shapes, weights...);
 #        TRAIN_ARGS (dlib options for every trained model, default below);
-#        MODELS (which to train, default "none mirror asymmetric")
+#        MODELS (which to train, default "none mirror asymmetric");
+#        REUSE (non-empty: a model whose .dat and .dat.json are in OUT_DIR is not trained again);
+#        PHANTOMS (grace_hopper, the default: Grace Hopper's 2-D phantom; all: Grace Hopper and
+#        the six photos of cli_bench.sh's phantom_photos, each 2-D and 3-D)
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/cli_bench.sh"
 cli_bench_setup asymmetric_model "${1:-}"
@@ -49,12 +53,16 @@ for (( k = 0; k < count; ++k )); do
   ln -sf "$faces/$stem.jpg" "$faces/$stem.pts" "$out/train/"
 done
 echo "training photos: $(ls "$out/train" | grep -c '\.pts$') (evenly spaced among ${#pool[@]}); held out: $(ls "$out/held_out" | grep -c '\.pts$')"
-echo "dlib options: $train_args; deformations per photo: $augment_count; seed $seed"
+echo "dlib options: $train_args; deformations per photo: $augment_count; seed $seed${AUGMENT_ARGS:+; $AUGMENT_ARGS}"
 
 # train NAME ARGS...: a model on the training photos, its time and training-image count.
 train() {
   local name=$1
   shift
+  if [ -n "${REUSE:-}" ] && [ -f "$out/$name.dat" ] && [ -f "$out/$name.dat.json" ]; then
+    echo "reused $name: $out/$name.dat"
+    return
+  fi
   local start=$SECONDS
   # shellcheck disable=SC2086
   "$hemiface" train --tracker dlib --images "$out/train" $train_args "$@" --out "$out/$name.dat" --overwrite >"$out/$name.train.log"
@@ -64,33 +72,69 @@ train() {
 # share TRUTH_SLOPE "PEARSON SLOPE ...": the line with the slope as a share of the truth's appended.
 share() { echo "$2" | awk -v t="$1" '{ printf "%s (%.0f%%)", $0, 100 * $2 / t }'; }
 
-# row NAME MODEL: the phantom's Pearson and slope (and its share of the truth's), the held-out NME.
+# The phantoms: NAME_2d (the default 2-D script, --pose-correction none) and, with
+# PHANTOMS=all, NAME_3d (the default 3-D script, the default pose step), for Grace Hopper and,
+# with PHANTOMS=all, the six photos above (none of them in the training photos).
+phantom_names=(grace_hopper_2d)
+if [ "${PHANTOMS:-grace_hopper}" = all ]; then
+  phantom_names=(grace_hopper_2d)
+  for photo in "${phantom_photos[@]}"; do phantom_names+=("${photo}_2d"); done
+  phantom_names+=(grace_hopper_3d)
+  for photo in "${phantom_photos[@]}"; do phantom_names+=("${photo}_3d"); done
+fi
+declare -A truth_slope
+made=()
+for ph in "${phantom_names[@]}"; do
+  name=${ph%_*} kind=${ph##*_}
+  source_args=()
+  [ "$name" != grace_hopper ] && source_args=(--image "$faces/$name.jpg" --landmarks "$faces/$name.pts")
+  render_args=()
+  [ "$kind" = 3d ] && render_args=(--render 3d)
+  if "$hemiface" phantom "${render_args[@]}" "${source_args[@]}" --out "$out/phantom/$ph" --overwrite >/dev/null; then
+    made+=("$ph")
+  else
+    echo "$ph: the phantom could not be made"
+  fi
+done
+phantom_names=("${made[@]}")
+
+# pose_args PHANTOM: the pose step's option for that phantom's kind.
+pose_args() { [ "${1##*_}" = 2d ] && echo "--pose-correction none"; true; }
+
+# row NAME MODEL: each phantom's Pearson and slope (and its share of the truth's), the held-out NME.
 row() {
-  local name=$1 model=$2
-  "$hemiface" measure "$out/phantom/video.avi" --model "$model" --pose-correction none --out "$out/phantom/$name" \
-    --quiet --no-report --overwrite >/dev/null || true
+  local name=$1 model=$2 ph
+  for ph in "${phantom_names[@]}"; do
+    # shellcheck disable=SC2046
+    "$hemiface" measure "$out/phantom/$ph/video.avi" --model "$model" $(pose_args "$ph") --out "$out/phantom/$ph/$name" \
+      --quiet --no-report --overwrite >/dev/null || true
+    printf '%-12s %-30s %s\n' "$name" "$ph" "$(share "${truth_slope[$ph]}" "$(pearson_slope "$out/phantom/$ph/truth.csv" "$out/phantom/$ph/$name/frames.csv")")"
+  done
   local nme
   nme=$("$hemiface" eval --tracker dlib --model "$model" --images "$out/held_out" --out "$out/eval_$name" --overwrite |
     grep -o 'NME mean [0-9.]*, median [0-9.]*; failure rate (NME > 0.08) [0-9.]*%; [0-9.]* ms per photo')
-  printf '%-12s %-26s %s\n' "$name" "$(share "$truth_slope" "$(pearson_slope "$out/phantom/truth.csv" "$out/phantom/$name/frames.csv")")" "$nme"
+  printf '%-12s %-30s %s\n' "$name" "held-out faces68" "$nme"
 }
 
-"$hemiface" phantom --out "$out/phantom" --overwrite >/dev/null
 for name in $models; do
   case $name in
     none) train none ;;
     mirror) train mirror --augment mirror ;;
-    asymmetric) train asymmetric --augment asymmetric --face3d "$data/face3d" --augment-count "$augment_count" --augment-seed "$seed" ;;
+    # shellcheck disable=SC2086
+    asymmetric) train asymmetric --augment asymmetric --face3d "$data/face3d" --augment-count "$augment_count" --augment-seed "$seed" ${AUGMENT_ARGS:-} ;;
     *) echo "unknown model '$name' in MODELS; known: none, mirror, asymmetric" >&2; exit 2 ;;
   esac
 done
 
 echo
-printf '%-12s %-26s %s\n' "model" "phantom: pearson slope" "held-out faces68"
-"$hemiface" measure "$out/phantom/video.avi" --tracker replay --landmarks "$out/phantom/landmarks.csv" --pose-correction none \
-  --out "$out/phantom/truth" --quiet --no-report --overwrite >/dev/null
-truth_line=$(pearson_slope "$out/phantom/truth.csv" "$out/phantom/truth/frames.csv")
-truth_slope=$(echo "$truth_line" | awk '{ print $2 }')
-printf '%-12s %-26s %s\n' "truth" "$(share "$truth_slope" "$truth_line")" "-"
+printf '%-12s %-30s %s\n' "model" "phantom" "pearson slope (share of the truth's)"
+for ph in "${phantom_names[@]}"; do
+  # shellcheck disable=SC2046
+  "$hemiface" measure "$out/phantom/$ph/video.avi" --tracker replay --landmarks "$out/phantom/$ph/landmarks.csv" $(pose_args "$ph") \
+    --out "$out/phantom/$ph/truth" --quiet --no-report --overwrite >/dev/null
+  truth_line=$(pearson_slope "$out/phantom/$ph/truth.csv" "$out/phantom/$ph/truth/frames.csv")
+  truth_slope[$ph]=$(echo "$truth_line" | awk '{ print $2 }')
+  printf '%-12s %-30s %s\n' "truth" "$ph" "$(share "${truth_slope[$ph]}" "$truth_line")"
+done
 row pretrained "$pretrained"
 for name in $models; do row "$name" "$out/$name.dat"; done

@@ -1,6 +1,6 @@
 // hemiface_asymmetric_refine_bench [--faces DIR] [--train N] [--deform K] [--min-weight W] [--max-weight W]
 //     [--max-shapes M] [--shapes all|no-phantom3d] [--stages S] [--lambda L] [--canvas-scale C] [--cell PX]
-//     [--jitter J] [--seed S] [--phantoms N] [--chimeric 0|1]
+//     [--jitter J] [--seed S] [--phantoms N] [--chimeric 0|1] [--model PATH]
 //
 // Issue 18, a refinement stage after the pretrained dlib predictor: a supervised-descent
 // cascade (backends/asm/regression_search.h) trained to move dlib's landmarks to the truth on
@@ -19,7 +19,9 @@
 // truth. The 2-D phantom's expressions are its own displacement model (phantom.h), not the 3-D
 // model's blendshapes. With --chimeric 1 every dlib tracker of the bench reads the face's
 // halves from its chimeras (DlibTrackerOptions::chimeric), so "dlib" is that tracker
-// throughout. Prints numbers, asserts nothing.
+// throughout. With --model PATH they use that dlib model instead of the pretrained one (the
+// Grace Hopper phantom's neutral face stays the pretrained model's points). Prints numbers,
+// asserts nothing.
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -62,9 +64,10 @@ struct Options {
   unsigned seed = 1;
   std::string shapes = "all";
   bool local = false;
-  int pull = 0;
+  int pull = 0;           // starts per deformation at the truth less a share (uniform 0.3..1) of the deformation
   bool chimeric = false;  // the dlib trackers read each half from its chimera
-  bool keep_jaw = false;  // the refinement leaves dlib's jaw points (0-16) as they are  // starts per deformation at the truth less a share (uniform 0.3..1) of the deformation
+  std::string model;      // --model: the dlib trackers' model (empty: the pretrained one)
+  bool keep_jaw = false;  // the refinement leaves dlib's jaw points (0-16) as they are
 };
 
 const char* const kPhantomPhotos[] = {"helen_107288942_1", "helen_1422700214_1", "helen_212409770_1",
@@ -186,6 +189,7 @@ int Run(int argc, char** argv) {
     else if (k == "--pull") o.pull = std::stoi(v);
     else if (k == "--keep-jaw") o.keep_jaw = std::stoi(v) != 0;
     else if (k == "--chimeric") o.chimeric = std::stoi(v) != 0;
+    else if (k == "--model") o.model = v;
     else {
       std::cerr << "unknown option " << k << "\n";
       return 2;
@@ -194,7 +198,9 @@ int Run(int argc, char** argv) {
   std::printf("machine: %s, %u threads\n", hemiface::bench::CpuModel().c_str(), std::thread::hardware_concurrency());
   hemiface::DlibTrackerOptions dlib;
   dlib.chimeric = o.chimeric;
-  std::printf("dlib tracker: pretrained model%s\n", o.chimeric ? ", each half read from its chimera (--chimeric 1)" : "");
+  if (!o.model.empty()) dlib.model_path = o.model;
+  std::printf("dlib tracker: %s%s\n", o.model.empty() ? "pretrained model" : o.model.c_str(),
+              o.chimeric ? ", each half read from its chimera (--chimeric 1)" : "");
   std::vector<hemiface::bench::Faces68Face> faces;
   if (!hemiface::bench::LoadFaces68Split(o.faces, &faces)) return 0;
   const hemiface::FaceModel3d& model = hemiface::BuiltinFaceModel3d();
