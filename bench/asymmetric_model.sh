@@ -72,16 +72,19 @@ train() {
 # share TRUTH_SLOPE "PEARSON SLOPE ...": the line with the slope as a share of the truth's appended.
 share() { echo "$2" | awk -v t="$1" '{ printf "%s (%.0f%%)", $0, 100 * $2 / t }'; }
 
-# The phantoms: NAME_2d (the default 2-D script, --pose-correction none) and, with
-# PHANTOMS=all, NAME_3d (the default 3-D script, the default pose step), for Grace Hopper and,
-# with PHANTOMS=all, the six photos above (none of them in the training photos).
+# The phantoms: grace_hopper_2d (the default 2-D script, --pose-correction none); with
+# PHANTOMS=all also the six photos above (none of them in the training photos), and each of
+# the seven as NAME_3d (the default 3-D script, the default pose step).
 phantom_names=(grace_hopper_2d)
-if [ "${PHANTOMS:-grace_hopper}" = all ]; then
-  phantom_names=(grace_hopper_2d)
-  for photo in "${phantom_photos[@]}"; do phantom_names+=("${photo}_2d"); done
-  phantom_names+=(grace_hopper_3d)
-  for photo in "${phantom_photos[@]}"; do phantom_names+=("${photo}_3d"); done
-fi
+case ${PHANTOMS:-grace_hopper} in
+  grace_hopper) ;;
+  all)
+    for photo in "${phantom_photos[@]}"; do phantom_names+=("${photo}_2d"); done
+    phantom_names+=(grace_hopper_3d)
+    for photo in "${phantom_photos[@]}"; do phantom_names+=("${photo}_3d"); done
+    ;;
+  *) echo "unknown PHANTOMS '$PHANTOMS'; known: grace_hopper, all" >&2; exit 2 ;;
+esac
 declare -A truth_slope
 made=()
 for ph in "${phantom_names[@]}"; do
@@ -120,8 +123,10 @@ for name in $models; do
   case $name in
     none) train none ;;
     mirror) train mirror --augment mirror ;;
-    # shellcheck disable=SC2086
-    asymmetric) train asymmetric --augment asymmetric --face3d "$data/face3d" --augment-count "$augment_count" --augment-seed "$seed" ${AUGMENT_ARGS:-} ;;
+    asymmetric)
+      # shellcheck disable=SC2086
+      train asymmetric --augment asymmetric --face3d "$data/face3d" --augment-count "$augment_count" --augment-seed "$seed" ${AUGMENT_ARGS:-}
+      ;;
     *) echo "unknown model '$name' in MODELS; known: none, mirror, asymmetric" >&2; exit 2 ;;
   esac
 done

@@ -14,7 +14,7 @@ namespace {
 
 // The largest weight of a shape: three times the blendshape's extent, the most the refinement
 // bench's deformations used (docs/asymmetric_model.md).
-constexpr double kMaxAugmentWeight = 3;
+constexpr int kMaxAugmentWeight = 3;
 
 bool EndsWith(const std::string& s, const std::string& suffix) {
   return s.size() > suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
@@ -68,7 +68,7 @@ bool AsymmetricAugmentOptions::Check(std::string* error) const {
   if (deformations < 0 || deformations > 100) return fail("deformations must be in 0..100, got " + std::to_string(deformations));
   if (max_shapes < 1 || max_shapes > 5) return fail("max_shapes must be in 1..5, got " + std::to_string(max_shapes));
   if (!(min_weight > 0 && min_weight <= max_weight && max_weight <= kMaxAugmentWeight))
-    return fail("weights must satisfy 0 < min_weight <= max_weight <= 3, got " + std::to_string(min_weight) + " and " +
+    return fail("weights must satisfy 0 < min_weight <= max_weight <= " + std::to_string(kMaxAugmentWeight) + ", got " + std::to_string(min_weight) + " and " +
                 std::to_string(max_weight));
   if (shapes.empty()) return fail("shapes is empty");
   for (const std::string& shape : shapes)
