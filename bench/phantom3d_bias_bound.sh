@@ -18,6 +18,7 @@
 # env:   BUILD_DIR, HEMIFACE_DATA (see bench/cli_bench.sh)
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/cli_bench.sh"
+source "$(dirname "${BASH_SOURCE[0]}")/bias_bound_rows.sh"
 cli_bench_setup phantom3d_bias_bound "${1:-}"
 
 # with_bias DIR SCALE OUT_CSV [jitter]: DIR/landmarks.csv plus SCALE times dlib's mean error
@@ -63,40 +64,17 @@ measured() {
   "$hemiface" measure "$dir/video.avi" "$@" --out "$dir/$name" --quiet --no-report --overwrite >/dev/null
 }
 
-# share DIR NAME TRUTH_FIT: "pearson slope (share%)" of DIR/NAME against TRUTH_FIT's slope.
-share() {
-  local fit
-  fit=$(pearson_slope "$1/truth.csv" "$1/$2/frames.csv")
-  awk -v fit="$fit" -v truth="$3" 'BEGIN { split(fit, f, " "); split(truth, t, " "); printf "%s (%.0f%%)", fit, 100 * f[2] / t[2] }'
-}
-
-row() {
-  local name=$1 dir=$2
-  measured "$dir" truth --tracker replay --landmarks "$dir/landmarks.csv"
-  measured "$dir" dlib || true
-  for scale in 1 0.5; do
-    with_bias "$dir" "$scale" "$dir/bias_$scale.csv"
-    measured "$dir" "bias_$scale" --tracker replay --landmarks "$dir/bias_$scale.csv"
-  done
-  with_bias "$dir" 1 "$dir/jitter.csv" jitter
-  measured "$dir" jitter --tracker replay --landmarks "$dir/jitter.csv"
-  local truth
-  truth=$(pearson_slope "$dir/truth.csv" "$dir/truth/frames.csv")
-  printf '%-20s %-14s %-40s %-22s %-22s %s\n' "$name" "$truth" "$(share "$dir" dlib "$truth")" \
-    "$(share "$dir" bias_1 "$truth")" "$(share "$dir" bias_0.5 "$truth")" "$(share "$dir" jitter "$truth")"
-}
-
 echo "Default 3-D phantoms, default pose step. Pearson, slope (share of the truth's) of procrustes_asym on injected_asym;"
 echo "the bounds are the truth plus: neutral error: dlib's mean error over the 5 expression-free frames nearest in pose;"
 echo "half: half of it; + jitter: also dlib's frame-to-frame jitter"
-printf '%-20s %-14s %-40s %-22s %-22s %s\n' phantom truth dlib "neutral error" half "+ jitter"
+bias_bound_header
 "$hemiface" phantom --render 3d --out "$out/grace_hopper" --overwrite >/dev/null
-row grace_hopper "$out/grace_hopper"
+bias_bound_row grace_hopper "$out/grace_hopper"
 if [ -d "$data/faces68/train" ]; then
   for photo in "${phantom_photos[@]}"; do
     "$hemiface" phantom --render 3d --image "$data/faces68/train/$photo.jpg" --landmarks "$data/faces68/train/$photo.pts" \
       --out "$out/$photo" --overwrite >/dev/null
-    row "$photo" "$out/$photo"
+    bias_bound_row "$photo" "$out/$photo"
   done
 else
   echo "SKIPPED the faces68 phantoms: $data/faces68/train is absent"

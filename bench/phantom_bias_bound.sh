@@ -20,6 +20,7 @@
 # env:   BUILD_DIR, HEMIFACE_DATA (see bench/cli_bench.sh)
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/cli_bench.sh"
+source "$(dirname "${BASH_SOURCE[0]}")/bias_bound_rows.sh"
 cli_bench_setup phantom_bias_bound "${1:-}"
 
 # with_bias DIR SCALE OUT_CSV [jitter]: DIR/landmarks.csv plus SCALE times dlib's mean error on
@@ -67,13 +68,6 @@ measured() {
   "$hemiface" measure "$dir/video.avi" "$@" --pose-correction none --out "$dir/$name" --quiet --no-report --overwrite >/dev/null
 }
 
-# share DIR NAME TRUTH_FIT: "pearson slope (share%)" of DIR/NAME against TRUTH_FIT's slope.
-share() {
-  local fit
-  fit=$(pearson_slope "$1/truth.csv" "$1/$2/frames.csv")
-  awk -v fit="$fit" -v truth="$3" 'BEGIN { split(fit, f, " "); split(truth, t, " "); printf "%s (%.0f%%)", fit, 100 * f[2] / t[2] }'
-}
-
 # corners NAME DIR: the corner figures of the header for dlib.
 corners() {
   python3 - "$1" "$2" <<'EOF'
@@ -109,33 +103,17 @@ print(f"{name:<20} {mean(found['both']):<22.2f} {mean(found['one']):<22.2f} {mea
 EOF
 }
 
-row() {
-  local name=$1 dir=$2
-  measured "$dir" truth --tracker replay --landmarks "$dir/landmarks.csv"
-  measured "$dir" dlib || true
-  for scale in 1 0.5; do
-    with_bias "$dir" "$scale" "$dir/bias_$scale.csv"
-    measured "$dir" "bias_$scale" --tracker replay --landmarks "$dir/bias_$scale.csv"
-  done
-  with_bias "$dir" 1 "$dir/jitter.csv" jitter
-  measured "$dir" jitter --tracker replay --landmarks "$dir/jitter.csv"
-  local truth
-  truth=$(pearson_slope "$dir/truth.csv" "$dir/truth/frames.csv")
-  printf '%-20s %-14s %-40s %-22s %-22s %s\n' "$name" "$truth" "$(share "$dir" dlib "$truth")" \
-    "$(share "$dir" bias_1 "$truth")" "$(share "$dir" bias_0.5 "$truth")" "$(share "$dir" jitter "$truth")"
-}
-
 echo "Pearson, slope (share of the truth's) of procrustes_asym on injected_asym; the bounds are the truth plus:"
 echo "  neutral error: dlib's mean error on the neutral segment; half: half of it; + jitter: also dlib's frame-to-frame jitter"
-printf '%-20s %-14s %-40s %-22s %-22s %s\n' phantom truth dlib "neutral error" half "+ jitter"
+bias_bound_header
 "$hemiface" phantom --out "$out/grace_hopper" --overwrite >/dev/null
-row grace_hopper "$out/grace_hopper"
+bias_bound_row grace_hopper "$out/grace_hopper"
 names=(grace_hopper)
 if [ -d "$data/faces68/train" ]; then
   for photo in "${phantom_photos[@]}"; do
     "$hemiface" phantom --image "$data/faces68/train/$photo.jpg" --landmarks "$data/faces68/train/$photo.pts" \
       --out "$out/$photo" --overwrite >/dev/null
-    row "$photo" "$out/$photo"
+    bias_bound_row "$photo" "$out/$photo"
     names+=("$photo")
   done
 else
@@ -148,7 +126,7 @@ mkdir -p "$smiles3d"
 printf 'fps 25\n1.0 neutral\n2.0 smile side=both amount=1\n2.0 smile side=left amount=1\n2.0 smile side=right amount=1\n' \
   >"$smiles3d.txt"
 "$hemiface" phantom --render 3d --script "$smiles3d.txt" --out "$smiles3d" --overwrite >/dev/null
-row grace_hopper_3d_smiles "$smiles3d"
+bias_bound_row grace_hopper_3d_smiles "$smiles3d"
 names+=(grace_hopper_3d_smiles)
 echo
 echo "dlib at the smiles' peaks: share of a smiling corner's movement found; the still corner's movement toward symmetry"

@@ -34,18 +34,8 @@ for name in "${names[@]}"; do
   g++ -O2 $(pkg-config --cflags opencv4) "$out/start.cc" -o "$out/start_$name" -Wl,--no-as-needed ${libs[$name]}
 done
 
-# median_start COMMAND...: the median wall time of 20 runs, in seconds.
-median_start() {
-  for _ in $(seq 20); do
-    local start end
-    start=$(date +%s.%N)
-    "$@" >/dev/null 2>&1 || true
-    end=$(date +%s.%N)
-    echo "$end - $start" | bc
-  done | cli_bench_median
-}
 printf '%-14s %-18s %s\n' program "shared libraries" "start (median of 20)"
 for name in "${names[@]}"; do
-  printf '%-14s %-18s %s s\n' "$name" "$(ldd "$out/start_$name" | wc -l)" "$(median_start "$out/start_$name")"
+  printf '%-14s %-18s %s s\n' "$name" "$(ldd "$out/start_$name" | wc -l)" "$(cli_bench_median_seconds 20 "$out/start_$name")"
 done
-printf '%-14s %-18s %s s\n' "hemiface list" "$(ldd "$hemiface" | wc -l)" "$(median_start "$hemiface" list)"
+printf '%-14s %-18s %s s\n' "hemiface list" "$(ldd "$hemiface" | wc -l)" "$(cli_bench_median_seconds 20 "$hemiface" list)"

@@ -23,28 +23,16 @@ ffmpeg -loglevel error -y -stream_loop 2 -i "$video" -c copy "$out/looped3.mp4"
 frames=$(ffprobe -v error -count_frames -select_streams v -show_entries stream=nb_read_frames -of csv=p=0 "$out/looped3.mp4")
 cache=$out/cache
 
-# median_seconds N COMMAND...: the median wall time of N runs.
-median_seconds() {
-  local n=$1
-  shift
-  for _ in $(seq "$n"); do
-    local start end
-    start=$(date +%s.%N)
-    "$@" >/dev/null 2>&1 || { echo "failed: $*" >&2; exit 1; }
-    end=$(date +%s.%N)
-    echo "$end - $start" | bc
-  done | cli_bench_median
-}
 measure_into() {
   rm -rf "$out/run"
   "$hemiface" measure "$@" --out "$out/run" --quiet --no-report
 }
 HEMIFACE_CACHE_DIR=$cache measure_into "$out/one_frame.mp4" >/dev/null  # fills the cache
 echo "video: $(basename "$video"), 1 frame; looped 3x: $frames frames"
-printf "%-62s %s s\n" "hemiface list" "$(median_seconds 5 "$hemiface" list)"
+printf "%-62s %s s\n" "hemiface list" "$(cli_bench_median_seconds 5 "$hemiface" list)"
 printf "%-62s %s s\n" "measure, 1 frame, cache off (as before the cache)" \
-  "$(HEMIFACE_CACHE_DIR=off median_seconds 5 measure_into "$out/one_frame.mp4")"
-printf "%-62s %s s\n" "measure, 1 frame, warm cache" "$(HEMIFACE_CACHE_DIR=$cache median_seconds 5 measure_into "$out/one_frame.mp4")"
+  "$(HEMIFACE_CACHE_DIR=off cli_bench_median_seconds 5 measure_into "$out/one_frame.mp4")"
+printf "%-62s %s s\n" "measure, 1 frame, warm cache" "$(HEMIFACE_CACHE_DIR=$cache cli_bench_median_seconds 5 measure_into "$out/one_frame.mp4")"
 # The looped video: decode-only, BASELINE, one thread and two stages, interleaved, 3 rounds.
 seconds_of() {
   local start end
