@@ -21,41 +21,7 @@ source "$(dirname "${BASH_SOURCE[0]}")/cli_bench.sh"
 source "$(dirname "${BASH_SOURCE[0]}")/bias_bound_rows.sh"
 cli_bench_setup phantom3d_bias_bound "${1:-}"
 
-# with_bias DIR SCALE OUT_CSV [jitter]: DIR/landmarks.csv plus SCALE times dlib's mean error
-# over the 5 expression-free frames nearest in pose; with "jitter", also each frame's error
-# less its 7-frame moving mean (frames dlib did not track are left out).
-with_bias() {
-  python3 - "$1" "$2" "$3" "${4:-}" <<'EOF'
-import csv, sys
-folder, scale, out, jitter = sys.argv[1], float(sys.argv[2]), sys.argv[3], sys.argv[4] == "jitter"
-truth_rows = list(csv.DictReader(open(folder + "/truth.csv")))
-truth = list(csv.DictReader(open(folder + "/landmarks.csv")))
-tracked = list(csv.DictReader(open(folder + "/dlib/frames.csv")))
-coordinates = [f"{a}_{i}" for a in "xy" for i in range(68)]
-pose = [tuple(float(t[k]) for k in ("pitch_deg", "yaw_deg", "roll_deg")) for t in truth_rows]
-errors = [{c: float(r[c]) - float(t[c]) for c in coordinates} if r["success"] == "1" else None
-          for t, r in zip(truth, tracked)]
-neutral = [k for k, t in enumerate(truth_rows)
-           if float(t["amount_left"]) == 0 and float(t["amount_right"]) == 0 and errors[k] is not None]
-if len(neutral) < 5:
-    sys.exit(f"{folder}: dlib tracked fewer than 5 expression-free frames")
-writer = csv.DictWriter(open(out, "w", newline=""), fieldnames=list(truth[0].keys()))
-writer.writeheader()
-for k, t in enumerate(truth):
-    row = dict(t)
-    if jitter and errors[k] is None:
-        row["success"] = "0"
-        writer.writerow(row)
-        continue
-    nearest = sorted(neutral, key=lambda j: sum((a - b) ** 2 for a, b in zip(pose[j], pose[k])))[:5]
-    near = [e for e in errors[max(0, k - 3):k + 4] if e is not None]
-    for c in coordinates:
-        bias = sum(errors[j][c] for j in nearest) / len(nearest)
-        shake = errors[k][c] - sum(e[c] for e in near) / len(near) if jitter else 0.0
-        row[c] = f"{float(t[c]) + scale * bias + shake:.4f}"
-    writer.writerow(row)
-EOF
-}
+bias_bound_neutral=nearest_pose  # bench/bias_bound_rows.sh's with_bias
 
 # measured DIR NAME ARGS...: the phantom's video measured with ARGS (default pose step) into DIR/NAME.
 measured() {

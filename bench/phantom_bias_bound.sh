@@ -23,43 +23,7 @@ source "$(dirname "${BASH_SOURCE[0]}")/cli_bench.sh"
 source "$(dirname "${BASH_SOURCE[0]}")/bias_bound_rows.sh"
 cli_bench_setup phantom_bias_bound "${1:-}"
 
-# with_bias DIR SCALE OUT_CSV [jitter]: DIR/landmarks.csv plus SCALE times dlib's mean error on
-# segment 0; with "jitter", also each frame's error less its 7-frame moving mean (frames dlib
-# did not track are left out).
-with_bias() {
-  python3 - "$1" "$2" "$3" "${4:-}" <<'EOF'
-import csv, sys
-folder, scale, out, jitter = sys.argv[1], float(sys.argv[2]), sys.argv[3], sys.argv[4] == "jitter"
-segments = [r["segment"] for r in csv.DictReader(open(folder + "/truth.csv"))]
-truth = list(csv.DictReader(open(folder + "/landmarks.csv")))
-tracked = list(csv.DictReader(open(folder + "/dlib/frames.csv")))
-coordinates = [f"{a}_{i}" for a in "xy" for i in range(68)]
-bias, frames = dict.fromkeys(coordinates, 0.0), 0
-for segment, t, r in zip(segments, truth, tracked):
-    if segment != "0" or r["success"] != "1":
-        continue
-    frames += 1
-    for c in coordinates:
-        bias[c] += float(r[c]) - float(t[c])
-if frames == 0:
-    sys.exit(f"{folder}: dlib found no face on the neutral segment")
-errors = [{c: float(r[c]) - float(t[c]) for c in coordinates} if r["success"] == "1" else None
-          for t, r in zip(truth, tracked)]
-writer = csv.DictWriter(open(out, "w", newline=""), fieldnames=list(truth[0].keys()))
-writer.writeheader()
-for k, t in enumerate(truth):
-    row = dict(t)
-    if jitter and errors[k] is None:
-        row["success"] = "0"
-        writer.writerow(row)
-        continue
-    near = [e for e in errors[max(0, k - 3):k + 4] if e is not None]
-    for c in coordinates:
-        shake = errors[k][c] - sum(e[c] for e in near) / len(near) if jitter else 0.0
-        row[c] = f"{float(t[c]) + scale * bias[c] / frames + shake:.4f}"
-    writer.writerow(row)
-EOF
-}
+bias_bound_neutral=segment0  # bench/bias_bound_rows.sh's with_bias
 
 # measured DIR NAME ARGS...: the phantom's video measured with ARGS into DIR/NAME.
 measured() {
