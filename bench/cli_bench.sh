@@ -4,7 +4,7 @@
 # and out (OUT_DIR, default a fresh /tmp/hemiface_NAME.XXXXXX), exits 2 with one line when
 # the CLI is not built, and prints the run's header line: date, commit, CPU, cpus, out.
 # The helpers after it: phantom_photos, cli_bench_need_videos, cli_bench_video_or_demo,
-# cli_bench_median, cli_bench_median_seconds.
+# cli_bench_median, cli_bench_seconds, cli_bench_median_seconds.
 cli_bench_setup() {
   local name=$1
   root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -42,18 +42,21 @@ cli_bench_video_or_demo() {
 # cli_bench_median: the median of the numbers on stdin, one a line, to 3 decimals.
 cli_bench_median() { sort -g | awk '{ v[NR] = $1 } END { printf "%.3f", v[int((NR + 1) / 2)] }'; }
 
-# cli_bench_median_seconds N COMMAND...: the median wall time of N runs of COMMAND (its output
-# discarded); exits 1 with a line on stderr when a run fails.
+# cli_bench_seconds COMMAND...: the wall time of one run of COMMAND (its output discarded);
+# exits 1 with a line on stderr when it fails.
+cli_bench_seconds() {
+  local start end
+  start=$(date +%s.%N)
+  "$@" >/dev/null 2>&1 || { echo "failed: $*" >&2; exit 1; }
+  end=$(date +%s.%N)
+  echo "$end - $start" | bc
+}
+
+# cli_bench_median_seconds N COMMAND...: the median wall time of N runs of COMMAND.
 cli_bench_median_seconds() {
   local n=$1
   shift
-  for _ in $(seq "$n"); do
-    local start end
-    start=$(date +%s.%N)
-    "$@" >/dev/null 2>&1 || { echo "failed: $*" >&2; exit 1; }
-    end=$(date +%s.%N)
-    echo "$end - $start" | bc
-  done | cli_bench_median
+  for _ in $(seq "$n"); do cli_bench_seconds "$@"; done | cli_bench_median
 }
 
 # pearson_slope TRUTH_CSV FRAMES_CSV: "pearson slope" of procrustes_asym on injected_asym over

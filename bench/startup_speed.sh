@@ -34,26 +34,19 @@ printf "%-62s %s s\n" "measure, 1 frame, cache off (as before the cache)" \
   "$(HEMIFACE_CACHE_DIR=off cli_bench_median_seconds 5 measure_into "$out/one_frame.mp4")"
 printf "%-62s %s s\n" "measure, 1 frame, warm cache" "$(HEMIFACE_CACHE_DIR=$cache cli_bench_median_seconds 5 measure_into "$out/one_frame.mp4")"
 # The looped video: decode-only, BASELINE, one thread and two stages, interleaved, 3 rounds.
-seconds_of() {
-  local start end
-  start=$(date +%s.%N)
-  "$@" >/dev/null 2>&1 || { echo "failed: $*" >&2; exit 1; }
-  end=$(date +%s.%N)
-  echo "$end - $start" | bc
-}
 baseline=${1:-}
 [ -z "$baseline" ] || [ -x "$baseline" ] || { echo "startup_speed: BASELINE '$baseline' is not an executable" >&2; exit 2; }
 decode_runs="" base_runs="" one_runs="" two_runs=""
 for _ in 1 2 3; do
-  decode_runs+="$(seconds_of ffmpeg -loglevel error -threads 1 -i "$out/looped3.mp4" -f null -)"$'\n'
+  decode_runs+="$(cli_bench_seconds ffmpeg -loglevel error -threads 1 -i "$out/looped3.mp4" -f null -)"$'\n'
   if [ -n "$baseline" ]; then
     rm -rf "$out/run"
-    base_runs+="$(HEMIFACE_CACHE_DIR=$cache seconds_of "$baseline" measure "$out/looped3.mp4" --out "$out/run" --quiet --no-report)"$'\n'
+    base_runs+="$(HEMIFACE_CACHE_DIR=$cache cli_bench_seconds "$baseline" measure "$out/looped3.mp4" --out "$out/run" --quiet --no-report)"$'\n'
     cp "$out/run/frames.csv" "$out/frames_baseline.csv"
   fi
-  one_runs+="$(HEMIFACE_CACHE_DIR=$cache HEMIFACE_PIPELINE_THREADS=1 seconds_of measure_into "$out/looped3.mp4")"$'\n'
+  one_runs+="$(HEMIFACE_CACHE_DIR=$cache HEMIFACE_PIPELINE_THREADS=1 cli_bench_seconds measure_into "$out/looped3.mp4")"$'\n'
   cp "$out/run/frames.csv" "$out/frames_one_thread.csv"
-  two_runs+="$(HEMIFACE_CACHE_DIR=$cache HEMIFACE_PIPELINE_THREADS=2 seconds_of measure_into "$out/looped3.mp4")"$'\n'
+  two_runs+="$(HEMIFACE_CACHE_DIR=$cache HEMIFACE_PIPELINE_THREADS=2 cli_bench_seconds measure_into "$out/looped3.mp4")"$'\n'
 done
 decode=$(printf "%s" "$decode_runs" | cli_bench_median)
 one=$(printf "%s" "$one_runs" | cli_bench_median)
