@@ -68,8 +68,8 @@ bool AsymmetricAugmentOptions::Check(std::string* error) const {
   if (deformations < 0 || deformations > 100) return fail("deformations must be in 0..100, got " + std::to_string(deformations));
   if (max_shapes < 1 || max_shapes > 5) return fail("max_shapes must be in 1..5, got " + std::to_string(max_shapes));
   if (!(min_weight > 0 && min_weight <= max_weight && max_weight <= kMaxAugmentWeight))
-    return fail("weights must satisfy 0 < min_weight <= max_weight <= " + std::to_string(kMaxAugmentWeight) + ", got " + std::to_string(min_weight) + " and " +
-                std::to_string(max_weight));
+    return fail("weights must satisfy 0 < min_weight <= max_weight <= " + std::to_string(kMaxAugmentWeight) + ", got " +
+                std::to_string(min_weight) + " and " + std::to_string(max_weight));
   if (shapes.empty()) return fail("shapes is empty");
   for (const std::string& shape : shapes)
     if (BlendshapeSide(shape) == 0)
