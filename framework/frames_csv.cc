@@ -13,10 +13,14 @@
 namespace hemiface {
 namespace {
 
-void AppendNumber(std::string* row, const char* format, double value) {
-  char buffer[64];
-  const int n = std::snprintf(buffer, sizeof(buffer), format, value);
-  row->append(buffer, static_cast<size_t>(n));
+// printf's "%.<decimals>f" in the C locale, to the character (std::to_chars is specified so),
+// without parsing a format: frames.csv's 136 landmark coordinates a frame are most of its text.
+// requires: 0 <= decimals <= 17.
+void AppendFixed(std::string* row, double value, int decimals) {
+  char buffer[352];  // the longest double in fixed notation with 17 decimals, and its sign
+  const std::to_chars_result result =
+      std::to_chars(buffer, buffer + sizeof(buffer), value, std::chars_format::fixed, decimals);
+  row->append(buffer, result.ptr);
 }
 
 // The shortest text that reads back as the same double: a measure's value in frames.csv is
@@ -63,14 +67,14 @@ void FramesCsvWriter::Consume(const Frame& frame, const TrackResult& track, cons
   row_.clear();
   row_ += std::to_string(frame.index);
   row_ += ',';
-  AppendNumber(&row_, "%.6f", frame.timestamp_s);
+  AppendFixed(&row_, frame.timestamp_s, 6);
   row_ += track.success ? ",1," : ",0,";
-  AppendNumber(&row_, "%.4f", track.success ? track.confidence : 0.0);
+  AppendFixed(&row_, track.success ? track.confidence : 0.0, 4);
   const bool has_points = track.success && track.landmarks.size() == num_points_;
   for (int c = 0; c < 2; ++c) {
     for (int i = 0; i < num_points_; ++i) {
       row_ += ',';
-      if (has_points) AppendNumber(&row_, "%.4f", track.landmarks.points(i, c));
+      if (has_points) AppendFixed(&row_, track.landmarks.points(i, c), 4);
     }
   }
   for (size_t k = 0; k < measures.size(); ++k) {

@@ -3,6 +3,8 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -91,6 +93,49 @@ TEST_CASE("measure values read back as the very doubles computed (for the Python
   for (size_t c = 0; c < values.size(); ++c) {
     REQUIRE(table.values[c].size() == 1);
     CHECK(table.values[c][0] == values[c]);
+  }
+}
+
+TEST_CASE("landmarks, timestamps and confidences are printf's %.4f and %.6f, to the character") {
+  const std::string path = testing::FreshDir("frames_csv_fixed") + "/frames.csv";
+  // Halfway cases in decimal that are not in binary (0.00005, 2.5e-5), negatives that round
+  // to zero, negative zero, large coordinates, a value one unit in the last place below a
+  // rounding boundary, and a seeded spread of the sizes landmarks have.
+  std::vector<double> xs = {0.00005, -0.00005, 2.5e-5, -0.0, -0.00001, 123456.78905, 0.12345, std::nextafter(0.12345, 0.0),
+                            1e15 + 0.5, 0.99995, 639.99995};
+  uint64_t state = 12345;
+  for (int i = 0; i < 200; ++i) {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    xs.push_back((static_cast<double>(state >> 11) / 9007199254740992.0 - 0.25) * 2000.0);
+  }
+  const int n = static_cast<int>(xs.size());
+  {
+    FramesCsvWriter writer(path, n, {});
+    Frame frame;
+    frame.timestamp_s = 1.0000005;
+    TrackResult ok;
+    ok.success = true;
+    ok.confidence = 0.00005;
+    Points p(n, 2);
+    for (int i = 0; i < n; ++i) p.row(i) << xs[i], -xs[i];
+    ok.landmarks = Landmarks::AllVisible(p);
+    writer.Consume(frame, ok, {});
+    writer.Close();
+  }
+  auto printed = [](const char* format, double v) {
+    char buffer[400];
+    std::snprintf(buffer, sizeof(buffer), format, v);
+    return std::string(buffer);
+  };
+  CsvReader reader(path);
+  std::vector<std::string> f;
+  REQUIRE(reader.Next(&f));
+  REQUIRE(f.size() == static_cast<size_t>(4 + 2 * n));
+  CHECK(f[1] == printed("%.6f", 1.0000005));
+  CHECK(f[3] == printed("%.4f", 0.00005));
+  for (int i = 0; i < n; ++i) {
+    CHECK(f[4 + i] == printed("%.4f", xs[i]));
+    CHECK(f[4 + n + i] == printed("%.4f", -xs[i]));
   }
 }
 
