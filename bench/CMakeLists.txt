@@ -1,3 +1,5 @@
+# The benchmarks that read or write image and video files with OpenCV directly link its
+# imgcodecs and videoio (the library's own calls load them from libhemiface_opencv_io.so).
 hemiface_add_executable(
   NAME hemiface_throughput_bench
   SRCS
@@ -8,24 +10,25 @@ hemiface_add_executable(
     hemiface_backends
     hemiface_measures
     dlib::dlib
+    opencv_imgcodecs opencv_videoio
 )
 
 hemiface_add_executable(
   NAME hemiface_shape_predictor_bench
   SRCS faces68_split.cc shape_predictor_bench.cc
-  LINK hemiface_backends dlib::dlib
+  LINK hemiface_backends dlib::dlib opencv_imgcodecs opencv_videoio
 )
 
 hemiface_add_executable(
   NAME hemiface_reader_bench
   SRCS machine.cc reader_bench.cc
-  LINK hemiface_framework
+  LINK hemiface_framework opencv_imgcodecs opencv_videoio
 )
 
 hemiface_add_executable(
   NAME hemiface_phantom3d_bench
   SRCS machine.cc phantom3d_bench.cc
-  LINK hemiface_backends
+  LINK hemiface_backends opencv_imgcodecs opencv_videoio
 )
 
 hemiface_add_executable(
@@ -37,7 +40,7 @@ hemiface_add_executable(
 hemiface_add_executable(
   NAME hemiface_dlib_box_relation_bench
   SRCS dlib_box_relation_bench.cc
-  LINK hemiface_backends dlib::dlib
+  LINK hemiface_backends dlib::dlib opencv_imgcodecs opencv_videoio
 )
 
 hemiface_add_executable(
@@ -47,7 +50,7 @@ hemiface_add_executable(
     faces68_split.cc
     facemark_aam_peer.cc
     machine.cc
-  LINK hemiface_backends opencv_face opencv_objdetect
+  LINK hemiface_backends opencv_face opencv_objdetect opencv_imgcodecs opencv_videoio
 )
 
 # Runs the hemiface executable of this build as a child process: its path is compiled in, and
@@ -69,11 +72,11 @@ hemiface_add_executable(
 hemiface_add_executable(
   NAME hemiface_regression_search_bench
   SRCS regression_search_bench.cc faces68_split.cc machine.cc
-  LINK hemiface_backends
+  LINK hemiface_backends opencv_imgcodecs opencv_videoio
 )
 
 hemiface_add_executable(
   NAME hemiface_asymmetric_refine_bench
   SRCS asymmetric_refine_bench.cc faces68_split.cc machine.cc
-  LINK hemiface_backends hemiface_measures
+  LINK hemiface_backends hemiface_measures opencv_imgcodecs opencv_videoio
 )

@@ -18,13 +18,13 @@
 #include <iostream>
 #include <mutex>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <random>
 #include <sstream>
 #include <thread>
 #include <vector>
 
 #include "framework/errors.h"
+#include "framework/image_files.h"
 #include "framework/landmark_scheme.h"
 
 extern char** environ;
@@ -235,9 +235,9 @@ int ServeAnnotations(AnnotationFolder* folder, const AnnotateServerOptions& opti
         return;
       }
       // Browsers show no TIFF, PPM or PGM: sent as PNG, same pixels.
-      const cv::Mat image = cv::imread(path, cv::IMREAD_COLOR);
+      const cv::Mat image = ReadImageFile(path);
       std::vector<unsigned char> png;
-      if (image.empty() || !cv::imencode(".png", image, png)) return SetError(res, 500, "cannot decode '" + name + "'");
+      if (image.empty() || !EncodeImageFile(".png", image, &png)) return SetError(res, 500, "cannot decode '" + name + "'");
       res.set_content(reinterpret_cast<const char*>(png.data()), png.size(), "image/png");
     });
   });

@@ -13,7 +13,6 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <opencv2/imgcodecs.hpp>
 
 #include "cli/commands.h"
 #include "cli/json_file.h"
@@ -21,6 +20,7 @@
 #include "cli/option_parsing.h"
 #include "cli/report.h"
 #include "framework/errors.h"
+#include "framework/image_files.h"
 #include "framework/pts_io.h"
 #include "framework/statistics.h"
 #include "framework/time_format.h"
@@ -98,7 +98,7 @@ int RunEval(const std::vector<std::string>& args) {
   for (const auto& [image_path, pts_path] : photos) {
     const Points truth = ReadPts(pts_path, scheme.num_points);
     Frame frame;
-    frame.image = cv::imread(image_path, cv::IMREAD_COLOR);
+    frame.image = ReadImageFile(image_path);
     if (frame.image.empty()) throw Error(ErrorKind::kInput, "cannot read image '" + image_path + "'");
     frame.index = static_cast<int64_t>(nme.size()) + misses;
     frame.source_name = fs::path(image_path).filename().string();

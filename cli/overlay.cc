@@ -40,9 +40,9 @@ OverlayWriter::OverlayWriter(const std::string& path, double fps, const Landmark
 
 void OverlayWriter::Consume(const Frame& frame, const TrackResult& track, const std::vector<MeasureResult>& measures) {
   if (frame.image.empty()) return;  // a frame that could not be decoded has nothing to show
-  if (!writer_.isOpened()) {
-    if (!writer_.open(path_, cv::CAP_FFMPEG, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps_, frame.image.size()))
-      throw Error(ErrorKind::kOutput, "cannot write the overlay video '" + path_ + "'");
+  if (!writer_) {
+    writer_ = OpenVideoFileWriter(path_, kVideoApiFfmpeg, VideoFourcc('m', 'p', '4', 'v'), fps_, frame.image.size());
+    if (!writer_) throw Error(ErrorKind::kOutput, "cannot write the overlay video '" + path_ + "'");
   }
   cv::Mat canvas = frame.image.clone();
   std::string text;
@@ -60,12 +60,12 @@ void OverlayWriter::Consume(const Frame& frame, const TrackResult& track, const 
   const cv::Point origin(8, static_cast<int>(24 * scale));
   cv::putText(canvas, text, origin, cv::FONT_HERSHEY_SIMPLEX, 0.7 * scale, cv::Scalar(0, 0, 0), 4, cv::LINE_AA);
   cv::putText(canvas, text, origin, cv::FONT_HERSHEY_SIMPLEX, 0.7 * scale, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
-  writer_.write(canvas);
+  writer_->Write(canvas);
   ++frames_;
 }
 
 void OverlayWriter::Close() {
-  if (writer_.isOpened()) writer_.release();
+  if (writer_) writer_->Close();
   if (frames_ == 0) throw Error(ErrorKind::kOutput, "the overlay video '" + path_ + "' has no frame (no decodable image)");
 }
 

@@ -4,10 +4,10 @@
 
 #include <memory>
 #include <opencv2/core.hpp>
-#include <opencv2/videoio.hpp>
 #include <string>
 #include <vector>
 
+#include "framework/image_files.h"
 #include "framework/landmark_scheme.h"
 #include "framework/pipeline.h"
 
@@ -41,7 +41,7 @@ class OverlayWriter final : public FrameSink {
   double fps_;
   LandmarkScheme scheme_;
   int measure_ = -1, column_ = -1;  // where procrustes_asym is
-  cv::VideoWriter writer_;
+  std::unique_ptr<VideoFileWriter> writer_;
   int64_t frames_ = 0;
 };
 

@@ -6,8 +6,6 @@
 #include <fstream>
 #include <iostream>
 #include <opencv2/core/version.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/videoio.hpp>
 
 #include "backends/builtin_trackers.h"
 #include "cli/commands.h"
@@ -16,6 +14,7 @@
 #include "framework/errors.h"
 #include "framework/file_hash.h"
 #include "framework/frames_csv.h"
+#include "framework/image_files.h"
 #include "framework/phantom.h"
 #include "framework/phantom_3d.h"
 #include "framework/pts_io.h"
@@ -51,7 +50,7 @@ po::options_description PhantomOptions(Settings* s) {
 
 cv::Mat ReadImage(const std::string& path) {
   if (!fs::is_regular_file(path)) throw Error(ErrorKind::kInput, "cannot read image '" + path + "': no such file");
-  cv::Mat image = cv::imread(path, cv::IMREAD_COLOR);
+  cv::Mat image = ReadImageFile(path);
   if (image.empty()) throw Error(ErrorKind::kInput, "cannot read image '" + path + "': not an image OpenCV can decode");
   return image;
 }
@@ -68,15 +67,14 @@ Points PhotoLandmarks(const cv::Mat& image, const std::string& image_path, nlohm
 }
 
 // Lossless FFV1 when FFmpeg can write it; otherwise OpenCV's own MJPEG writer at quality 95.
-cv::VideoWriter OpenVideo(const std::string& path, double fps, cv::Size size, nlohmann::json* description) {
-  cv::VideoWriter writer(path, cv::CAP_FFMPEG, cv::VideoWriter::fourcc('F', 'F', 'V', '1'), fps, size);
-  if (writer.isOpened()) {
+std::unique_ptr<VideoFileWriter> OpenVideo(const std::string& path, double fps, cv::Size size, nlohmann::json* description) {
+  std::unique_ptr<VideoFileWriter> writer = OpenVideoFileWriter(path, kVideoApiFfmpeg, VideoFourcc('F', 'F', 'V', '1'), fps, size);
+  if (writer) {
     *description = {{"codec", "FFV1"}, {"lossless", true}};
     return writer;
   }
-  writer.open(path, cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps, size,
-              {cv::VIDEOWRITER_PROP_QUALITY, 95});
-  if (!writer.isOpened()) throw Error(ErrorKind::kOutput, "cannot write video '" + path + "' (neither FFV1 nor MJPG)");
+  writer = OpenVideoFileWriter(path, kVideoApiOpencvMjpeg, VideoFourcc('M', 'J', 'P', 'G'), fps, size, {kVideoWriterQuality, 95});
+  if (!writer) throw Error(ErrorKind::kOutput, "cannot write video '" + path + "' (neither FFV1 nor MJPG)");
   *description = {{"codec", "MJPG"}, {"lossless", false}, {"quality", 95}};
   return writer;
 }
@@ -198,7 +196,7 @@ int RunPhantom(const std::vector<std::string>& args) {
   fs::remove(in_out("phantom.json"), ec);
 
   nlohmann::json video;
-  cv::VideoWriter writer = OpenVideo(in_out("video.avi"), script.fps, image.size(), &video);
+  const std::unique_ptr<VideoFileWriter> writer = OpenVideo(in_out("video.avi"), script.fps, image.size(), &video);
   // 3-D: the true pose in landmarks.csv, with OpenFace's names (so a replay compares it).
   const std::vector<std::string> pose_columns = {"pose_success", "pose_Tx", "pose_Ty", "pose_Tz", "pose_Rx", "pose_Ry", "pose_Rz"};
   FramesCsvWriter landmarks_csv(in_out("landmarks.csv"), 68,
@@ -211,7 +209,7 @@ int RunPhantom(const std::vector<std::string>& args) {
   for (int64_t k = 0; k < frames; ++k) {
     const PhantomState state = PhantomStateAt(script, k);
     const PhantomFrame rendered = render(state);
-    writer.write(rendered.image);
+    writer->Write(rendered.image);
     Frame frame;
     frame.index = k;
     frame.timestamp_s = state.timestamp_s;
@@ -235,7 +233,7 @@ int RunPhantom(const std::vector<std::string>& args) {
     std::snprintf(row + n, sizeof(row) - static_cast<size_t>(n), "%.9g\n", rendered.injected);
     truth << row;
   }
-  writer.release();
+  writer->Close();
   landmarks_csv.Close();
   truth.close();
   if (!truth) throw Error(ErrorKind::kOutput, "write error on '" + in_out("truth.csv") + "'");

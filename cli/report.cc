@@ -14,7 +14,6 @@
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
@@ -23,6 +22,7 @@
 #include "cli/shell_quote.h"
 #include "framework/errors.h"
 #include "framework/frames_csv.h"
+#include "framework/image_files.h"
 #include "framework/landmark_scheme.h"
 #include "framework/video_source.h"
 
@@ -413,7 +413,7 @@ ReportResult WriteReport(const std::string& folder, const ThumbnailKeeper* kept)
   auto write_thumbnail = [&](size_t row, const cv::Mat& pixels, const cv::Rect& box) {
     const std::string name = "frame_" + std::to_string(table.frame[row]) + ".jpg";
     const std::string path = (fs::path(folder) / "thumbnails" / name).string();
-    if (!cv::imwrite(path, Thumbnail(pixels, box, table.landmarks[row], scheme)))
+    if (!WriteImageFile(path, Thumbnail(pixels, box, table.landmarks[row], scheme)))
       throw Error(ErrorKind::kOutput, "cannot write '" + path + "'");
     thumbs.emplace_back(row, name);
   };

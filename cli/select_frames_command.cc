@@ -6,7 +6,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
-#include <opencv2/imgcodecs.hpp>
 
 #include "backends/builtin_trackers.h"
 #include "cli/commands.h"
@@ -14,6 +13,7 @@
 #include "cli/option_parsing.h"
 #include "framework/errors.h"
 #include "framework/file_hash.h"
+#include "framework/image_files.h"
 #include "framework/keyframes.h"
 #include "framework/pts_io.h"
 #include "framework/time_format.h"
@@ -114,7 +114,7 @@ int RunSelectFrames(const std::vector<std::string>& args) {
       if (frame.index != selection.frames[next]) continue;
       ++next;
       const std::string stem = (fs::path(s.out) / FrameName(frame.index)).string();
-      if (!cv::imwrite(stem + ".png", frame.image)) throw Error(ErrorKind::kOutput, "cannot write '" + stem + ".png'");
+      if (!WriteImageFile(stem + ".png", frame.image)) throw Error(ErrorKind::kOutput, "cannot write '" + stem + ".png'");
       nlohmann::json entry = {{"frame", frame.index}, {"timestamp", frame.timestamp_s}, {"image", FrameName(frame.index) + ".png"}};
       if (tracker) {
         frame.starts_sequence = true;  // each keyframe detected afresh

@@ -8,7 +8,6 @@
 #include <filesystem>
 #include <iostream>
 #include <sstream>
-#include <opencv2/imgcodecs.hpp>
 
 #include "backends/aam/aam_model.h"
 #include "backends/asm/asm_model.h"
@@ -23,6 +22,7 @@
 #include "framework/face_mesh_3d.h"
 #include "framework/face_model_3d.h"
 #include "framework/file_hash.h"
+#include "framework/image_files.h"
 #include "framework/landmark_scheme.h"
 #include "framework/pts_io.h"
 #include "framework/time_format.h"
@@ -313,7 +313,7 @@ int RunTrain(const std::vector<std::string>& args) {
   std::vector<Points> shapes;
   int without_pts = 0;
   for (const AnnotatedImage& annotated : ListAnnotatedImages(s.images, &without_pts)) {
-    cv::Mat image = cv::imread(annotated.image, cv::IMREAD_COLOR);
+    cv::Mat image = ReadImageFile(annotated.image);
     if (image.empty()) throw Error(ErrorKind::kInput, "cannot read image '" + annotated.image + "'");
     shapes.push_back(ReadPts(annotated.pts, scheme.num_points));
     images.push_back(std::move(image));

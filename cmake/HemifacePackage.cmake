@@ -13,6 +13,8 @@ include(CMakePackageConfigHelpers)
 set(HEMIFACE_CMAKE_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/hemiface)
 
 install(TARGETS hemiface RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# Where framework/image_files.cc looks for it: ../lib/hemiface beside bin/hemiface.
+install(TARGETS hemiface_opencv_io LIBRARY DESTINATION lib/hemiface)
 install(TARGETS hemiface_framework hemiface_backends hemiface_measures hemiface_cli
         EXPORT hemifaceTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

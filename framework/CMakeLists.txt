@@ -28,6 +28,7 @@ hemiface_add_library(
     head_pose.cc
     head_pose_fitter.cc
     head_pose_stage.cc
+    image_files.cc
     mesh_renderer.cc
     synthetic_face_3d.cc
     tracker_pose_bias.cc
@@ -47,10 +48,24 @@ hemiface_add_library(
     video_source.cc
   PUBLIC_LINK
     Eigen3::Eigen
-    opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio
+    opencv_core opencv_imgproc
     nlohmann_json::nlohmann_json
     Threads::Threads
   PRIVATE_LINK
     OpenSSL::Crypto
     PkgConfig::LIBAV
+    ${CMAKE_DL_LIBS}
 )
+
+# libhemiface_opencv_io.so: OpenCV's imgcodecs and videoio (and the ~220 libraries Debian's
+# builds of them bring), loaded only when an image or video file is first read or written
+# (framework/image_files.h). In the build tree it is build/lib/hemiface/, as
+# PREFIX/lib/hemiface/ when installed: ../lib/hemiface beside bin/hemiface in both.
+add_library(hemiface_opencv_io MODULE opencv_io_module.cc)
+set_target_properties(hemiface_opencv_io PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib/hemiface
+                                                    CXX_VISIBILITY_PRESET hidden)
+target_include_directories(hemiface_opencv_io PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_options(hemiface_opencv_io PRIVATE ${HEMIFACE_WARNINGS})
+target_link_libraries(hemiface_opencv_io PRIVATE opencv_core opencv_imgcodecs opencv_videoio)
+# Whatever links the framework gets the module built too.
+add_dependencies(hemiface_framework hemiface_opencv_io)

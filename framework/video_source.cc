@@ -5,12 +5,12 @@
 #include <exception>
 #include <filesystem>
 #include <fstream>
-#include <opencv2/imgcodecs.hpp>
 #include <thread>
 
 #include "framework/bounded_queue.h"
 #include "framework/errors.h"
 #include "framework/ffmpeg_reader.h"
+#include "framework/image_files.h"
 
 namespace hemiface {
 namespace fs = std::filesystem;
@@ -116,7 +116,7 @@ class ImageFolderSource final : public VideoSource {
     info_.fps = stills_ ? 0.0 : options.folder_fps;
     info_.expected_frames = static_cast<int64_t>(files_.size());
     if (files_.empty()) throw Error(ErrorKind::kInput, "image folder '" + path + "' holds no images");
-    const cv::Mat first = cv::imread(files_.front(), cv::IMREAD_COLOR);
+    const cv::Mat first = ReadImageFile(files_.front());
     info_.width = first.cols;
     info_.height = first.rows;
   }
@@ -127,7 +127,7 @@ class ImageFolderSource final : public VideoSource {
     frame->index = static_cast<int64_t>(next_);
     frame->timestamp_s = stills_ ? 0.0 : static_cast<double>(next_) / info_.fps;
     frame->source_name = fs::path(file).filename().string();
-    frame->image = cv::imread(file, cv::IMREAD_COLOR);
+    frame->image = ReadImageFile(file);
     frame->decode_error = frame->image.empty() ? "cannot decode image '" + file + "'" : "";
     frame->starts_sequence = stills_ || next_ == 0;
     ++next_;

@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # hemiface as an outsider gets it, from the Release build of scripts/test.sh (run by CI after it):
-#   1. `cmake --install` to a temporary prefix; the installed binary measures the demo;
+#   1. `cmake --install` to a temporary prefix; the installed binary measures the demo and
+#      writes its report (the thumbnails through lib/hemiface/libhemiface_opencv_io.so);
 #   2. examples/custom_measure built outside the tree against the prefix (find_package), run on
 #      the demo: its column in frames.csv, each value checked against the row's landmarks;
 #   3. the Python module imported from the prefix: measure() on the demo equals the CLI's
-#      frames.csv to 1e-9 (tests/python/module_test.py);
+#      frames.csv to 1e-9 (tests/python/module_test.py), and reads a photo folder;
 #   4. `cpack -G DEB`, `apt-get install ./hemiface_<version>_amd64.deb`, /usr/bin/hemiface
 #      measures the demo, `man hemiface`, find_package(hemiface) finds /usr/lib/cmake/hemiface,
 #      `python3 -c "import hemiface"` from dist-packages;
@@ -48,7 +49,8 @@ for file in bin/hemiface lib/libhemiface_framework.a lib/libhemiface_backends.a 
             lib/libhemiface_cli.a lib/cmake/hemiface/hemifaceConfig.cmake lib/cmake/hemiface/hemifaceConfigVersion.cmake \
             lib/cmake/hemiface/hemifaceTargets.cmake include/hemiface/framework/measure.h \
             include/hemiface/measures/builtin_measures.h include/hemiface/backends/builtin_trackers.h \
-            include/hemiface/cli/measure_video.h share/man/man1/hemiface.1 lib/python3/dist-packages/hemiface/__init__.py; do
+            include/hemiface/cli/measure_video.h share/man/man1/hemiface.1 lib/python3/dist-packages/hemiface/__init__.py \
+            lib/hemiface/libhemiface_opencv_io.so; do
   [ -e "$prefix/$file" ] || fail "the install lacks $file"
 done
 ls "$py_dir"/hemiface/_hemiface.cpython-*.so >/dev/null || fail "the install lacks the Python extension module"
@@ -61,6 +63,10 @@ done
 (cd "$work" && "$prefix/bin/hemiface" measure "$demo" --out "$work/prefix-run" --quiet --no-report >/dev/null) ||
   fail "the installed binary could not measure the demo"
 grep -q '"status": "complete"' "$work/prefix-run/summary.json" || fail "the installed binary's run is not complete"
+# The report's thumbnails are written through the module of image and video files
+# (framework/image_files.h), which the binary finds in ../lib/hemiface.
+(cd "$work" && "$prefix/bin/hemiface" report "$work/prefix-run" >/dev/null) || fail "the installed binary could not write the report"
+ls "$work/prefix-run/thumbnails/"*.jpg >/dev/null || fail "the installed binary's report has no thumbnails"
 
 step "2. examples/custom_measure built outside the tree against the prefix"
 cmake -S "$root/examples/custom_measure" -B "$work/example" -DCMAKE_PREFIX_PATH="$prefix" >/dev/null
@@ -76,6 +82,15 @@ PYTHONPATH=$py_dir HEMIFACE_EXECUTABLE=$prefix/bin/hemiface HEMIFACE_DEMO_VIDEO=
   HEMIFACE_TEST_DIR=$work/pytest HEMIFACE_EXPECT_MODULE_DIR=$py_dir \
   $python -m pytest -q -p no:cacheprovider "$root/tests/python/module_test.py" \
   -k "imported_from_the_expected_place or equals_the_cli or errors_carry_the_cli_message"
+# An image folder, read in the Python process through the module of image and video files,
+# which the extension module finds in ../../../hemiface (PREFIX/lib/hemiface).
+mkdir -p "$work/photo"
+cp /usr/share/matplotlib/mpl-data/sample_data/grace_hopper.jpg "$work/photo/"
+(cd "$work" && PYTHONPATH=$py_dir $python -c "
+import hemiface
+table, summary = hemiface.measure('$work/photo', stills=True, pose_correction='none', as_dataframe=False)
+assert summary['frames']['success'] == 1, summary['frames']
+") || fail "the Python module from the prefix could not read a photo"
 
 step "4. cpack -G DEB, apt-get install, /usr/bin/hemiface, man hemiface, import hemiface"
 (cd "$work" && cpack -G DEB --config "$build/CPackConfig.cmake" -B "$work/deb" >/dev/null)

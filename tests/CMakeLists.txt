@@ -5,7 +5,9 @@ target_link_libraries(hemiface_doctest_main PRIVATE doctest::doctest)
 hemiface_add_library(
   NAME hemiface_test_support
   SRCS support/phantom_faces.cc support/test_support.cc
-  PUBLIC_LINK hemiface_framework
+  # The tests read and write image and video files with OpenCV directly too (the library's
+  # own calls go through libhemiface_opencv_io.so, framework/image_files.h).
+  PUBLIC_LINK hemiface_framework opencv_imgcodecs opencv_videoio
 )
 target_compile_definitions(hemiface_test_support PRIVATE
   HEMIFACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
