@@ -57,7 +57,7 @@ hemiface_add_library(
     ${CMAKE_DL_LIBS}
 )
 
-# libhemiface_opencv_io.so: OpenCV's imgcodecs and videoio (and the ~220 libraries Debian's
+# libhemiface_opencv_io.so: OpenCV's imgcodecs and videoio (and the 99 more libraries Debian's
 # builds of them bring), loaded only when an image or video file is first read or written
 # (framework/image_files.h). In the build tree it is build/lib/hemiface/, as
 # PREFIX/lib/hemiface/ when installed: ../lib/hemiface beside bin/hemiface in both.

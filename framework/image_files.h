@@ -1,7 +1,7 @@
 #pragma once
 // Image files read and written, and video files written, by OpenCV's imgcodecs and videoio.
-// Debian builds those two modules with GDAL, GStreamer and more: about 220 shared libraries,
-// which cost every process about 0.13 s to load (docs/speed.md, "Process start"), though most
+// Debian builds those two modules with GDAL, GStreamer and more: 99 shared libraries that
+// hemiface would not load otherwise, which cost every process about 0.13 s to load (docs/speed.md, "Process start"), though most
 // runs (`measure` on a video without a report, `list`, `batch --no-report`) use neither. So
 // hemiface does not link them: they come with its module libhemiface_opencv_io.so
 // (framework/opencv_io_module.cc), loaded the first time one of these functions is called.
