@@ -1,6 +1,8 @@
 // The `hemiface` executable: dispatches to subcommands and turns errors into one line on
 // stderr and a distinct exit code.
 
+#include <malloc.h>
+
 #include <csignal>
 #include <cstdlib>
 #include <exception>
@@ -48,6 +50,14 @@ int main(int argc, char** argv) {
   // A file-size limit (ulimit -f) then fails the write, which is reported, instead of
   // killing the process.
   std::signal(SIGXFSZ, SIG_IGN);
+  // Video frames (360 KB to 25 MB each, one allocated and freed a frame, in several threads)
+  // come from malloc's heaps, which keep what is freed. With glibc's defaults, frames above
+  // its moving mmap threshold were each mapped, faulted in page by page and unmapped, and the
+  // heaps trimmed and faulted in again: 18,000-37,000 page faults against 11,000 on
+  // webcam_move looped 3x, and 6-9% of its time (docs/speed.md, "Memory allocation").
+  // 32 MB is the largest threshold glibc takes.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
     std::cout << kUsage;
