@@ -29,7 +29,10 @@ std::vector<size_t> PeakRows(const FramesTable& table, int64_t min_gap);
 // The part of a `width` x `height` image a thumbnail of the face with landmarks `points` shows.
 cv::Rect ThumbnailBox(const Points& points, int width, int height);
 
-// The pixels of a thumbnail: `image` within `box`, scaled to 240 px wide.
+// The width of a thumbnail, px.
+constexpr int kThumbnailWidth = 240;
+
+// The pixels of a thumbnail: `image` within `box`, scaled to kThumbnailWidth px wide.
 cv::Mat ThumbnailPixels(const cv::Mat& image, const cv::Rect& box);
 
 // The thumbnail: `pixels` (ThumbnailPixels of `box`) with the landmarks drawn (`points`, in
@@ -42,7 +45,9 @@ cv::Mat Thumbnail(const cv::Mat& pixels, const cv::Rect& box, const Points& poin
 // above it (higher procrustes_asym; ties: earlier) are pairwise at least the gap apart: each
 // peak chosen before it rules out at most two of them, so kMaxThumbnails are chosen before
 // it. Such frames are dropped (exact). If the kept pixels pass `max_bytes`, the lowest-ranked
-// are dropped too, and their thumbnails, if needed, come from decoding again.
+// are dropped too, and their thumbnails, if needed, come from decoding again. A box narrower
+// than a thumbnail is kept as it is and scaled by Find (the same pixels: most frames kept are
+// never shown, and scaling each as it came was a tenth of a batch's work on small videos).
 class ThumbnailKeeper final : public FrameSink {
  public:
   // `measure_columns[k]`: the column names of the k-th measure (procrustes_asym is looked
@@ -63,7 +68,8 @@ class ThumbnailKeeper final : public FrameSink {
     double value;
     cv::Size image;  // the frame's size
     cv::Rect box;    // where `pixels` were cut from
-    cv::Mat pixels;  // ThumbnailPixels
+    cv::Mat pixels;  // ThumbnailPixels, or, if `box` is narrower than a thumbnail, its pixels as they are
+    bool scaled;     // `pixels` are ThumbnailPixels
   };
   // a ranks above b.
   static bool Above(const Kept& a, const Kept& b) { return a.value > b.value || (a.value == b.value && a.index < b.index); }

@@ -105,7 +105,10 @@ TEST_CASE("the keeper holds every peak PeakRows picks, for any course of the asy
 }
 
 TEST_CASE("past its memory bound the keeper drops the lowest frames; the report then decodes those") {
-  const size_t one = 240 * 240 * 3;  // the pixels of one square thumbnail
+  // The pixels of one frame's box, kept as they are (narrower than a thumbnail).
+  const cv::Rect kept_box = ThumbnailBox(Face(80, 60), 160, 120);
+  REQUIRE(kept_box.width < kThumbnailWidth);
+  const size_t one = kept_box.area() * 3;
   ThumbnailKeeper keeper({{"procrustes_asym"}}, 5, /*max_bytes=*/3 * one);
   for (int i = 0; i < 50; ++i) {
     Frame frame;
@@ -126,6 +129,38 @@ TEST_CASE("past its memory bound the keeper drops the lowest frames; the report 
   CHECK_FALSE(keeper.Find(30, Face(80, 60), &face, &box));
   CHECK(keeper.bytes() == 3 * one);
   CHECK_FALSE(keeper.Find(49, Face(20, 60), &face, &box));  // another box than the one kept
+}
+
+TEST_CASE("a box narrower than a thumbnail is kept as it is and scaled when found; a wider one scaled at once") {
+  cv::Mat image(480, 640, CV_8UC3);
+  cv::randu(image, 0, 256);
+  for (const double radius : {12.0, 120.0}) {  // boxes 38 and 384 px wide
+    CAPTURE(radius);
+    Points face(68, 2);
+    for (int i = 0; i < 68; ++i) face.row(i) << 320 + radius * std::cos(i * 0.0924), 240 + radius * std::sin(i * 0.0924);
+    const cv::Rect expected_box = ThumbnailBox(face, image.cols, image.rows);
+    ThumbnailKeeper keeper({{"procrustes_asym"}}, 5);
+    Frame frame;
+    frame.index = 0;
+    frame.image = image.clone();
+    TrackResult track;
+    track.success = true;
+    track.landmarks = Landmarks::AllVisible(face);
+    MeasureResult m;
+    m.valid = true;
+    m.values.assign(1, 1.0);
+    keeper.Consume(frame, track, {m});
+    frame.image.setTo(cv::Scalar(0, 0, 0));  // the keeper holds its own copy
+    CHECK(keeper.bytes() == (expected_box.width > kThumbnailWidth ? ThumbnailPixels(image, expected_box).total() * 3
+                                                                 : expected_box.area() * 3));
+    cv::Mat pixels;
+    cv::Rect box;
+    REQUIRE(keeper.Find(0, face, &pixels, &box));
+    CHECK(box == expected_box);
+    const cv::Mat want = ThumbnailPixels(image, expected_box);
+    REQUIRE(pixels.size() == want.size());
+    CHECK(cv::norm(pixels, want, cv::NORM_INF) == 0);
+  }
 }
 
 TEST_CASE("a report cut from the kept frames is the report cut from the input decoded again") {
