@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <mutex>
 #include <stdexcept>
+#include <system_error>
 
 #include "framework/opencv_io_module.h"
 #include "framework/version.h"
@@ -58,7 +59,8 @@ LoadedModule Load() {
   std::string tried, failure;
   for (const std::string& path : candidates) {
     tried += (tried.empty() ? "" : ", ") + path;
-    if (!fs::exists(path) && candidates.size() > 1) continue;
+    std::error_code error;
+    if (!fs::exists(path, error) && candidates.size() > 1) continue;
     void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
     if (!handle) {
       failure = dlerror();
