@@ -295,12 +295,13 @@ bool Minimise(const FitContext& ctx, int max_iterations, PoseFitState* s, int* i
         if (lambda > 1e10) return false;
         continue;
       }
-      Linearisation trial_lin = Linearise(ctx, trial, true);
-      const double trial_cost = Cost(ctx, trial, trial_lin.data_cost);
+      // The residuals alone first: near the minimum most trials are refused (the damping
+      // grows tenfold a trial up to 1e10), and the Jacobian is only needed at an accepted one.
+      const double trial_cost = Cost(ctx, trial, Linearise(ctx, trial, false).data_cost);
       if (std::isfinite(trial_cost) && trial_cost <= cost) {
         last_gain = (cost - trial_cost) / (cost + 1e-12);
         *s = trial;
-        lin = std::move(trial_lin);
+        lin = Linearise(ctx, trial, true);
         cost = trial_cost;
         lambda = std::max(lambda * 0.3, 1e-9);
         if (last_gain <= 1e-6 || step.norm() < 1e-6) converged = true;
