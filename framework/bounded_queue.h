@@ -2,6 +2,12 @@
 // A bounded first-in, first-out queue between one producer thread and one consumer thread:
 // the hand-over of the video source's prefetching thread, of the pipeline's tracking stage
 // and of its measure lanes (framework/video_source.cc, framework/pipeline.cc).
+//
+// A producer that found the queue full sleeps until the consumer has taken it down to half
+// (capacity / 2), not until the first free place: it then fills several places at a time,
+// and the consumer, usually the busier thread, wakes it once every few items instead of at
+// every one (each wake-up is a system call in the consumer's thread). Each side is woken
+// only when the other is waiting.
 
 #include <condition_variable>
 #include <cstddef>
@@ -20,16 +26,20 @@ class BoundedQueue {
   BoundedQueue(const BoundedQueue&) = delete;
   BoundedQueue& operator=(const BoundedQueue&) = delete;
 
-  // Producer: appends `item`, waiting while the queue is full. Returns false, without
-  // appending it, once the consumer has abandoned the queue.
+  // Producer: appends `item`; when the queue is full, first waits until it is down to half
+  // (above). Returns false, without appending it, once the consumer has abandoned the queue.
   bool Push(T item) {
-    {
-      std::unique_lock<std::mutex> lock(mutex_);
-      changed_.wait(lock, [this] { return items_.size() < capacity_ || abandoned_; });
-      if (abandoned_) return false;
-      items_.push_back(std::move(item));
+    std::unique_lock<std::mutex> lock(mutex_);
+    if (items_.size() >= capacity_ && !abandoned_) {
+      producer_waiting_ = true;
+      not_full_.wait(lock, [this] { return items_.size() <= capacity_ / 2 || abandoned_; });
+      producer_waiting_ = false;
     }
-    changed_.notify_all();
+    if (abandoned_) return false;
+    items_.push_back(std::move(item));
+    const bool wake = consumer_waiting_;
+    lock.unlock();
+    if (wake) not_empty_.notify_one();
     return true;
   }
 
@@ -41,7 +51,7 @@ class BoundedQueue {
       finished_ = true;
       error_ = std::move(error);
     }
-    changed_.notify_all();
+    not_empty_.notify_all();
   }
 
   // Consumer: takes the oldest item into *out, waiting for one; false when the producer has
@@ -49,15 +59,20 @@ class BoundedQueue {
   // producer wrote before Finish is visible to the consumer once Pop returns false.
   bool Pop(T* out) {
     std::unique_lock<std::mutex> lock(mutex_);
-    changed_.wait(lock, [this] { return !items_.empty() || finished_; });
+    if (items_.empty() && !finished_) {
+      consumer_waiting_ = true;
+      not_empty_.wait(lock, [this] { return !items_.empty() || finished_; });
+      consumer_waiting_ = false;
+    }
     if (items_.empty()) {
       if (error_) std::rethrow_exception(error_);
       return false;
     }
     *out = std::move(items_.front());
     items_.pop_front();
+    const bool wake = producer_waiting_ && items_.size() <= capacity_ / 2;
     lock.unlock();
-    changed_.notify_all();
+    if (wake) not_full_.notify_one();
     return true;
   }
 
@@ -67,15 +82,16 @@ class BoundedQueue {
       std::lock_guard<std::mutex> lock(mutex_);
       abandoned_ = true;
     }
-    changed_.notify_all();
+    not_full_.notify_all();
   }
 
  private:
   const size_t capacity_;
   std::mutex mutex_;
-  std::condition_variable changed_;
+  std::condition_variable not_empty_, not_full_;
   std::deque<T> items_;
   bool finished_ = false, abandoned_ = false;
+  bool consumer_waiting_ = false, producer_waiting_ = false;  // in Pop's, Push's wait
   std::exception_ptr error_;
 };
 

@@ -1,5 +1,5 @@
-// framework/bounded_queue.h: order, the wait while full, the producer's error after its items,
-// and abandonment releasing a waiting producer.
+// framework/bounded_queue.h: order, the wait while full and until half empty, the producer's
+// error after its items, and abandonment releasing a waiting producer.
 
 #include "framework/bounded_queue.h"
 
@@ -51,6 +51,31 @@ TEST_CASE("bounded queue: the producer waits while it is full") {
   }
   producer.join();
   CHECK(pushed == 5);
+}
+
+TEST_CASE("bounded queue: a producer that found it full goes on once it is down to half") {
+  BoundedQueue<int> queue(4);
+  std::atomic<int> pushed{0};
+  std::thread producer([&] {
+    for (int i = 0; i < 8; ++i) {
+      queue.Push(i);
+      ++pushed;
+    }
+    queue.Finish();
+  });
+  std::this_thread::sleep_for(100ms);
+  REQUIRE(pushed == 4);
+  int item = -1;
+  REQUIRE(queue.Pop(&item));
+  std::this_thread::sleep_for(100ms);
+  CHECK(pushed == 4);  // three left: above half, the producer sleeps on
+  REQUIRE(queue.Pop(&item));
+  std::this_thread::sleep_for(100ms);
+  CHECK(pushed == 6);  // two left: it wakes and fills the queue again
+  std::vector<int> got = {0, 1};
+  while (queue.Pop(&item)) got.push_back(item);
+  producer.join();
+  CHECK(got == std::vector<int>{0, 1, 2, 3, 4, 5, 6, 7});
 }
 
 TEST_CASE("bounded queue: the producer's error comes after its items") {
