@@ -63,6 +63,7 @@ TEST_CASE("bounded queue: a producer that found it full goes on once it is down 
     }
     queue.Finish();
   });
+  for (int waited = 0; pushed < 4 && waited < 500; ++waited) std::this_thread::sleep_for(10ms);
   std::this_thread::sleep_for(100ms);
   REQUIRE(pushed == 4);
   int item = -1;
@@ -70,8 +71,9 @@ TEST_CASE("bounded queue: a producer that found it full goes on once it is down 
   std::this_thread::sleep_for(100ms);
   CHECK(pushed == 4);  // three left: above half, the producer sleeps on
   REQUIRE(queue.Pop(&item));
-  std::this_thread::sleep_for(100ms);
-  CHECK(pushed == 6);  // two left: it wakes and fills the queue again
+  // Two left: it wakes and fills the queue again (waited for up to 5 s on a busy machine).
+  for (int waited = 0; pushed < 6 && waited < 500; ++waited) std::this_thread::sleep_for(10ms);
+  CHECK(pushed == 6);
   std::vector<int> got = {0, 1};
   while (queue.Pop(&item)) got.push_back(item);
   producer.join();
