@@ -17,6 +17,17 @@ namespace {
 
 using namespace std::chrono_literals;
 
+// A thread that pushes 0, 1, ..., n - 1 into `queue`, counting each in `pushed`, then finishes it.
+std::thread CountingProducer(BoundedQueue<int>* queue, int n, std::atomic<int>* pushed) {
+  return std::thread([=] {
+    for (int i = 0; i < n; ++i) {
+      queue->Push(i);
+      ++*pushed;
+    }
+    queue->Finish();
+  });
+}
+
 TEST_CASE("bounded queue: items arrive in order across threads, then the end") {
   BoundedQueue<int> queue(3);
   std::thread producer([&] {
@@ -35,13 +46,7 @@ TEST_CASE("bounded queue: items arrive in order across threads, then the end") {
 TEST_CASE("bounded queue: the producer waits while it is full") {
   BoundedQueue<int> queue(2);
   std::atomic<int> pushed{0};
-  std::thread producer([&] {
-    for (int i = 0; i < 5; ++i) {
-      queue.Push(i);
-      ++pushed;
-    }
-    queue.Finish();
-  });
+  std::thread producer = CountingProducer(&queue, 5, &pushed);
   std::this_thread::sleep_for(100ms);
   CHECK(pushed == 2);  // the third waits for room
   int item = -1;
@@ -56,13 +61,7 @@ TEST_CASE("bounded queue: the producer waits while it is full") {
 TEST_CASE("bounded queue: a producer that found it full goes on once it is down to half") {
   BoundedQueue<int> queue(4);
   std::atomic<int> pushed{0};
-  std::thread producer([&] {
-    for (int i = 0; i < 8; ++i) {
-      queue.Push(i);
-      ++pushed;
-    }
-    queue.Finish();
-  });
+  std::thread producer = CountingProducer(&queue, 8, &pushed);
   for (int waited = 0; pushed < 4 && waited < 500; ++waited) std::this_thread::sleep_for(10ms);
   std::this_thread::sleep_for(100ms);
   REQUIRE(pushed == 4);
