@@ -80,11 +80,10 @@ void ThumbnailKeeper::Consume(const Frame& frame, const TrackResult& track, cons
   if (measure_ < 0 || frame.image.empty() || !track.success || track.landmarks.points.rows() == 0) return;
   const MeasureResult& m = measures[static_cast<size_t>(measure_)];
   if (!m.valid || static_cast<size_t>(column_) >= m.values.size() || !std::isfinite(m.values[static_cast<size_t>(column_)])) return;
-  Kept k{frame.index, m.values[static_cast<size_t>(column_)], frame.image.size(), cv::Rect(), cv::Mat(), false};
+  Kept k{frame.index, m.values[static_cast<size_t>(column_)], frame.image.size(), cv::Rect(), cv::Mat()};
   if (bounded_ && !kept_.empty() && !Above(k, kept_.back())) return;
   k.box = ThumbnailBox(track.landmarks.points, frame.image.cols, frame.image.rows);
-  k.scaled = k.box.width > kThumbnailWidth;
-  k.pixels = k.scaled ? ThumbnailPixels(frame.image, k.box) : frame.image(k.box).clone();
+  k.pixels = KeptScaled(k.box) ? ThumbnailPixels(frame.image, k.box) : frame.image(k.box).clone();
   bytes_ += k.pixels.total() * k.pixels.elemSize();
   kept_.insert(std::upper_bound(kept_.begin(), kept_.end(), k, Above), std::move(k));
   Prune();
@@ -122,7 +121,7 @@ bool ThumbnailKeeper::Find(int64_t index, const Points& points, cv::Mat* pixels,
     if (k.index != index) continue;
     *box = ThumbnailBox(points, k.image.width, k.image.height);
     if (*box != k.box) return false;
-    *pixels = k.scaled ? k.pixels : ThumbnailPixels(k.pixels, cv::Rect(0, 0, k.pixels.cols, k.pixels.rows));
+    *pixels = KeptScaled(k.box) ? k.pixels : ThumbnailPixels(k.pixels, cv::Rect(0, 0, k.pixels.cols, k.pixels.rows));
     return true;
   }
   return false;

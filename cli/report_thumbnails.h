@@ -69,8 +69,9 @@ class ThumbnailKeeper final : public FrameSink {
     cv::Size image;  // the frame's size
     cv::Rect box;    // where `pixels` were cut from
     cv::Mat pixels;  // ThumbnailPixels, or, if `box` is narrower than a thumbnail, its pixels as they are
-    bool scaled;     // `pixels` are ThumbnailPixels
   };
+  // Whether a box's pixels are kept scaled (ThumbnailPixels) rather than as they are.
+  static bool KeptScaled(const cv::Rect& box) { return box.width > kThumbnailWidth; }
   // a ranks above b.
   static bool Above(const Kept& a, const Kept& b) { return a.value > b.value || (a.value == b.value && a.index < b.index); }
   void Prune();
