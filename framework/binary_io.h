@@ -68,9 +68,12 @@ inline std::istream::pos_type StreamEnd(std::istream& in) {
 
 class BinaryReader {
  public:
-  BinaryReader(std::istream& in, std::string kind) : in_(in), kind_(std::move(kind)) {}
+  // `error`: the kind of the errors it throws (a model file's by default; kData for state a
+  // run saved, such as a checkpoint).
+  BinaryReader(std::istream& in, std::string kind, ErrorKind error = ErrorKind::kModel)
+      : in_(in), kind_(std::move(kind)), error_(error) {}
 
-  // Throws Error(kModel) "<kind> truncated in <what> (N bytes needed, M left)" when the
+  // Throws an Error (of the constructor's kind) "<kind> truncated in <what> (N bytes needed, M left)" when the
   // stream holds fewer than `bytes` more bytes: called before allocating for a size read
   // from the file, so a corrupt count fails at once instead of allocating gigabytes. No-op
   // on a stream that cannot tell its length (not seekable).
@@ -80,11 +83,11 @@ class BinaryReader {
     const std::istream::pos_type here = in_.tellg();
     const uint64_t left = static_cast<uint64_t>(end - here);
     if (bytes > left)
-      throw Error(ErrorKind::kModel, kind_ + " truncated in " + what + " (" + std::to_string(bytes) + " bytes needed, " +
+      throw Error(error_, kind_ + " truncated in " + what + " (" + std::to_string(bytes) + " bytes needed, " +
                                          std::to_string(left) + " left)");
   }
 
-  // Each read throws Error(kModel) "<kind> truncated in <what>" at the end of the data.
+  // Each read throws an Error (of the constructor's kind) "<kind> truncated in <what>" at the end of the data.
   template <typename T>
   T Value(const std::string& what) {
     T value{};
@@ -98,7 +101,7 @@ class BinaryReader {
     Bytes(s.data(), static_cast<size_t>(length), what);
     return s;
   }
-  // Reads what BinaryWriter::Header wrote and throws Error(kModel) unless it is `magic`,
+  // Reads what BinaryWriter::Header wrote and throws an Error (of the constructor's kind) unless it is `magic`,
   // `version` and `expected_scheme`: "not a hemiface <kind> (bad magic)", "<kind> format
   // version 3; this build reads version 1", "<kind> is for scheme 'x', not 'ibug68'".
   void Header(const std::string& magic, int32_t version, const std::string& expected_scheme) {
@@ -113,15 +116,15 @@ class BinaryReader {
     } catch (const Error&) {
       // Too short, or a length no magic has: not one of our files at all.
     }
-    if (found != magic) throw Error(ErrorKind::kModel, "not a hemiface " + kind_ + " (bad magic)");
+    if (found != magic) throw Error(error_, "not a hemiface " + kind_ + " (bad magic)");
     const int32_t found_version = Value<int32_t>("version");
     if (found_version < oldest || found_version > newest)
-      throw Error(ErrorKind::kModel, kind_ + " format version " + std::to_string(found_version) + "; this build reads " +
+      throw Error(error_, kind_ + " format version " + std::to_string(found_version) + "; this build reads " +
                                          (oldest == newest ? "version " + std::to_string(newest)
                                                            : "versions " + std::to_string(oldest) + " to " + std::to_string(newest)));
     const std::string scheme = String("scheme", 256);
     if (scheme != expected_scheme)
-      throw Error(ErrorKind::kModel, kind_ + " is for scheme '" + scheme + "', not '" + expected_scheme + "'");
+      throw Error(error_, kind_ + " is for scheme '" + scheme + "', not '" + expected_scheme + "'");
     return found_version;
   }
   // Values that must all be finite.
@@ -145,15 +148,16 @@ class BinaryReader {
     Finite(m.data(), m.size(), what);
     return m;
   }
-  [[noreturn]] void Fail(const std::string& what) const { throw Error(ErrorKind::kModel, kind_ + ": " + what); }
+  [[noreturn]] void Fail(const std::string& what) const { throw Error(error_, kind_ + ": " + what); }
 
  private:
   void Bytes(char* data, size_t count, const std::string& what) {
-    if (!in_.read(data, static_cast<std::streamsize>(count))) throw Error(ErrorKind::kModel, kind_ + " truncated in " + what);
+    if (!in_.read(data, static_cast<std::streamsize>(count))) throw Error(error_, kind_ + " truncated in " + what);
   }
 
   std::istream& in_;
   std::string kind_;
+  ErrorKind error_;
 };
 
 }  // namespace hemiface

@@ -49,13 +49,18 @@ FramesCsvWriter::FramesCsvWriter(const std::string& path, int num_points,
   if (!file_)
     throw Error(ErrorKind::kOutput,
                 std::string(append ? "cannot open '" : "cannot create '") + path + "': " + std::strerror(errno));
-  if (append) return;
+  if (append) {
+    if (std::fseek(file_, 0, SEEK_END) != 0 || (bytes_ = std::ftell(file_)) < 0)
+      throw Error(ErrorKind::kOutput, "cannot append to '" + path + "': " + std::strerror(errno));
+    return;
+  }
   std::string header;
   std::vector<std::string> flat;
   for (const auto& columns : measure_columns_) flat.insert(flat.end(), columns.begin(), columns.end());
   for (const std::string& name : FramesCsvHeader(num_points_, flat)) header += (header.empty() ? "" : ",") + name;
   header += '\n';
   std::fputs(header.c_str(), file_);
+  bytes_ = static_cast<int64_t>(header.size());
   Check();
 }
 
@@ -88,6 +93,7 @@ void FramesCsvWriter::Consume(const Frame& frame, const TrackResult& track, cons
   std::fputs(row_.c_str(), file_);
   std::fflush(file_);
   Check();
+  bytes_ += static_cast<int64_t>(row_.size());
 }
 
 void FramesCsvWriter::Close() {

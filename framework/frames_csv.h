@@ -5,6 +5,7 @@
 // frame index; timestamp in seconds. Fields without a value (landmarks and measures of a
 // frame with success = 0) are empty, never filled with zeros.
 
+#include <cstdint>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -29,6 +30,9 @@ class FramesCsvWriter final : public FrameSink {
   // Flushes and closes; throws Error(kOutput) on a write error (e.g. disk full).
   void Close();
 
+  // The file's size with the rows consumed so far (each row is flushed as it is written).
+  int64_t bytes() const { return bytes_; }
+
  private:
   void Check();
 
@@ -37,6 +41,7 @@ class FramesCsvWriter final : public FrameSink {
   int num_points_;
   std::vector<std::vector<std::string>> measure_columns_;
   std::string row_;
+  int64_t bytes_ = 0;
 };
 
 // A frames.csv read back.

@@ -2,7 +2,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <sstream>
 
+#include "framework/binary_io.h"
 #include "framework/errors.h"
 #include "framework/statistics.h"
 
@@ -300,6 +302,78 @@ nlohmann::json HeadPoseStage::RunCounts() const {
 
 std::unique_ptr<Measure> CreatePoseColumns(bool write_3d, int num_points) {
   return std::make_unique<PoseColumnsImpl>(write_3d, num_points);
+}
+
+std::string HeadPoseStage::SaveState() const {
+  std::ostringstream bytes;
+  BinaryWriter out(bytes, "pose step state");
+  out.Matrix(state_.camera_from_head);
+  out.Matrix(state_.translation);
+  out.Matrix(state_.expression);
+  out.Value<uint8_t>(state_.valid ? 1 : 0);
+  out.Value(turn_frames_);
+  out.Value(turn_last_frame_);
+  out.Value(turn_sum_yaw_);
+  out.Value(turn_sum_yaw2_);
+  out.Matrix(turn_sum_);
+  out.Matrix(turn_sum_yaw_x_);
+  out.Value(fitted_);
+  out.Value(excluded_);
+  out.Value(failed_);
+  out.Value<int64_t>(static_cast<int64_t>(failure_reasons_.size()));
+  for (const auto& [reason, count] : failure_reasons_) {
+    out.String(reason);
+    out.Value(count);
+  }
+  for (int k = 0; k < 3; ++k) {
+    out.Matrix(Eigen::Map<const Eigen::VectorXd>(fitted_angles_[k].data(), static_cast<Eigen::Index>(fitted_angles_[k].size())));
+    out.Matrix(Eigen::Map<const Eigen::VectorXd>(reported_angles_[k].data(), static_cast<Eigen::Index>(reported_angles_[k].size())));
+  }
+  return bytes.str();
+}
+
+void HeadPoseStage::RestoreState(const std::string& state) {
+  std::istringstream bytes(state);
+  BinaryReader in(bytes, "pose step state", ErrorKind::kData);
+  PoseFitState fit;
+  fit.camera_from_head = in.Matrix<double>("rotation", 3, 3);
+  fit.translation = in.Matrix<double>("translation", 3, 1);
+  fit.expression = in.Matrix<double>("expression", -1, 1);
+  fit.valid = in.Value<uint8_t>("valid") != 0;
+  const int64_t turn_frames = in.Value<int64_t>("turn frames"), turn_last_frame = in.Value<int64_t>("turn's last frame");
+  const double sum_yaw = in.Value<double>("turn yaw sum"), sum_yaw2 = in.Value<double>("turn yaw^2 sum");
+  const auto points = static_cast<int64_t>(turn_points_.size());
+  Points sum = in.Matrix<double>("turn sums", points, 2), sum_yaw_x = in.Matrix<double>("turn yaw sums", points, 2);
+  const int64_t fitted = in.Value<int64_t>("fitted"), excluded = in.Value<int64_t>("excluded"), failed = in.Value<int64_t>("failed");
+  const int64_t reasons = in.Value<int64_t>("failure reasons");
+  if (reasons < 0 || reasons > 1 << 20) in.Fail("bad number of failure reasons");
+  std::map<std::string, int64_t> failure_reasons;
+  for (int64_t r = 0; r < reasons; ++r) {
+    std::string reason = in.String("failure reason", 1 << 16);
+    failure_reasons[std::move(reason)] = in.Value<int64_t>("failure count");
+  }
+  std::vector<double> angles[2][3];
+  for (int k = 0; k < 3; ++k)
+    for (int which = 0; which < 2; ++which) {
+      const Eigen::VectorXd v = in.Matrix<double>("angles", -1, 1);
+      angles[which][k].assign(v.data(), v.data() + v.size());
+    }
+  if (bytes.peek() != std::char_traits<char>::eof()) in.Fail("bytes left over");
+  state_ = std::move(fit);
+  turn_frames_ = turn_frames;
+  turn_last_frame_ = turn_last_frame;
+  turn_sum_yaw_ = sum_yaw;
+  turn_sum_yaw2_ = sum_yaw2;
+  turn_sum_ = std::move(sum);
+  turn_sum_yaw_x_ = std::move(sum_yaw_x);
+  fitted_ = fitted;
+  excluded_ = excluded;
+  failed_ = failed;
+  failure_reasons_ = std::move(failure_reasons);
+  for (int k = 0; k < 3; ++k) {
+    fitted_angles_[k] = std::move(angles[0][k]);
+    reported_angles_[k] = std::move(angles[1][k]);
+  }
 }
 
 }  // namespace hemiface

@@ -91,6 +91,13 @@ class HeadPoseStage {
   // the landmarks' rounding in frames.csv); the counts are not changed.
   void Replay(const Frame& frame, TrackResult* track);
 
+  // What the stage carries from frame to frame (the previous fit, the turn calibration's
+  // sums, the counts), as bytes, so that a run stopped after a frame goes on exactly
+  // (framework/tracker.h's SaveState). RestoreState is for a stage made with the same model,
+  // options and identity; it throws Error(kData) for bytes SaveState did not write.
+  std::string SaveState() const;
+  void RestoreState(const std::string& state);
+
   const Camera& camera() const { return camera_; }
   // The camera, model, identity and options, for summary.json.
   nlohmann::json Describe() const;

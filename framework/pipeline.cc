@@ -6,6 +6,8 @@
 #include <exception>
 #include <limits>
 #include <memory>
+#include <optional>
+#include <string>
 #include <thread>
 
 #include "framework/bounded_queue.h"
@@ -50,14 +52,37 @@ void ProcessFrame(const Frame& frame, const PipelineLane& lane, std::vector<Meas
 struct TrackedFrame {
   Frame frame;
   TrackResult track;
+  std::optional<std::string> tracker_state;  // the tracker's SaveState after this frame, for a checkpoint
+};
+
+// When the tracker's state is taken for a checkpoint (PipelineCallbacks::checkpoint).
+class CheckpointClock {
+ public:
+  explicit CheckpointClock(const PipelineCallbacks& callbacks)
+      : enabled_(static_cast<bool>(callbacks.checkpoint)), interval_s_(callbacks.checkpoint_interval_s) {}
+  // After `tracker` tracked a frame: its state when a checkpoint is due (`stopping`: the
+  // last frame before a stop request), else none.
+  std::optional<std::string> After(const Tracker& tracker, bool stopping) {
+    if (!enabled_ || (!stopping && SecondsSince(last_) < interval_s_)) return std::nullopt;
+    last_ = Clock::now();
+    std::optional<std::string> state = tracker.SaveState();
+    enabled_ = state.has_value();
+    return state;
+  }
+
+ private:
+  bool enabled_;
+  double interval_s_;
+  Clock::time_point last_ = Clock::now();
 };
 
 // RunPipeline's first stage in kTwoStages: reads the source and tracks its frames in a thread
 // of its own, at most kCapacity frames ahead of the stage that takes them with Next.
 class TrackingStage {
  public:
-  TrackingStage(VideoSource& source, Tracker& tracker, const std::atomic<bool>* stop_requested)
-      : source_(source), tracker_(tracker), stop_requested_(stop_requested), thread_([this] { Run(); }) {}
+  TrackingStage(VideoSource& source, Tracker& tracker, const PipelineCallbacks& callbacks)
+      : source_(source), tracker_(tracker), stop_requested_(callbacks.stop_requested), checkpoints_(callbacks),
+        thread_([this] { Run(); }) {}
 
   // Stops the thread (after the frame it is tracking) if it is still running: the second
   // stage failed.
@@ -86,9 +111,11 @@ class TrackingStage {
         if (item.frame.image.u && item.frame.image.u->refcount > 1) item.frame.image = item.frame.image.clone();
         const Clock::time_point start = Clock::now();
         item.track = TrackFrame(item.frame, tracker_);
+        const bool stopping = stop_requested_ && stop_requested_->load();
+        item.tracker_state = checkpoints_.After(tracker_, stopping);
         busy_s_ += SecondsSince(start);
         if (!queue_.Push(std::move(item))) break;
-        if (stop_requested_ && stop_requested_->load()) {
+        if (stopping) {
           interrupted_ = true;
           break;
         }
@@ -102,6 +129,7 @@ class TrackingStage {
   VideoSource& source_;
   Tracker& tracker_;
   const std::atomic<bool>* stop_requested_;
+  CheckpointClock checkpoints_;
   BoundedQueue<TrackedFrame> queue_{4};
   bool interrupted_ = false;
   double busy_s_ = 0;
@@ -173,22 +201,30 @@ PipelineStats RunPipeline(VideoSource& source, Tracker& tracker, const std::vect
     }
   };
   if (threads == PipelineThreads::kTwoStages) {
-    TrackingStage tracking(source, tracker, callbacks.stop_requested);
+    TrackingStage tracking(source, tracker, callbacks);
     TrackedFrame item;
     while (tracking.Next(&item)) {
       const Clock::time_point frame_start = Clock::now();
       FinishFrame(item.frame, &item.track, lane, &results, &stats);
+      if (item.tracker_state) callbacks.checkpoint(item.frame, *item.tracker_state, stats);
       stats.busy_s += SecondsSince(frame_start);
       report_now_and_then();
     }
     stats.interrupted = tracking.interrupted();
     stats.busy_s += tracking.busy_s();
   } else {
+    CheckpointClock checkpoints(callbacks);
     Frame frame;
     while (source.Next(&frame)) {
-      ProcessFrame(frame, lane, &results, &stats);
+      const Clock::time_point frame_start = Clock::now();
+      TrackResult track = TrackFrame(frame, tracker);
+      const bool stopping = callbacks.stop_requested && callbacks.stop_requested->load();
+      const std::optional<std::string> tracker_state = checkpoints.After(tracker, stopping);
+      FinishFrame(frame, &track, lane, &results, &stats);
+      if (tracker_state) callbacks.checkpoint(frame, *tracker_state, stats);
+      stats.busy_s += SecondsSince(frame_start);
       report_now_and_then();
-      if (callbacks.stop_requested && callbacks.stop_requested->load()) {
+      if (stopping) {
         stats.interrupted = true;
         break;
       }

@@ -51,6 +51,14 @@ struct PipelineCallbacks {
   double progress_interval_s = 0.5;
   // When it becomes true the pipeline stops after the current frame (SIGINT).
   const std::atomic<bool>* stop_requested = nullptr;
+  // Checkpoints, from which a stopped run can go on exactly (measure --resume): when given,
+  // the tracker's SaveState is taken after a frame about every checkpoint_interval_s
+  // seconds and after the last frame it tracks before a stop request, and `checkpoint` is
+  // called with that frame, that state and the counts so far, once every sink has consumed
+  // the frame (in the calling thread; an Error(kOutput) from it stops the pipeline as a
+  // sink's does). None when the tracker's SaveState gives std::nullopt. RunPipeline only.
+  std::function<void(const Frame& frame, const std::string& tracker_state, const PipelineStats& so_far)> checkpoint;
+  double checkpoint_interval_s = 5;
 };
 
 // How RunPipeline spreads one video over threads. The results are the same either way.

@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 
+#include "framework/errors.h"
 #include "framework/frame.h"
 #include "framework/head_pose.h"
 #include "framework/landmark_scheme.h"
@@ -48,6 +49,20 @@ class Tracker {
   // Everything that determined the results (options with defaults, model path and hash),
   // written into summary.json.
   virtual nlohmann::json Describe() const = 0;
+
+  // What this tracker carries from one frame to the next (the previous landmarks, the
+  // reference look of the face, its run counts), as bytes, so that a run stopped after a
+  // frame can go on exactly as it would have: RestoreState of these bytes on a tracker made
+  // with the same options and model makes it track the next frames, and Describe them, as
+  // this one would. std::nullopt: this tracker cannot (a resumed run then starts it afresh).
+  // Called between frames, from the thread that calls Track.
+  virtual std::optional<std::string> SaveState() const { return std::nullopt; }
+  // requires: SaveState of a tracker of the same kind, options and model gave `state`.
+  // Throws Error(kData) for bytes it cannot read, and when SaveState gives std::nullopt.
+  virtual void RestoreState(const std::string& state) {
+    (void)state;
+    throw Error(ErrorKind::kData, "this tracker cannot restore a saved state");
+  }
 };
 
 }  // namespace hemiface

@@ -208,10 +208,11 @@ class PrefetchingSource final : public VideoSource {
 
 class SkippingSource final : public VideoSource {
  public:
-  SkippingSource(std::unique_ptr<VideoSource> source, int64_t count) : source_(std::move(source)), to_skip_(count) {}
+  SkippingSource(std::unique_ptr<VideoSource> source, int64_t count, bool continued)
+      : source_(std::move(source)), to_skip_(count), continued_(continued) {}
 
   bool Next(Frame* frame) override {
-    const bool first = to_skip_ >= 0;
+    const bool first = to_skip_ >= 0 && !continued_;
     for (; to_skip_ > 0; --to_skip_)
       if (!source_->Next(frame)) return false;
     to_skip_ = -1;
@@ -225,6 +226,7 @@ class SkippingSource final : public VideoSource {
  private:
   std::unique_ptr<VideoSource> source_;
   int64_t to_skip_;  // -1 once the first frame after the skipped ones was given out
+  bool continued_;
 };
 
 }  // namespace
@@ -272,8 +274,8 @@ std::unique_ptr<VideoSource> CreatePrefetchingSource(std::unique_ptr<VideoSource
   return std::make_unique<PrefetchingSource>(std::move(source), depth);
 }
 
-std::unique_ptr<VideoSource> SkipFrames(std::unique_ptr<VideoSource> source, int64_t count) {
-  return std::make_unique<SkippingSource>(std::move(source), std::max<int64_t>(0, count));
+std::unique_ptr<VideoSource> SkipFrames(std::unique_ptr<VideoSource> source, int64_t count, bool continued) {
+  return std::make_unique<SkippingSource>(std::move(source), std::max<int64_t>(0, count), continued);
 }
 
 std::unique_ptr<VideoSource> CreateLandmarkOnlySource(const std::string& path, std::vector<double> timestamps) {

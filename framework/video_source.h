@@ -63,9 +63,10 @@ std::unique_ptr<VideoSource> CreateLandmarkOnlySource(const std::string& path, s
 std::unique_ptr<VideoSource> CreatePrefetchingSource(std::unique_ptr<VideoSource> source, int depth = 4);
 
 // The frames of `source` after its first `count`, which are decoded and dropped (to resume
-// an interrupted run). Frames keep their indexes; the first one given out starts a sequence,
-// so trackers detect afresh.
-std::unique_ptr<VideoSource> SkipFrames(std::unique_ptr<VideoSource> source, int64_t count);
+// an interrupted run). Frames keep their indexes. The first one given out starts a sequence,
+// so trackers detect afresh, unless `continued` (a run whose tracker and pose step go on
+// from their state after the frames dropped: each frame is then as the source gave it).
+std::unique_ptr<VideoSource> SkipFrames(std::unique_ptr<VideoSource> source, int64_t count, bool continued = false);
 
 // The image files of a folder, sorted by name (jpg, jpeg, png, bmp, tif, tiff, ppm, pgm).
 std::vector<std::string> ListImageFiles(const std::string& directory);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -43,8 +44,23 @@ TEST_CASE("rows: values for tracked frames, empty fields (never zeros) for faile
     TrackResult failed;
     failed.message = "no face detected";
     writer.Consume(frame, failed, {MeasureResult(), MeasureResult()});
+    // bytes(): the file's size with every row so far (a resumed run cuts the file back to it).
+    CHECK(writer.bytes() == static_cast<int64_t>(std::filesystem::file_size(path)));
     writer.Close();
   }
+  int64_t appended = 0;
+  {
+    FramesCsvWriter appending(path, 2, {{"m_a", "m_b"}, {"n"}}, /*append=*/true);
+    const auto before = static_cast<int64_t>(std::filesystem::file_size(path));
+    CHECK(appending.bytes() == before);
+    Frame frame;
+    frame.index = 2;
+    appending.Consume(frame, TrackResult(), {MeasureResult(), MeasureResult()});
+    CHECK(appending.bytes() == static_cast<int64_t>(std::filesystem::file_size(path)));
+    appended = appending.bytes() - before;
+    CHECK(appended == 27);  // "2,0.000000,0,0.0000" and 7 empty fields
+  }
+  std::filesystem::resize_file(path, std::filesystem::file_size(path) - static_cast<uintmax_t>(appended));
   CsvReader reader(path);
   CHECK(reader.header().size() == 11);
   std::vector<std::string> f;

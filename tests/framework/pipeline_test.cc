@@ -9,6 +9,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <optional>
+#include <string>
 #include <thread>
 
 #include "framework/errors.h"
@@ -194,6 +197,13 @@ class StatefulTracker final : public Tracker {
   }
   const LandmarkScheme& scheme() const override { return scheme_; }
   nlohmann::json Describe() const override { return {}; }
+  std::optional<std::string> SaveState() const override {
+    return std::string(reinterpret_cast<const char*>(&state_), sizeof(state_));
+  }
+  void RestoreState(const std::string& state) override {
+    REQUIRE(state.size() == sizeof(state_));
+    std::memcpy(&state_, state.data(), sizeof(state_));
+  }
   int tracked = 0;
 
  private:
@@ -383,4 +393,82 @@ TEST_CASE("two stages: a tracker's exception is rethrown after the frames before
 }
 
 }  // namespace
+TEST_CASE("checkpoints: the tracker's state after a frame, given once the sinks have the frame; the last one before a stop") {
+  // The tracker's state after each frame, tracked on its own.
+  std::vector<std::string> reference;
+  {
+    CountingSource source(300);
+    StatefulTracker tracker;
+    Frame frame;
+    while (source.Next(&frame)) {
+      tracker.Track(frame);
+      reference.push_back(*tracker.SaveState());
+    }
+  }
+  struct Checkpoint {
+    int64_t frame, frames_so_far, frames_in_sink, failures;
+    std::string state;
+  };
+  for (const PipelineThreads threads : {PipelineThreads::kOne, PipelineThreads::kTwoStages}) {
+    INFO("threads: " << static_cast<int>(threads));
+    // Interval 0: after every frame.
+    CountingSource source(300);
+    StatefulTracker tracker;
+    TranscriptSink sink;
+    std::vector<Checkpoint> checkpoints;
+    PipelineCallbacks callbacks;
+    callbacks.checkpoint_interval_s = 0;
+    callbacks.checkpoint = [&](const Frame& frame, const std::string& state, const PipelineStats& so_far) {
+      int64_t failures = 0;
+      for (const auto& [message, count] : so_far.failure_messages) failures += count;
+      checkpoints.push_back({frame.index, so_far.frames, sink.frames, failures, state});
+    };
+    RunPipeline(source, tracker, {}, {&sink}, callbacks, nullptr, threads);
+    REQUIRE(checkpoints.size() == 300);
+    for (size_t k = 0; k < checkpoints.size(); ++k) {
+      CHECK(checkpoints[k].frame == static_cast<int64_t>(k));
+      CHECK(checkpoints[k].frames_so_far == static_cast<int64_t>(k) + 1);
+      CHECK(checkpoints[k].frames_in_sink == static_cast<int64_t>(k) + 1);
+      CHECK(checkpoints[k].failures == static_cast<int64_t>((k + 4) / 7));  // frames 3, 10, 17, ...
+      CHECK(checkpoints[k].state == reference[k]);
+    }
+
+    // A long interval: only the stop's checkpoint, after the last frame tracked.
+    CountingSource long_source(100000);
+    StatefulTracker stopped;
+    TranscriptSink stopped_sink;
+    std::atomic<bool> stop{false};
+    std::vector<Checkpoint> at_stop;
+    PipelineCallbacks stopping;
+    stopping.stop_requested = &stop;
+    stopping.checkpoint_interval_s = 1e9;
+    stopping.progress_interval_s = 0;
+    stopping.progress = [&](const PipelineProgress& p) {
+      if (p.frames_done >= 40) stop.store(true);
+    };
+    stopping.checkpoint = [&](const Frame& frame, const std::string& state, const PipelineStats& so_far) {
+      at_stop.push_back({frame.index, so_far.frames, stopped_sink.frames, 0, state});
+    };
+    const PipelineStats stats = RunPipeline(long_source, stopped, {}, {&stopped_sink}, stopping, nullptr, threads);
+    CHECK(stats.interrupted);
+    REQUIRE(at_stop.size() == 1);
+    CHECK(at_stop[0].frame == stats.frames - 1);
+    CHECK(at_stop[0].frames_in_sink == stats.frames);
+    REQUIRE(at_stop[0].frame < static_cast<int64_t>(reference.size()));
+    CHECK(at_stop[0].state == reference[static_cast<size_t>(at_stop[0].frame)]);
+
+    // A tracker that cannot save its state: no checkpoints.
+    CountingSource plain_source(50);
+    CheckingTracker plain(0);
+    TranscriptSink plain_sink;
+    int calls = 0;
+    PipelineCallbacks plain_callbacks;
+    plain_callbacks.checkpoint_interval_s = 0;
+    plain_callbacks.checkpoint = [&](const Frame&, const std::string&, const PipelineStats&) { ++calls; };
+    RunPipeline(plain_source, plain, {}, {&plain_sink}, plain_callbacks, nullptr, threads);
+    CHECK(plain_sink.frames == 50);
+    CHECK(calls == 0);
+  }
+}
+
 }  // namespace hemiface

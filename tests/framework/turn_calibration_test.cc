@@ -7,8 +7,10 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <string>
 #include <vector>
 
+#include "framework/errors.h"
 #include "framework/head_pose_stage.h"
 #include "framework/synthetic_face_3d.h"
 
@@ -253,4 +255,62 @@ TEST_CASE("the slope is causal, frames beyond the yaw limit stay out, replayed f
 }
 
 }  // namespace
+TEST_CASE("the stage's saved state, restored into another stage, goes on exactly: the warm start, the slopes, the counts") {
+  const FaceModel3d& model = BuiltinFaceModel3d();
+  Sequence s;
+  AddSweep(&s, 60);
+  AddHeld(&s, 40, false, 10);  // beyond the 35 deg limit: counted as excluded
+  AddSweep(&s, 40);
+  HeadPoseStageOptions options;
+  HeadPoseStage first(model, options, kWidth, kHeight), second(model, options, kWidth, kHeight);
+  auto track_of = [&](size_t f) {
+    TrackResult track;
+    track.success = true;
+    track.landmarks = FrameLandmarks(model, s, f, true);
+    return track;
+  };
+  auto frame_of = [&](size_t f) {
+    Frame frame;
+    frame.index = static_cast<int64_t>(f);
+    frame.starts_sequence = f == 0;
+    return frame;
+  };
+  for (size_t f = 0; f < 65; ++f) {
+    TrackResult track = track_of(f);
+    first.Process(frame_of(f), &track);
+  }
+  const std::string state = first.SaveState();
+  second.RestoreState(state);
+  CHECK(second.SaveState() == state);
+  CHECK(second.RunCounts() == first.RunCounts());
+  for (size_t f = 65; f < s.yaw_deg.size(); ++f) {
+    TrackResult a = track_of(f), b = track_of(f);
+    first.Process(frame_of(f), &a);
+    second.Process(frame_of(f), &b);
+    REQUIRE(a.pose);
+    REQUIRE(b.pose);
+    CHECK(a.pose->euler == b.pose->euler);
+    CHECK(a.pose->frontal == b.pose->frontal);
+    CHECK(a.pose->iterations == b.pose->iterations);
+  }
+  CHECK(second.RunCounts() == first.RunCounts());
+  CHECK(first.RunCounts()["excluded"] == 10);
+
+  // Not its bytes: a data error. A stage that calibrates other points cannot take them either.
+  HeadPoseStageOptions jaw = options;
+  jaw.turn_calibration = "jaw";
+  HeadPoseStage other(model, jaw, kWidth, kHeight);
+  auto kind_of = [](HeadPoseStage* stage, const std::string& bytes) {
+    try {
+      stage->RestoreState(bytes);
+    } catch (const Error& e) {
+      return e.kind();
+    }
+    return ErrorKind::kUsage;
+  };
+  CHECK(kind_of(&other, state) == ErrorKind::kData);
+  CHECK(kind_of(&second, state.substr(0, state.size() - 3)) == ErrorKind::kData);
+  CHECK(kind_of(&second, "") == ErrorKind::kData);
+}
+
 }  // namespace hemiface
