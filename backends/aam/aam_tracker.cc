@@ -39,6 +39,9 @@ class AamTrackerImpl final : public Tracker {
 
   const LandmarkScheme& scheme() const override { return scheme_; }
 
+  std::optional<std::string> SaveState() const override { return tracking_.SaveState(); }
+  void RestoreState(const std::string& state) override { tracking_.RestoreState(state); }
+
   nlohmann::json Describe() const override {
     const AamLevel& top = model_->levels()[0];
     return {{"model_path", options_.model_path},

@@ -48,6 +48,9 @@ class AsmTrackerImpl final : public Tracker {
 
   const LandmarkScheme& scheme() const override { return scheme_; }
 
+  std::optional<std::string> SaveState() const override { return tracking_.SaveState(); }
+  void RestoreState(const std::string& state) override { tracking_.RestoreState(state); }
+
   nlohmann::json Describe() const override {
     const AsmLevel& top = model_.levels()[0];
     nlohmann::json fitter = {{"kind", model_.regression() ? "regression" : "profiles"}};

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "framework/binary_io.h"
 #include "framework/landmarks.h"
 
 namespace hemiface {
@@ -85,6 +86,11 @@ class FaceDetector {
   bool Confirm(const cv::Mat& image, const FaceBox& expected, double min_iou, double* score);
 
   const FaceDetectorOptions& options() const { return options_; }
+
+  // Its run count, for a tracker's SaveState / RestoreState (framework/tracker.h); the
+  // detector keeps nothing else from one image to the next.
+  void SaveState(BinaryWriter* out) const { out->Value<int64_t>(several_faces_); }
+  void RestoreState(BinaryReader* in) { several_faces_ = in->Value<int64_t>("detections with several faces"); }
 
  private:
   // `confirming` scans with the confirmation scanner (the first levels of the pyramid only).

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 namespace hemiface {
 
@@ -98,6 +99,33 @@ nlohmann::json ModelTracking::RunCounts() const {
           {"appearance_changes", confirmation_.counts().appearance_changes},
           {"losses", counts_.losses},
           {"fits_rejected", counts_.fits_rejected}};
+}
+
+std::optional<std::string> ModelTracking::SaveState() const {
+  std::optional<std::string> start;
+  if (start_ && !(start = start_->SaveState())) return std::nullopt;
+  std::ostringstream bytes;
+  BinaryWriter out(bytes, "model tracking state");
+  out.Value<uint8_t>(tracking_ ? 1 : 0);
+  out.Matrix(previous_);
+  confirmation_.SaveState(&out);
+  detector_.SaveState(&out);
+  out.Value(counts_);
+  out.String(start.value_or(""));
+  return bytes.str();
+}
+
+void ModelTracking::RestoreState(const std::string& state) {
+  std::istringstream bytes(state);
+  BinaryReader in(bytes, "model tracking state", ErrorKind::kData);
+  tracking_ = in.Value<uint8_t>("tracking") != 0;
+  previous_ = in.Matrix<double>("previous landmarks", -1, 2);
+  confirmation_.RestoreState(&in);
+  detector_.RestoreState(&in);
+  counts_ = in.Value<decltype(counts_)>("counts");
+  const std::string start = in.String("start tracker state", 1 << 24);
+  if (start_) start_->RestoreState(start);
+  if (bytes.peek() != std::char_traits<char>::eof()) in.Fail("bytes left over");
 }
 
 }  // namespace hemiface

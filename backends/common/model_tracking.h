@@ -17,6 +17,7 @@
 #include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "backends/common/face_detector.h"
@@ -77,6 +78,13 @@ class ModelTracking {
 
   // Counts of detections, confirmations and losses so far, for Describe().
   nlohmann::json RunCounts() const;
+
+  // What it carries from frame to frame (the previous fit, the confirmation's reference look,
+  // the counts; the start tracker's own state), for its tracker's SaveState / RestoreState
+  // (framework/tracker.h): std::nullopt when a start tracker cannot save its state.
+  std::optional<std::string> SaveState() const;
+  // Throws Error(kData) for bytes SaveState did not write.
+  void RestoreState(const std::string& state);
 
  private:
   TrackResult Succeed(const ModelFit& fit);

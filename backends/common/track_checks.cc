@@ -72,4 +72,26 @@ std::string FaceConfirmation::Check(const cv::Mat& image, const Points& points, 
   return changed ? "lost track: the face changed and was not re-detected" : "lost track: no face found at the tracked position";
 }
 
+void FaceConfirmation::SaveState(BinaryWriter* out) const {
+  out->Value<int32_t>(frames_since_);
+  // The reference patch (32 x 32 float, or none before the first detection) as a matrix.
+  Eigen::MatrixXf patch(reference_patch_.rows, reference_patch_.cols);
+  for (int r = 0; r < reference_patch_.rows; ++r)
+    for (int c = 0; c < reference_patch_.cols; ++c) patch(r, c) = reference_patch_.at<float>(r, c);
+  out->Matrix(patch);
+  out->Value(counts_);
+}
+
+void FaceConfirmation::RestoreState(BinaryReader* in) {
+  frames_since_ = in->Value<int32_t>("frames since the confirmation");
+  const Eigen::MatrixXf patch = in->Matrix<float>("reference patch", -1, -1, 1 << 20);
+  reference_patch_ = cv::Mat();
+  if (patch.size() > 0) {
+    reference_patch_.create(static_cast<int>(patch.rows()), static_cast<int>(patch.cols()), CV_32F);
+    for (int r = 0; r < reference_patch_.rows; ++r)
+      for (int c = 0; c < reference_patch_.cols; ++c) reference_patch_.at<float>(r, c) = patch(r, c);
+  }
+  counts_ = in->Value<Counts>("confirmation counts");
+}
+
 }  // namespace hemiface

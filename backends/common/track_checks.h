@@ -6,6 +6,7 @@
 #include <string>
 
 #include "backends/common/face_detector.h"
+#include "framework/binary_io.h"
 #include "framework/landmarks.h"
 
 namespace hemiface {
@@ -45,6 +46,11 @@ class FaceConfirmation {
     int64_t verifications = 0, verifications_failed = 0, appearance_changes = 0;
   };
   const Counts& counts() const { return counts_; }
+
+  // Where the interval stands, the reference look and the counts, for a tracker's SaveState
+  // / RestoreState (framework/tracker.h).
+  void SaveState(BinaryWriter* out) const;
+  void RestoreState(BinaryReader* in);
 
  private:
   int interval_, a_, b_;

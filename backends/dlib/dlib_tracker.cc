@@ -10,6 +10,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <sstream>
 #include <opencv2/imgproc.hpp>
 
 #include "backends/common/face_detector.h"
@@ -155,6 +156,30 @@ class DlibTrackerImpl final : public Tracker {
   }
 
   const LandmarkScheme& scheme() const override { return scheme_; }
+
+  std::optional<std::string> SaveState() const override {
+    std::ostringstream bytes;
+    BinaryWriter out(bytes, "dlib tracker state");
+    out.Value<uint8_t>(tracking_ ? 1 : 0);
+    out.Matrix(previous_);
+    out.Value(score_);
+    out.Value(full_detections_);
+    confirmation_.SaveState(&out);
+    detector_.SaveState(&out);
+    return bytes.str();
+  }
+
+  void RestoreState(const std::string& state) override {
+    std::istringstream bytes(state);
+    BinaryReader in(bytes, "dlib tracker state", ErrorKind::kData);
+    tracking_ = in.Value<uint8_t>("tracking") != 0;
+    previous_ = in.Matrix<double>("previous landmarks", -1, 2);
+    score_ = in.Value<double>("score");
+    full_detections_ = in.Value<int64_t>("full detections");
+    confirmation_.RestoreState(&in);
+    detector_.RestoreState(&in);
+    if (bytes.peek() != std::char_traits<char>::eof()) in.Fail("bytes left over");
+  }
 
   nlohmann::json Describe() const override {
     return {{"model_path", options_.model_path},

@@ -164,6 +164,12 @@ class ReplayTracker final : public Tracker {
 
   const LandmarkScheme& scheme() const override { return scheme_; }
 
+  // Nothing carries from frame to frame: a frame's row is found by its index.
+  std::optional<std::string> SaveState() const override { return std::string(); }
+  void RestoreState(const std::string& state) override {
+    if (!state.empty()) throw Error(ErrorKind::kData, "replay: a saved state of another tracker");
+  }
+
   nlohmann::json Describe() const override {
     nlohmann::json j = {{"landmarks_path", options_.landmarks_path}, {"format", format_}, {"scheme", scheme_.name}};
     if (!sha256_.empty()) j["landmarks_sha256"] = sha256_;

@@ -306,4 +306,40 @@ TEST_CASE("--init dlib's tracking: each frame fitted from the start tracker's la
   CHECK(counts["fits_rejected"] == 1);
 }
 
+TEST_CASE("model tracking's saved state, restored into another, tracks on exactly; a start tracker that cannot save means none") {
+  const Faces faces = PhantomTrainingFaces();
+  const ModelTrackingOptions options = ModelTrackingOptions::For(Model(), FaceDetectorOptions(), 3, 1.0, 8.0);
+  ModelTracking first(LandmarkScheme::IBug68(), options), second(LandmarkScheme::IBug68(), options);
+  // A fit whose result depends on where it starts, so that the results carry the history.
+  auto fit = [](const cv::Mat&, const Points& start, bool) {
+    return ModelFit{(start.array() * 0.999 + 0.3).matrix(), 0.5};
+  };
+  auto frame = [&](int i) {
+    Frame f;
+    f.index = i;
+    f.image = faces.images[0];
+    f.starts_sequence = i == 0;
+    return f;
+  };
+  for (int i = 0; i < 5; ++i) REQUIRE(first.Track(frame(i), fit).success);
+  const std::optional<std::string> state = first.SaveState();
+  REQUIRE(state.has_value());
+  second.RestoreState(*state);
+  CHECK(second.RunCounts() == first.RunCounts());
+  for (int i = 5; i < 12; ++i) {
+    const TrackResult a = first.Track(frame(i), fit), b = second.Track(frame(i), fit);
+    REQUIRE(a.success);
+    CHECK(b.success);
+    CHECK(a.landmarks.points == b.landmarks.points);
+    CHECK(a.confidence == b.confidence);
+  }
+  CHECK(second.RunCounts() == first.RunCounts());
+  CHECK(first.RunCounts()["verifications"].get<int64_t>() >= 3);  // the confirmations' state went along
+  CHECK_THROWS_AS(second.RestoreState(state->substr(0, 20)), Error);
+
+  ModelTracking started(LandmarkScheme::IBug68(), options);
+  started.StartFrom(std::make_unique<EvenFramesStart>(faces.shapes[0]), "dlib");
+  CHECK_FALSE(started.SaveState().has_value());
+}
+
 }  // namespace hemiface

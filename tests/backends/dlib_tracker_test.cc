@@ -6,6 +6,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
+#include <string>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -345,4 +347,57 @@ TEST_CASE("a cut to another position is followed at once") {
     REQUIRE(r.success);
     CHECK(std::abs(r.landmarks.points(30, 0) - (x + 266)) < 20);
   }
+}
+
+TEST_CASE("a saved state restored into a new tracker tracks on exactly as the tracker it came from") {
+  const cv::Mat photo = cv::imread(testing::GraceHopperPhoto());
+  auto frame_at = [&](int step) {
+    cv::Mat canvas(600, 700, CV_8UC3, cv::Scalar(100, 100, 100));
+    photo.copyTo(canvas(cv::Rect(3 * step, 0, 512, 600)));
+    Frame frame = Still(canvas);
+    frame.index = step;
+    frame.starts_sequence = step == 0;
+    return frame;
+  };
+  const std::unique_ptr<Tracker> first = CreateDlibTracker(DlibTrackerOptions());
+  // 13 frames: a detection, then tracking with one confirmation (every 10 frames) behind it.
+  for (int step = 0; step <= 12; ++step) REQUIRE(first->Track(frame_at(step)).success);
+  const std::optional<std::string> state = first->SaveState();
+  REQUIRE(state.has_value());
+  const std::unique_ptr<Tracker> second = CreateDlibTracker(DlibTrackerOptions());
+  second->RestoreState(*state);
+  CHECK(second->SaveState() == state);
+  CHECK(second->Describe() == first->Describe());  // the run counts came along
+  for (int step = 13; step < 30; ++step) {
+    const TrackResult a = first->Track(frame_at(step)), b = second->Track(frame_at(step));
+    REQUIRE(a.success);
+    REQUIRE(b.success);
+    CHECK((a.landmarks.points - b.landmarks.points).cwiseAbs().maxCoeff() == 0.0);
+    CHECK(a.confidence == b.confidence);
+  }
+  CHECK(second->Describe() == first->Describe());
+  // A fresh tracker detects at frame 13 instead, and arrives elsewhere.
+  const std::unique_ptr<Tracker> fresh = CreateDlibTracker(DlibTrackerOptions());
+  Frame thirteenth = frame_at(13);
+  const TrackResult detected = fresh->Track(thirteenth);
+  CHECK(detected.success);
+  CHECK(fresh->Describe()["run_counts"] != second->Describe()["run_counts"]);
+
+  // Bytes it did not write: a data error, naming the state.
+  auto kind_of_restoring = [&](const std::string& bytes, std::string* message) {
+    try {
+      fresh->RestoreState(bytes);
+    } catch (const Error& e) {
+      *message = e.what();
+      return e.kind();
+    }
+    *message = "restored";
+    return ErrorKind::kUsage;
+  };
+  std::string message;
+  CHECK(kind_of_restoring("", &message) == ErrorKind::kData);
+  CHECK(message.find("dlib tracker state") != std::string::npos);
+  CHECK(kind_of_restoring(state->substr(0, state->size() / 2), &message) == ErrorKind::kData);
+  CHECK(kind_of_restoring(*state + "x", &message) == ErrorKind::kData);
+  CHECK(message.find("left over") != std::string::npos);
 }
