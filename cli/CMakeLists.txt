@@ -12,6 +12,7 @@ hemiface_add_library(
     pose_step.cc
     report.cc
     report_thumbnails.cc
+    run_checkpoint.cc
   PUBLIC_LINK
     hemiface_backends
     hemiface_measures

@@ -5,13 +5,14 @@
 //
 // The rows run as threads of this process: the dlib model is loaded (mapped) once and shared
 // by every worker (backends/dlib/dlib_tracker.cc), and a row costs no process start. A
-// rerun of the same batch skips the complete rows and measures again the interrupted ones
-// (or, with --resume-interrupted, continues them with measure --resume), the failed ones and
-// those whose options changed; each row folder's batch_row.json records the arguments it was
-// measured with. Measuring an interrupted row again makes the study the same as an
-// uninterrupted one; a resumed row is not (measured: after a resume the dlib tracker's
-// landmarks differed by up to 19 px for 100 frames on the demo video, until both runs
-// re-detected the face).
+// rerun of the same batch skips the complete rows, continues the interrupted ones from their
+// checkpoint (measure --resume: the row ends as an uninterrupted run would have), and
+// measures again the interrupted ones without a usable checkpoint (or, with
+// --resume-interrupted, continues them with measure --resume from their last row), the failed
+// ones and those whose options changed; each row folder's batch_row.json records the
+// arguments it was measured with. Without a checkpoint a resumed row is not the uninterrupted
+// run's (measured: after such a resume the dlib tracker's landmarks differed by up to 19 px
+// for 100 frames on the demo video, until both runs re-detected the face).
 
 #include <unistd.h>
 
@@ -35,6 +36,7 @@
 #include "cli/json_file.h"
 #include "cli/measure_run.h"
 #include "cli/option_parsing.h"
+#include "cli/run_checkpoint.h"
 #include "cli/study_analysis.h"
 #include "cli/study_report.h"
 #include "cli/study_table.h"
@@ -114,7 +116,26 @@ enum class Action { kSkip, kResume, kFresh };
 struct RowPlan {
   Action action = Action::kFresh;
   std::string why;  // for the log: "new", "options changed", "interrupted", ...
+  bool exact = false;  // kResume: from the row's checkpoint (cli/run_checkpoint.h)
 };
+
+// A row's arguments without those that cannot change its results (--checkpoint-interval):
+// changing them does not make a rerun measure a row again.
+nlohmann::json ResultArguments(const nlohmann::json& arguments) {
+  if (!arguments.is_array()) return arguments;
+  nlohmann::json kept = nlohmann::json::array();
+  const std::string name = "--checkpoint-interval";
+  for (size_t k = 0; k < arguments.size(); ++k) {
+    const std::string token = arguments[k].is_string() ? arguments[k].get<std::string>() : std::string();
+    if (token == name) {
+      ++k;  // and its value
+      continue;
+    }
+    if (token.rfind(name + "=", 0) == 0) continue;
+    kept.push_back(arguments[k]);
+  }
+  return kept;
+}
 
 // What a rerun does with a row, from what its folder holds.
 RowPlan PlanRow(const std::string& folder, const nlohmann::json& arguments) {
@@ -127,10 +148,18 @@ RowPlan PlanRow(const std::string& folder, const nlohmann::json& arguments) {
   } catch (const Error&) {
     return {Action::kFresh, "its results are unreadable"};
   }
-  if (recorded.value("arguments", nlohmann::json()) != arguments) return {Action::kFresh, "its options changed"};
+  if (ResultArguments(recorded.value("arguments", nlohmann::json())) != ResultArguments(arguments))
+    return {Action::kFresh, "its options changed"};
   const std::string status = summary.value("status", "");
   if (status == "complete" || status == "truncated") return {Action::kSkip, "done"};
-  if (status == "running" || status == "interrupted") return {Action::kResume, "interrupted"};
+  if (status == "running" || status == "interrupted") {
+    // Resumed from its checkpoint, the row ends as an uninterrupted run would have.
+    std::string why;
+    if (ReadCheckpoint(folder, summary.value("/input/sha256"_json_pointer, std::string()),
+                       summary.value("/tracker/scheme"_json_pointer, std::string()), &why))
+      return {Action::kResume, "interrupted, resumed from its checkpoint", true};
+    return {Action::kResume, "interrupted (" + why + ")"};
+  }
   return {Action::kFresh, "it failed"};
 }
 
@@ -244,7 +273,8 @@ std::pair<size_t, size_t> RowRange(const std::string& text, size_t rows) {
 RowOutcome RecordedOutcome(const std::string& folder, const nlohmann::json& arguments) {
   try {
     const nlohmann::json recorded = ReadJsonFile((fs::path(folder) / kRowFile).string());
-    if (recorded.value("arguments", nlohmann::json()) == arguments && recorded.contains("state"))
+    const bool same = ResultArguments(recorded.value("arguments", nlohmann::json())) == ResultArguments(arguments);
+    if (same && recorded.contains("state"))
       return {recorded["state"].get<std::string>(), recorded.value("reason", "")};
   } catch (const Error&) {
   }
@@ -277,7 +307,7 @@ std::vector<RowOutcome> RunRows(const CheckedStudy& study, const BatchSettings& 
       const std::string folder = (fs::path(b.out) / row.folder()).string();
       const nlohmann::json arguments = study.row_arguments[r];
       RowPlan plan = PlanRow(folder, arguments);
-      if (plan.action == Action::kResume && !b.resume_interrupted) plan.action = Action::kFresh;
+      if (plan.action == Action::kResume && !plan.exact && !b.resume_interrupted) plan.action = Action::kFresh;
       (*logs)[r] = {{"line", row.line}, {"folder", row.folder()}, {"action", plan.why}};
       if (plan.action == Action::kSkip) {
         outcomes[r] = OutcomeOfSummary(folder);
@@ -474,9 +504,10 @@ int RunBatch(const std::vector<std::string>& args) {
       ("out,o", po::value(&b.out), "study folder (required): DIR/<subject>/<session>_<condition>/, study.csv, study_frames.csv")
       ("jobs,j", po::value(&b.jobs)->default_value(0), "rows measured at a time (0: one per core; with slurm: per task, default 1)")
       ("resume-interrupted", po::bool_switch(&b.resume_interrupted),
-       "continue interrupted rows where they stopped (measure --resume) instead of measuring them again from their first "
-       "frame: faster on long videos, but the tracker restarts from a detection, so the rest of such a row is not the "
-       "uninterrupted run's to the last digit")
+       "continue interrupted rows that have no usable checkpoint.bin where they stopped (measure --resume) instead of "
+       "measuring them again from their first frame: faster on long videos, but the tracker restarts from a detection, "
+       "so the rest of such a row is not the uninterrupted run's to the last digit (rows with a checkpoint are resumed "
+       "exactly in any case)")
       ("rows", po::value(&b.rows), "only manifest rows FIRST-LAST (1-based); no study tables (a cluster task's slice)")
       ("merge-only", po::bool_switch(&b.merge_only), "measure nothing: the study tables from what the row folders hold (a cluster run's last step)")
       ("quiet,q", po::bool_switch(&b.quiet), "no progress on stderr");

@@ -1,6 +1,7 @@
 // `hemiface measure INPUT --out DIR`: per-frame landmarks and measures of one input.
 
 #include <cstdlib>
+#include <cmath>
 #include <filesystem>
 #include <functional>
 #include <iostream>
@@ -24,7 +25,10 @@ po::options_description MeasureCommandOptions(MeasureSettings* s, MeasureCommand
       ("input", po::value(&s->input), "video file, image folder, or (with --tracker replay and no --landmarks) a landmark file")
       ("out,o", po::value(&s->out), "output folder (required): frames.csv, summary.json")
       ("tracker,t", po::value(&s->tracker)->default_value("dlib"), "tracker (see 'hemiface list')")
-      ("resume", po::bool_switch(&c->resume), "continue the interrupted run in --out (same input and options)")
+      ("resume", po::bool_switch(&c->resume),
+       "continue the interrupted run in --out (same input and options): exactly, from its checkpoint.bin")
+      ("checkpoint-interval", po::value(&c->checkpoint_interval_s)->default_value(5.0, "5"),
+       "seconds between checkpoints (checkpoint.bin, for --resume); also one when SIGINT or SIGTERM stops the run")
       ("no-report", po::bool_switch(&c->no_report), "no plots, thumbnails or report.html (see 'hemiface report')")
       ("overlay", po::value(&c->overlay_path), "also write this video (.mp4): the input with landmarks and asymmetry drawn");
   return general;
@@ -63,6 +67,8 @@ int MeasureVideo(const std::vector<std::string>& args, const MeasureVideoContext
   if (s.input.empty()) throw Error(ErrorKind::kUsage, "missing INPUT (see 'hemiface measure --help')");
   if (s.out.empty()) throw Error(ErrorKind::kUsage, "missing --out DIR (see 'hemiface measure --help')");
   if (c.resume && s.overwrite) throw Error(ErrorKind::kUsage, "--resume and --overwrite exclude each other");
+  if (!(c.checkpoint_interval_s > 0) || !std::isfinite(c.checkpoint_interval_s))
+    throw Error(ErrorKind::kUsage, "--checkpoint-interval must be a number of seconds > 0");
   if (c.resume && !c.overlay_path.empty())
     throw Error(ErrorKind::kUsage, "--overlay cannot be resumed; run measure --overlay again without --resume");
 
@@ -108,7 +114,9 @@ int MeasureVideo(const std::vector<std::string>& args, const MeasureVideoContext
   }
   if (c.resume) {
     const int64_t done = measure_run.Resume();
-    if (!s.quiet) err << "resuming after frame " << done - 1 << " (" << done << " frames done)\n";
+    if (!s.quiet)
+      err << "resuming after frame " << done - 1 << " (" << done << " frames done)"
+          << (measure_run.exact() ? ", from its checkpoint" : ", not exactly: " + measure_run.inexact_why()) << "\n";
     source = measure_run.SkipDone(std::move(source));
   } else {
     measure_run.Start();
@@ -119,6 +127,10 @@ int MeasureVideo(const std::vector<std::string>& args, const MeasureVideoContext
     progress(p);
     if (context.progress) context.progress(p);
   };
+  callbacks.checkpoint = [&measure_run](const Frame&, const std::string& tracker_state, const PipelineStats& so_far) {
+    measure_run.Checkpoint(tracker_state, so_far);
+  };
+  callbacks.checkpoint_interval_s = c.checkpoint_interval_s;
   PipelineLane lane = measure_run.Lane();
   std::vector<std::vector<std::string>> columns;
   for (const Measure* m : lane.measures) columns.push_back(m->ColumnNames());

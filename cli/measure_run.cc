@@ -20,6 +20,7 @@
 #include <sstream>
 
 #include "cli/json_file.h"
+#include "cli/run_checkpoint.h"
 #include "framework/errors.h"
 #include "framework/file_hash.h"
 #include "framework/pts_io.h"
@@ -274,6 +275,10 @@ class ContinuedTracker final : public Tracker {
   }
   const LandmarkScheme& scheme() const override { return tracker_->scheme(); }
   nlohmann::json Describe() const override { return tracker_->Describe(); }
+  // The pre-pass's tracker's: while the frames it tracked are given back, it stands after
+  // them, as it does again in a resumed run after its own pre-pass.
+  std::optional<std::string> SaveState() const override { return tracker_->SaveState(); }
+  void RestoreState(const std::string& state) override { tracker_->RestoreState(state); }
 
  private:
   Tracker* tracker_;
@@ -575,6 +580,7 @@ void MeasureRun::Start() {
   fs::create_directories(out_, ec);
   if (ec || !fs::is_directory(out_)) throw Error(ErrorKind::kOutput, "cannot create output folder '" + out_ + "'");
   fs::remove(summary_path_, ec);
+  fs::remove(CheckpointPath(out_), ec);  // an earlier run's (--overwrite)
   WriteJsonFile(summary_, summary_path_);
   csv_ = std::make_unique<FramesCsvWriter>(csv_path_, tracker_->scheme().num_points, columns_);
   statistics_ = std::make_unique<StatisticsSink>(columns_);
@@ -584,7 +590,8 @@ namespace {
 
 // The options that may differ between an interrupted run and its resumption.
 bool MayDifferOnResume(const std::string& option) {
-  static const char* const kNames[] = {"input", "out", "resume", "overwrite", "quiet", "no-report", "overlay", "help"};
+  static const char* const kNames[] = {"input", "out", "resume", "overwrite", "quiet", "no-report", "overlay", "help",
+                                       "checkpoint-interval"};
   return std::find(std::begin(kNames), std::end(kNames), option) != std::end(kNames);
 }
 
@@ -636,11 +643,25 @@ int64_t MeasureRun::Resume() {
   if (earlier_pose.is_object()) earlier_pose.erase("run_counts");
   if (earlier_pose != summary_["pose"]) throw differ("the pose step (its settings or the identity fitted)");
 
-  // The resumed pass starts after the frames done, with a fresh tracker (SkipDone warms it up).
-  continued_.reset();
-  tracker_ = create_tracker_();
-  DropIncompleteLastRow(csv_path_);
+  const std::string sha256 = summary_.value("/input/sha256"_json_pointer, std::string());
+  const std::optional<RunCheckpoint> checkpoint = ReadCheckpoint(out_, sha256, tracker_->scheme().name, &inexact_why_);
+  exact_ = checkpoint.has_value();
+  if (checkpoint) {
+    // The rows after the checkpoint's frames are measured again, as the run would have.
+    std::error_code ec;
+    fs::resize_file(csv_path_, static_cast<uintmax_t>(checkpoint->csv_bytes), ec);
+    if (ec) throw Error(ErrorKind::kOutput, "--resume: cannot truncate '" + csv_path_ + "': " + ec.message());
+  } else {
+    // The resumed pass starts after the frames done, with a fresh tracker (SkipDone warms it up).
+    continued_.reset();
+    tracker_ = create_tracker_();
+    DropIncompleteLastRow(csv_path_);
+  }
   const FramesTable done = ReadFramesCsv(csv_path_);
+  if (checkpoint && static_cast<int64_t>(done.frame.size()) != checkpoint->frames)
+    throw Error(ErrorKind::kData, "--resume: '" + csv_path_ + "' holds " + std::to_string(done.frame.size()) +
+                                      " frames where checkpoint.bin says " + std::to_string(checkpoint->frames) +
+                                      "; remove checkpoint.bin to resume without it");
   std::vector<std::string> flat;
   for (const auto& columns : columns_) flat.insert(flat.end(), columns.begin(), columns.end());
   if (done.num_points != tracker_->scheme().num_points || done.value_columns != flat)
@@ -666,16 +687,28 @@ int64_t MeasureRun::Resume() {
     }
     statistics_->Consume(frame, track, results);
     done_success_ += track.success ? 1 : 0;
-    // The pose step carries on from these frames as the uninterrupted run did (its turn
-    // calibration covers every frame so far; a frame without a face breaks the warm start).
-    if (pose_) {
+    // Without a checkpoint, the pose step carries on from these frames as the uninterrupted
+    // run did (its turn calibration covers every frame so far; a frame without a face breaks
+    // the warm start), up to the landmarks' rounding in frames.csv.
+    if (pose_ && !checkpoint) {
       frame.starts_sequence = row == 0 || stills_;
       if (track.success) track.landmarks = Landmarks::AllVisible(done.landmarks[row]);  // all finite (ReadFramesCsv)
       pose_->Replay(frame, &track);
     }
   }
   done_frames_ = static_cast<int64_t>(done.frame.size());
-  if (status == "interrupted" && earlier.contains("frames")) {
+  if (checkpoint) {
+    // A state that does not read back is not resumable at all: the file is damaged.
+    try {
+      (continued_ ? continued_.get() : tracker_.get())->RestoreState(checkpoint->tracker_state);
+      if (pose_ && !checkpoint->pose_state) throw Error(ErrorKind::kData, "it has no pose step state");
+      if (pose_) pose_->RestoreState(*checkpoint->pose_state);
+    } catch (const Error& e) {
+      throw Error(ErrorKind::kData, "--resume: checkpoint.bin in '" + out_ + "' does not fit this run (" + e.what() +
+                                        "); remove it to resume without it");
+    }
+    done_failures_ = checkpoint->failures;
+  } else if (status == "interrupted" && earlier.contains("frames")) {
     for (const auto& [reason, count] : earlier["frames"]["failure_reasons"].items()) done_failures_[reason] += count.get<int64_t>();
   } else if (done_frames_ > done_success_) {
     done_failures_["reason not recorded (the run was " + std::string(status == "failed" ? "failed" : "killed") + ")"] =
@@ -687,15 +720,16 @@ int64_t MeasureRun::Resume() {
     if (earlier.contains(key)) run[key] = earlier[key];
   run["frames_kept"] = done_frames_;
   earlier_runs_.push_back(run);
-  summary_["resumed"] = {{"from_frame", done_frames_}, {"earlier_runs", earlier_runs_}};
+  summary_["resumed"] = {{"from_frame", done_frames_}, {"earlier_runs", earlier_runs_}, {"exact", exact_}};
+  if (!exact_) summary_["resumed"]["why_not_exact"] = inexact_why_;
   WriteJsonFile(summary_, summary_path_);
   csv_ = std::make_unique<FramesCsvWriter>(csv_path_, tracker_->scheme().num_points, columns_, /*append=*/true);
   return done_frames_;
 }
 
 std::unique_ptr<VideoSource> MeasureRun::SkipDone(std::unique_ptr<VideoSource> source) {
-  const int64_t warm_up = std::min(done_frames_, kResumeWarmUpFrames);
-  source = SkipFrames(std::move(source), done_frames_ - warm_up);
+  const int64_t warm_up = exact_ ? 0 : std::min(done_frames_, kResumeWarmUpFrames);
+  source = SkipFrames(std::move(source), done_frames_ - warm_up, exact_);
   Frame frame;
   for (int64_t i = 0; i < warm_up && source->Next(&frame); ++i) {
     if (!frame.decode_error.empty()) continue;
@@ -703,6 +737,18 @@ std::unique_ptr<VideoSource> MeasureRun::SkipDone(std::unique_ptr<VideoSource> s
     if (pose_) pose_->Process(frame, &track);
   }
   return source;
+}
+
+void MeasureRun::Checkpoint(const std::string& tracker_state, const PipelineStats& so_far) {
+  RunCheckpoint checkpoint;
+  // The frames so far: the earlier runs' and this pass's, in order from frame 0.
+  checkpoint.frames = done_frames_ + so_far.frames;
+  checkpoint.csv_bytes = csv_->bytes();
+  checkpoint.failures = done_failures_;
+  for (const auto& [reason, count] : so_far.failure_messages) checkpoint.failures[reason] += count;
+  checkpoint.tracker_state = tracker_state;
+  if (pose_) checkpoint.pose_state = pose_->SaveState();
+  WriteCheckpoint(out_, summary_.value("/input/sha256"_json_pointer, std::string()), tracker_->scheme().name, checkpoint);
 }
 
 void MeasureRun::Fail(const std::string& error) {
@@ -758,6 +804,9 @@ nlohmann::json MeasureRun::Finish(const PipelineStats& stats) {
   summary_["finished"] = NowIso8601();
   summary_["status"] = stats.interrupted ? "interrupted" : truncated ? "truncated" : "complete";
   WriteJsonFile(summary_, summary_path_);
+  // Only an interrupted run is resumed.
+  std::error_code ec;
+  if (!stats.interrupted) fs::remove(CheckpointPath(out_), ec);
   return summary_;
 }
 

@@ -47,6 +47,7 @@ struct MeasureSettings {
 // manifest columns).
 struct MeasureCommandSettings {
   bool no_report = false, resume = false;
+  double checkpoint_interval_s = 5;
   std::string overlay_path;
 };
 po::options_description MeasureCommandOptions(MeasureSettings* s, MeasureCommandSettings* c);
@@ -113,15 +114,28 @@ class MeasureRun {
 
   // Instead of Start (--resume): continues the interrupted or killed run in the folder. Its
   // summary.json must be of the same input (SHA-256) and the same tracker and measure
-  // options (Error(kUsage) naming what differs, or saying there is nothing to resume). A
-  // last row cut short is dropped; the rows already written go into the statistics, and
-  // frames.csv is opened to append. Returns the number of frames already done (to skip).
+  // options (Error(kUsage) naming what differs, or saying there is nothing to resume).
+  // With the run's checkpoint (cli/run_checkpoint.h), frames.csv is cut back to the frames
+  // it covers and the tracker and the pose step go on from its state: the resumed run gives
+  // what the uninterrupted one would have (exact()). Without a usable one, a last row cut
+  // short is dropped and the pose step refits the frames done from their landmarks. Either
+  // way the rows kept go into the statistics, and frames.csv is opened to append. Returns
+  // the number of frames already done (to skip).
   int64_t Resume();
-  // For a resumed run: `source` without the frames already done. The tracker first sees the
-  // last kResumeWarmUpFrames of them (their results are dropped), so that it arrives at the
-  // first new frame tracking, as the interrupted run did, not detecting afresh.
+  // After Resume: whether it went on from a checkpoint; if not, why not.
+  bool exact() const { return exact_; }
+  const std::string& inexact_why() const { return inexact_why_; }
+  // For a resumed run: `source` without the frames already done. Without a checkpoint the
+  // tracker first sees the last kResumeWarmUpFrames of them (their results are dropped), so
+  // that it arrives at the first new frame tracking, as the interrupted run did, not
+  // detecting afresh (close to that run's landmarks, not the same).
   std::unique_ptr<VideoSource> SkipDone(std::unique_ptr<VideoSource> source);
   static constexpr int64_t kResumeWarmUpFrames = 50;
+
+  // For the pipeline's checkpoint callback (PipelineCallbacks::checkpoint): writes
+  // checkpoint.bin for the frames so far (this pass's: `so_far`), with the tracker's state
+  // after the last of them. Throws Error(kOutput) when it cannot.
+  void Checkpoint(const std::string& tracker_state, const PipelineStats& so_far);
 
   // The tracker, measures and sinks for the pipeline. requires: Start or Resume.
   PipelineLane Lane();
@@ -159,6 +173,8 @@ class MeasureRun {
   // others failed, and the earlier runs' summaries.
   int64_t done_frames_ = 0, done_success_ = 0;
   std::map<std::string, int64_t> done_failures_;
+  bool exact_ = false;
+  std::string inexact_why_;
   nlohmann::json earlier_runs_ = nlohmann::json::array();
 };
 

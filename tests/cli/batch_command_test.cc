@@ -181,7 +181,10 @@ TEST_CASE("a batch interrupted (SIGINT) or killed (SIGKILL) mid-row finishes on 
   const std::string dir = hemiface::testing::FreshDir("batch_resume");
   for (const char* name : {"a", "b", "c"}) CutDemo(dir + "/" + name + ".mp4", 0, 10);
   WriteText(dir + "/m.csv", "subject,session,condition,video\ns1,1,x,a.mp4\ns1,1,y,b.mp4\ns2,1,x,c.mp4\n");
-  const std::vector<std::string> batch = {"batch", dir + "/m.csv", "--jobs", "2", "-m", "all", "--no-report", "--out"};
+  // Checkpoints every 50 ms, so that a row killed after 60 frames has one (the default is 5 s).
+  const std::string options = " --jobs 2 -m all --no-report --checkpoint-interval 0.05";
+  const std::vector<std::string> batch = {"batch", dir + "/m.csv", "--jobs", "2", "-m", "all", "--no-report",
+                                          "--checkpoint-interval", "0.05", "--out"};
   auto with_out = [&](const std::string& out) {
     std::vector<std::string> args = batch;
     args.push_back(out);
@@ -189,23 +192,28 @@ TEST_CASE("a batch interrupted (SIGINT) or killed (SIGKILL) mid-row finishes on 
   };
   REQUIRE(hemiface::testing::WaitForExit(hemiface::testing::SpawnHemiface(with_out(dir + "/whole"), dir + "/whole.log")) == 0);
   const std::string whole = ReadTextFile(dir + "/whole/study.csv");
+  const std::string whole_frames = ReadTextFile(dir + "/whole/s1/1_x/frames.csv");
 
-  // Stops the batch into `out` with `signal` once its first row has written 60 frames (the
-  // second row runs beside it; the third has not started).
+  // Stops the batch into `out` with `signal` once its first row has written 60 frames and a
+  // checkpoint (the second row runs beside it; the third has not started).
   auto stop_mid_row = [&](const std::string& out, int signal) {
     const int pid = hemiface::testing::SpawnHemiface(with_out(out), dir + "/stopped.log");
     const std::string frames = out + "/s1/1_x/frames.csv";
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(600);
-    while (!(fs::exists(frames) && CsvRows(frames) >= 60) && std::chrono::steady_clock::now() < deadline)
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    while (!(fs::exists(frames) && CsvRows(frames) >= 60 && fs::exists(out + "/s1/1_x/checkpoint.bin")) &&
+           std::chrono::steady_clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
     REQUIRE(kill(pid, signal) == 0);
     return hemiface::testing::WaitForExit(pid);
   };
   auto rerun = [&](const std::string& out, const std::string& extra) {
-    const auto r = RunHemiface("batch " + Quote(dir + "/m.csv") + " --jobs 2 -m all --no-report --out " + Quote(out) + extra);
+    const auto r = RunHemiface("batch " + Quote(dir + "/m.csv") + options + " --out " + Quote(out) + extra);
     INFO(r.output);
     CHECK(r.exit_code == 0);
     return r.output;
+  };
+  auto action_of_first_row = [](const std::string& out) {
+    return ReadJsonFile(out + "/batch.json")["rows"][0]["action"].get<std::string>();
   };
 
   // SIGINT: the rows at hand stop after their frame (interrupted, resumable), exit 130.
@@ -214,27 +222,54 @@ TEST_CASE("a batch interrupted (SIGINT) or killed (SIGKILL) mid-row finishes on 
   CHECK(ReadTextFile(dir + "/stopped.log").find("batch interrupted with") != std::string::npos);
   CHECK(ReadJsonFile(interrupted + "/s1/1_x/summary.json")["status"] == "interrupted");
   CHECK_FALSE(fs::exists(interrupted + "/s2/1_x/summary.json"));
-  // A rerun measures the cut rows again from their first frame: the same table as the whole
-  // run's, to the last digit.
+  // A rerun goes on from the cut rows' checkpoints: the same table as the whole run's, to the
+  // last digit.
   CHECK(rerun(interrupted, "").find("s1/1_x: complete") != std::string::npos);
+  CHECK(action_of_first_row(interrupted) == "interrupted, resumed from its checkpoint");
+  CHECK(ReadJsonFile(interrupted + "/s1/1_x/summary.json")["resumed"]["exact"] == true);
   CHECK(ReadTextFile(interrupted + "/study.csv") == whole);
   CHECK(ReadTextFile(interrupted + "/study_frames.csv") == ReadTextFile(dir + "/whole/study_frames.csv"));
 
-  // SIGKILL: the cut rows say "running". With --resume-interrupted a rerun continues them
-  // (measure --resume): their frames done are kept, the row is complete.
+  // SIGKILL: the cut rows say "running"; a rerun goes on from their last checkpoint, and the
+  // rows after it are measured again: the same table and frames.
   const std::string killed = dir + "/killed";
   CHECK(stop_mid_row(killed, SIGKILL) == 128 + SIGKILL);
   CHECK(ReadJsonFile(killed + "/s1/1_x/summary.json")["status"] == "running");
-  const std::string prefix = ReadTextFile(killed + "/s1/1_x/frames.csv");
-  const std::string output = rerun(killed, " --resume-interrupted");
-  CHECK(output.find("s1/1_x: complete") != std::string::npos);
-  CHECK(output.find(", resumed") != std::string::npos);
-  const nlohmann::json resumed = ReadJsonFile(killed + "/s1/1_x/summary.json");
-  CHECK(resumed["status"] == "complete");
-  CHECK(resumed["frames"]["total"] == 250);
-  CHECK(resumed["resumed"]["earlier_runs"][0]["status"] == "running");
-  const size_t kept = prefix.rfind('\n') + 1;  // the whole rows written before the kill
-  CHECK(ReadTextFile(killed + "/s1/1_x/frames.csv").compare(0, kept, prefix, 0, kept) == 0);
-  // The row that had not started is measured whole, as in the uninterrupted run.
-  CHECK(ReadTextFile(killed + "/s2/1_x/frames.csv") == ReadTextFile(dir + "/whole/s2/1_x/frames.csv"));
+  CHECK(rerun(killed, "").find("s1/1_x: complete") != std::string::npos);
+  CHECK(action_of_first_row(killed) == "interrupted, resumed from its checkpoint");
+  CHECK(ReadTextFile(killed + "/s1/1_x/frames.csv") == whole_frames);
+  CHECK(ReadTextFile(killed + "/study.csv") == whole);
+  // Another checkpoint interval changes no result: a rerun with the default skips every row.
+  const auto again = RunHemiface("batch " + Quote(dir + "/m.csv") + " --jobs 2 -m all --no-report --out " + Quote(killed));
+  CHECK(again.exit_code == 0);
+  CHECK(again.output.find("s1/1_x: complete, done before") != std::string::npos);
+  CHECK(again.output.find("s2/1_x: complete, done before") != std::string::npos);
+
+  // Without a checkpoint a killed row is measured again from its first frame, or, with
+  // --resume-interrupted, continued after its last row (measure --resume): its frames done
+  // are kept, the row is complete.
+  for (const std::string mode : {"", " --resume-interrupted"}) {
+    const std::string out = dir + "/killed_without" + (mode.empty() ? "" : "_resumed");
+    CHECK(stop_mid_row(out, SIGKILL) == 128 + SIGKILL);
+    fs::remove(out + "/s1/1_x/checkpoint.bin");
+    const std::string prefix = ReadTextFile(out + "/s1/1_x/frames.csv");
+    const std::string output = rerun(out, mode);
+    CHECK(output.find("s1/1_x: complete") != std::string::npos);
+    const nlohmann::json summary = ReadJsonFile(out + "/s1/1_x/summary.json");
+    CHECK(summary["status"] == "complete");
+    CHECK(summary["frames"]["total"] == 250);
+    if (mode.empty()) {
+      CHECK(action_of_first_row(out) == "interrupted (no checkpoint.bin)");
+      CHECK_FALSE(summary.contains("resumed"));
+      CHECK(ReadTextFile(out + "/study.csv") == whole);
+    } else {
+      CHECK(output.find(", resumed") != std::string::npos);
+      CHECK(summary["resumed"]["earlier_runs"][0]["status"] == "running");
+      CHECK(summary["resumed"]["exact"] == false);
+      const size_t kept = prefix.rfind('\n') + 1;  // the whole rows written before the kill
+      CHECK(ReadTextFile(out + "/s1/1_x/frames.csv").compare(0, kept, prefix, 0, kept) == 0);
+    }
+    // The row that had not started is measured whole, as in the uninterrupted run.
+    CHECK(ReadTextFile(out + "/s2/1_x/frames.csv") == ReadTextFile(dir + "/whole/s2/1_x/frames.csv"));
+  }
 }

@@ -358,6 +358,11 @@ TEST_CASE("SIGINT mid-run leaves a valid prefix and an interrupted summary; --re
   CHECK(summary["status"] == "complete");
   CHECK(summary["resumed"]["from_frame"] == done - 1);
   CHECK(summary["resumed"]["earlier_runs"][0]["status"] == "interrupted");
+  // The stop's checkpoint covers the row cut here, so it is not used: the tracker warms up.
+  CHECK(summary["resumed"]["exact"] == false);
+  CHECK(summary["resumed"]["why_not_exact"].get<std::string>().find("frames.csv is shorter than checkpoint.bin says") !=
+        std::string::npos);
+  CHECK_FALSE(fs::exists(out + "/checkpoint.bin"));  // removed when the run completed
   CHECK(summary["frames"]["total"] == 1000);
   const std::string after = ReadTextFile(out + "/frames.csv");
   const size_t kept = before.rfind('\n', before.size() - 2) + 1;  // the rows before the cut one
@@ -394,4 +399,98 @@ TEST_CASE("SIGINT mid-run leaves a valid prefix and an interrupted summary; --re
   std::ofstream(out + "/summary.json") << running.dump();
   std::ofstream(out + "/frames.csv") << "frame,timest";
   ExpectOneLineError(Measure(video, out, "-m all --resume"), kData, "has no complete header line");
+}
+
+namespace {
+
+// Whether two summaries of the same input agree in everything the run measured (not its
+// times, command or resumption).
+void CheckSameResults(const nlohmann::json& a, const nlohmann::json& b) {
+  for (const char* key : {"frames", "statistics", "relations", "pose", "measures", "pre_pass"}) {
+    INFO(std::string(key));
+    if (std::string(key) == "pre_pass") {
+      CHECK(a[key]["frames"] == b[key]["frames"]);
+    } else {
+      CHECK(a[key] == b[key]);
+    }
+  }
+  CHECK(a["tracker"]["settings"] == b["tracker"]["settings"]);  // the run counts too
+}
+
+}  // namespace
+
+TEST_CASE("killed or stopped, a run resumed from its checkpoint ends as the uninterrupted run did, to the byte") {
+  const std::string dir = hemiface::testing::FreshDir("robust_checkpoint");
+  const std::string video = dir + "/long.mp4";  // the demo four times: 1,000 frames
+  Shell("ffmpeg -nostdin -y -loglevel error -stream_loop 3 -i " + Quote(hemiface::testing::DemoVideo()) + " -c copy " +
+        Quote(video));
+  const std::vector<std::string> run = {"measure", video, "-m", "all", "--no-report", "--quiet"};
+  auto with = [&](std::vector<std::string> args, const std::vector<std::string>& extra) {
+    args.insert(args.end(), extra.begin(), extra.end());
+    return args;
+  };
+  const std::string whole = dir + "/whole";
+  REQUIRE(WaitForExit(SpawnHemiface(with(run, {"--out", whole}), dir + "/whole.log")) == 0);
+  const std::string whole_csv = ReadTextFile(whole + "/frames.csv");
+  const nlohmann::json whole_summary = ReadJsonFile(whole + "/summary.json");
+  CHECK_FALSE(fs::exists(whole + "/checkpoint.bin"));
+
+  // Waits until `folder`'s frames.csv has `rows` rows (and, if asked, a checkpoint), then
+  // sends `signal`; returns the exit code.
+  auto stop_at = [&](const std::string& folder, const std::vector<std::string>& extra, int64_t rows, bool checkpoint,
+                     int signal) {
+    const pid_t pid = SpawnHemiface(with(run, with({"--out", folder}, extra)), folder + ".log");
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(300);
+    while (!(fs::exists(folder + "/frames.csv") && static_cast<int64_t>(CsvRows(folder + "/frames.csv")) >= rows &&
+             (!checkpoint || fs::exists(folder + "/checkpoint.bin"))) &&
+           std::chrono::steady_clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    REQUIRE(kill(pid, signal) == 0);
+    return WaitForExit(pid);
+  };
+  auto resume = [&](const std::string& folder) {
+    // Not --quiet: the line that says how it resumed.
+    const auto resumed = RunHemiface("measure " + Quote(video) + " --out " + Quote(folder) + " -m all --no-report --resume");
+    INFO(resumed.output);
+    CHECK(resumed.exit_code == 0);
+    return resumed.output;
+  };
+
+  {  // killed (SIGKILL) after a checkpoint: the rows after it are measured again, as the run would have
+    const std::string out = dir + "/killed";
+    CHECK(stop_at(out, {"--checkpoint-interval", "0.05"}, 300, true, SIGKILL) == 128 + SIGKILL);
+    CHECK(ReadJsonFile(out + "/summary.json")["status"] == "running");
+    CHECK(resume(out).find(" frames done), from its checkpoint") != std::string::npos);
+    CHECK(ReadTextFile(out + "/frames.csv") == whole_csv);
+    const nlohmann::json summary = ReadJsonFile(out + "/summary.json");
+    CHECK(summary["status"] == "complete");
+    CHECK(summary["resumed"]["exact"] == true);
+    CHECK(summary["resumed"]["from_frame"].get<int64_t>() > 0);
+    CheckSameResults(summary, whole_summary);
+    CHECK_FALSE(fs::exists(out + "/checkpoint.bin"));
+  }
+  {  // stopped (SIGINT): the stop's checkpoint is after the last frame written
+    const std::string out = dir + "/stopped";
+    CHECK(stop_at(out, {}, 200, false, SIGINT) == kInterrupted);
+    const nlohmann::json stopped = ReadJsonFile(out + "/summary.json");
+    CHECK(stopped["status"] == "interrupted");
+    REQUIRE(fs::exists(out + "/checkpoint.bin"));
+    resume(out);
+    CHECK(ReadTextFile(out + "/frames.csv") == whole_csv);
+    const nlohmann::json summary = ReadJsonFile(out + "/summary.json");
+    CHECK(summary["resumed"]["exact"] == true);
+    CHECK(summary["resumed"]["from_frame"] == stopped["frames"]["total"]);
+    CheckSameResults(summary, whole_summary);
+  }
+  {  // a damaged checkpoint: resumed as without one, and the summary says why
+    const std::string out = dir + "/damaged";
+    CHECK(stop_at(out, {}, 200, false, SIGINT) == kInterrupted);
+    REQUIRE(fs::exists(out + "/checkpoint.bin"));
+    std::ofstream(out + "/checkpoint.bin", std::ios::binary | std::ios::trunc) << "not a checkpoint";
+    CHECK(resume(out).find(", not exactly: checkpoint.bin is unreadable") != std::string::npos);
+    const nlohmann::json summary = ReadJsonFile(out + "/summary.json");
+    CHECK(summary["status"] == "complete");
+    CHECK(summary["resumed"]["exact"] == false);
+    CHECK(summary["frames"]["total"] == 1000);
+  }
 }
