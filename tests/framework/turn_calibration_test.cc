@@ -75,18 +75,23 @@ Points Normalised(const Points& frontal) {
   return p;
 }
 
+// Frame f of a video (the first starts the sequence), without an image.
+Frame FrameOf(size_t f) {
+  Frame frame;
+  frame.index = static_cast<int64_t>(f);
+  frame.starts_sequence = f == 0;
+  return frame;
+}
+
 // Runs `s` through a stage; returns every frame's normalised frontal points (empty when excluded).
 std::vector<Points> Run(HeadPoseStage* stage, const Sequence& s, bool biased) {
   const FaceModel3d& model = BuiltinFaceModel3d();
   std::vector<Points> jaws;
   for (size_t f = 0; f < s.yaw_deg.size(); ++f) {
-    Frame frame;
-    frame.index = static_cast<int64_t>(f);
-    frame.starts_sequence = f == 0;
     TrackResult track;
     track.success = true;
     track.landmarks = FrameLandmarks(model, s, f, biased);
-    stage->Process(frame, &track);
+    stage->Process(FrameOf(f), &track);
     REQUIRE(track.pose);
     REQUIRE(track.pose->success);
     jaws.push_back(track.pose->excluded ? Points() : Normalised(track.pose->frontal));
@@ -202,24 +207,18 @@ TEST_CASE("the slope is causal, frames beyond the yaw limit stay out, replayed f
   // A resumed run: frames 0-89 replayed (from frames.csv), 85-89 again as the tracker's
   // warm-up, then the rest processed: the same values as the uninterrupted run.
   HeadPoseStage resumed(model, options, kWidth, kHeight);
-  auto frame_of = [&](size_t f) {
-    Frame frame;
-    frame.index = static_cast<int64_t>(f);
-    frame.starts_sequence = f == 0;
-    return frame;
-  };
   for (size_t f = 0; f < 90; ++f) {
     TrackResult track;
     track.success = true;
     track.landmarks = FrameLandmarks(model, s, f, true);
-    resumed.Replay(frame_of(f), &track);
+    resumed.Replay(FrameOf(f), &track);
   }
   CHECK(resumed.RunCounts()["fitted"] == 0);
   for (size_t f = 85; f < s.yaw_deg.size(); ++f) {
     TrackResult track;
     track.success = true;
     track.landmarks = FrameLandmarks(model, s, f, true);
-    resumed.Process(frame_of(f), &track);
+    resumed.Process(FrameOf(f), &track);
     REQUIRE(track.pose);
     if (f >= 90 && reference[f].size()) CHECK((Normalised(track.pose->frontal) - reference[f]).cwiseAbs().maxCoeff() < 1e-9);
   }
@@ -230,7 +229,7 @@ TEST_CASE("the slope is causal, frames beyond the yaw limit stay out, replayed f
   off.turn_calibration = "none";
   HeadPoseStage stills(model, options, kWidth, kHeight), plain(model, off, kWidth, kHeight);
   for (size_t f = 0; f < 60; ++f) {
-    Frame frame = frame_of(f);
+    Frame frame = FrameOf(f);
     frame.starts_sequence = true;
     TrackResult a, b;
     a.success = b.success = true;
@@ -269,15 +268,9 @@ TEST_CASE("the stage's saved state, restored into another stage, goes on exactly
     track.landmarks = FrameLandmarks(model, s, f, true);
     return track;
   };
-  auto frame_of = [&](size_t f) {
-    Frame frame;
-    frame.index = static_cast<int64_t>(f);
-    frame.starts_sequence = f == 0;
-    return frame;
-  };
   for (size_t f = 0; f < 65; ++f) {
     TrackResult track = track_of(f);
-    first.Process(frame_of(f), &track);
+    first.Process(FrameOf(f), &track);
   }
   const std::string state = first.SaveState();
   second.RestoreState(state);
@@ -285,8 +278,8 @@ TEST_CASE("the stage's saved state, restored into another stage, goes on exactly
   CHECK(second.RunCounts() == first.RunCounts());
   for (size_t f = 65; f < s.yaw_deg.size(); ++f) {
     TrackResult a = track_of(f), b = track_of(f);
-    first.Process(frame_of(f), &a);
-    second.Process(frame_of(f), &b);
+    first.Process(FrameOf(f), &a);
+    second.Process(FrameOf(f), &b);
     REQUIRE(a.pose);
     REQUIRE(b.pose);
     CHECK(a.pose->euler == b.pose->euler);
