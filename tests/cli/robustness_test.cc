@@ -434,6 +434,9 @@ TEST_CASE("killed or stopped, a run resumed from its checkpoint ends as the unin
   const std::string whole_csv = ReadTextFile(whole + "/frames.csv");
   const nlohmann::json whole_summary = ReadJsonFile(whole + "/summary.json");
   CHECK_FALSE(fs::exists(whole + "/checkpoint.bin"));
+  for (const char* interval : {"0", "-1", "nan"})
+    ExpectOneLineError(Measure(video, dir + "/never", std::string("--checkpoint-interval ") + interval), 2,
+                       "--checkpoint-interval must be a number of seconds > 0");
 
   // Waits until `folder`'s frames.csv has `rows` rows (and, if asked, a checkpoint), then
   // sends `signal`; returns the exit code.
