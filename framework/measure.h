@@ -33,6 +33,9 @@ class Measure {
   // requires: track.success implies track.landmarks.size() == the scheme's num_points.
   // ensures: valid == false whenever track.success == false; values are finite when valid.
   // Thread safety: not thread safe; one instance per pipeline.
+  // A frame's values depend on that frame alone (and on the options), never on earlier
+  // frames: a resumed run (measure --resume) restores the tracker's and the pose step's state
+  // from its checkpoint, not a measure's. Every built-in measure is so.
   virtual MeasureResult Compute(const Frame& frame, const TrackResult& track) = 0;
 
   // Options with defaults, for summary.json.
