@@ -29,11 +29,7 @@ void WriteCheckpoint(const std::string& folder, const std::string& input_sha256,
   out.String(input_sha256);
   out.Value(checkpoint.frames);
   out.Value(checkpoint.csv_bytes);
-  out.Value<int64_t>(static_cast<int64_t>(checkpoint.failures.size()));
-  for (const auto& [reason, count] : checkpoint.failures) {
-    out.String(reason);
-    out.Value(count);
-  }
+  out.Counts(checkpoint.failures);
   out.String(checkpoint.tracker_state);
   out.Value<uint8_t>(checkpoint.pose_state ? 1 : 0);
   out.String(checkpoint.pose_state.value_or(""));
@@ -59,17 +55,13 @@ std::optional<RunCheckpoint> ReadCheckpoint(const std::string& folder, const std
     }
     c.frames = in.Value<int64_t>("frames");
     c.csv_bytes = in.Value<int64_t>("frames.csv size");
-    const int64_t reasons = in.Value<int64_t>("failure reasons");
-    if (c.frames < 1 || c.csv_bytes < 1 || reasons < 0 || reasons > c.frames) in.Fail("bad counts");
-    for (int64_t r = 0; r < reasons; ++r) {
-      std::string reason = in.String("failure reason", 1 << 16);
-      c.failures[std::move(reason)] = in.Value<int64_t>("failure count");
-    }
+    if (c.frames < 1 || c.csv_bytes < 1) in.Fail("bad counts");
+    c.failures = in.Counts("failure reasons", c.frames);  // a reason has a frame at least
     c.tracker_state = in.String("tracker state", kMaxState);
     const bool pose = in.Value<uint8_t>("pose step") != 0;
     std::string pose_state = in.String("pose step state", kMaxState);
     if (pose) c.pose_state = std::move(pose_state);
-    if (file.peek() != std::char_traits<char>::eof()) in.Fail("bytes left over");
+    in.Finish();
   } catch (const Error& e) {
     *why = std::string("checkpoint.bin is unreadable (") + e.what() + ")";
     return std::nullopt;

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdint>
 #include <istream>
+#include <map>
 #include <ostream>
 #include <string>
 
@@ -28,6 +29,15 @@ class BinaryWriter {
   void String(const std::string& s) {
     Value<int32_t>(static_cast<int32_t>(s.size()));
     out_.write(s.data(), static_cast<std::streamsize>(s.size()));
+  }
+  // Counts by name (e.g. failure reasons and their frames): the number of entries, then each
+  // name and count.
+  void Counts(const std::map<std::string, int64_t>& counts) {
+    Value<int64_t>(static_cast<int64_t>(counts.size()));
+    for (const auto& [name, count] : counts) {
+      String(name);
+      Value(count);
+    }
   }
   // Any dense Eigen array, as its rows and columns then its values (column-major).
   template <typename Derived>
@@ -100,6 +110,21 @@ class BinaryReader {
     std::string s(static_cast<size_t>(length), '\0');
     Bytes(s.data(), static_cast<size_t>(length), what);
     return s;
+  }
+  // What BinaryWriter::Counts wrote: at most `max_entries` entries, names up to 64 KB.
+  std::map<std::string, int64_t> Counts(const std::string& what, int64_t max_entries) {
+    const int64_t entries = Value<int64_t>(what);
+    if (entries < 0 || entries > max_entries) Fail("bad number of " + what);
+    std::map<std::string, int64_t> counts;
+    for (int64_t k = 0; k < entries; ++k) {
+      std::string name = String(what, 1 << 16);
+      counts[std::move(name)] = Value<int64_t>(what);
+    }
+    return counts;
+  }
+  // Throws unless the data ends here (state read back whole, nothing after it).
+  void Finish() {
+    if (in_.peek() != std::char_traits<char>::eof()) Fail("bytes left over");
   }
   // Reads what BinaryWriter::Header wrote and throws an Error (of the constructor's kind) unless it is `magic`,
   // `version` and `expected_scheme`: "not a hemiface <kind> (bad magic)", "<kind> format

@@ -320,11 +320,7 @@ std::string HeadPoseStage::SaveState() const {
   out.Value(fitted_);
   out.Value(excluded_);
   out.Value(failed_);
-  out.Value<int64_t>(static_cast<int64_t>(failure_reasons_.size()));
-  for (const auto& [reason, count] : failure_reasons_) {
-    out.String(reason);
-    out.Value(count);
-  }
+  out.Counts(failure_reasons_);
   for (int k = 0; k < 3; ++k) {
     out.Matrix(Eigen::Map<const Eigen::VectorXd>(fitted_angles_[k].data(), static_cast<Eigen::Index>(fitted_angles_[k].size())));
     out.Matrix(Eigen::Map<const Eigen::VectorXd>(reported_angles_[k].data(), static_cast<Eigen::Index>(reported_angles_[k].size())));
@@ -345,20 +341,14 @@ void HeadPoseStage::RestoreState(const std::string& state) {
   const auto points = static_cast<int64_t>(turn_points_.size());
   Points sum = in.Matrix<double>("turn sums", points, 2), sum_yaw_x = in.Matrix<double>("turn yaw sums", points, 2);
   const int64_t fitted = in.Value<int64_t>("fitted"), excluded = in.Value<int64_t>("excluded"), failed = in.Value<int64_t>("failed");
-  const int64_t reasons = in.Value<int64_t>("failure reasons");
-  if (reasons < 0 || reasons > 1 << 20) in.Fail("bad number of failure reasons");
-  std::map<std::string, int64_t> failure_reasons;
-  for (int64_t r = 0; r < reasons; ++r) {
-    std::string reason = in.String("failure reason", 1 << 16);
-    failure_reasons[std::move(reason)] = in.Value<int64_t>("failure count");
-  }
+  std::map<std::string, int64_t> failure_reasons = in.Counts("failure reasons", 1 << 20);
   std::vector<double> angles[2][3];
   for (int k = 0; k < 3; ++k)
     for (int which = 0; which < 2; ++which) {
       const Eigen::VectorXd v = in.Matrix<double>("angles", -1, 1);
       angles[which][k].assign(v.data(), v.data() + v.size());
     }
-  if (bytes.peek() != std::char_traits<char>::eof()) in.Fail("bytes left over");
+  in.Finish();
   state_ = std::move(fit);
   turn_frames_ = turn_frames;
   turn_last_frame_ = turn_last_frame;

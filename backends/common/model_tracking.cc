@@ -125,7 +125,7 @@ void ModelTracking::RestoreState(const std::string& state) {
   counts_ = in.Value<decltype(counts_)>("counts");
   const std::string start = in.String("start tracker state", 1 << 24);
   if (start_) start_->RestoreState(start);
-  if (bytes.peek() != std::char_traits<char>::eof()) in.Fail("bytes left over");
+  in.Finish();
 }
 
 }  // namespace hemiface

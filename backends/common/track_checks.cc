@@ -1,6 +1,7 @@
 #include "backends/common/track_checks.h"
 
 #include <cmath>
+#include <opencv2/core/eigen.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "framework/procrustes.h"
@@ -75,9 +76,8 @@ std::string FaceConfirmation::Check(const cv::Mat& image, const Points& points, 
 void FaceConfirmation::SaveState(BinaryWriter* out) const {
   out->Value<int32_t>(frames_since_);
   // The reference patch (32 x 32 float, or none before the first detection) as a matrix.
-  Eigen::MatrixXf patch(reference_patch_.rows, reference_patch_.cols);
-  for (int r = 0; r < reference_patch_.rows; ++r)
-    for (int c = 0; c < reference_patch_.cols; ++c) patch(r, c) = reference_patch_.at<float>(r, c);
+  Eigen::MatrixXf patch;
+  cv::cv2eigen(reference_patch_, patch);
   out->Matrix(patch);
   out->Value(counts_);
 }
@@ -86,11 +86,7 @@ void FaceConfirmation::RestoreState(BinaryReader* in) {
   frames_since_ = in->Value<int32_t>("frames since the confirmation");
   const Eigen::MatrixXf patch = in->Matrix<float>("reference patch", -1, -1, 1 << 20);
   reference_patch_ = cv::Mat();
-  if (patch.size() > 0) {
-    reference_patch_.create(static_cast<int>(patch.rows()), static_cast<int>(patch.cols()), CV_32F);
-    for (int r = 0; r < reference_patch_.rows; ++r)
-      for (int c = 0; c < reference_patch_.cols; ++c) reference_patch_.at<float>(r, c) = patch(r, c);
-  }
+  if (patch.size() > 0) cv::eigen2cv(patch, reference_patch_);
   counts_ = in->Value<Counts>("confirmation counts");
 }
 

@@ -178,7 +178,7 @@ class DlibTrackerImpl final : public Tracker {
     full_detections_ = in.Value<int64_t>("full detections");
     confirmation_.RestoreState(&in);
     detector_.RestoreState(&in);
-    if (bytes.peek() != std::char_traits<char>::eof()) in.Fail("bytes left over");
+    in.Finish();
   }
 
   nlohmann::json Describe() const override {
