@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "framework/face_model_3d.h"
+#include "framework/landmarks.h"
 
 namespace hemiface {
 

@@ -16,10 +16,9 @@
 #include <string>
 #include <vector>
 
-namespace hemiface {
+#include "framework/landmarks.h"
 
-// 3-D points, one row per point (x, y, z).
-using Points3 = Eigen::Matrix<double, Eigen::Dynamic, 3>;
+namespace hemiface {
 
 // A jaw point lies on the visible outline, which slides over the face as the head turns.
 // Its cross-section (the plane of `outward` and the head's z axis) is modelled as a circle;

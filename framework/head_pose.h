@@ -16,7 +16,6 @@
 #include <Eigen/Geometry>
 #include <string>
 
-#include "framework/face_model_3d.h"
 #include "framework/landmarks.h"
 
 namespace hemiface {

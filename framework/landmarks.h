@@ -1,6 +1,6 @@
 #pragma once
 // Landmarks: N points of one face in one image, in 0-based pixel coordinates
-// (x right, y down), with a visibility flag per point.
+// (x right, y down), with a visibility flag per point; and 3-D points (Points3).
 
 #include <Eigen/Core>
 #include <vector>
@@ -9,6 +9,9 @@ namespace hemiface {
 
 // N x 2, one row per point (x, y). Not interleaved.
 using Points = Eigen::Matrix<double, Eigen::Dynamic, 2>;
+
+// 3-D points, one row per point (x, y, z): the head model's and the mesh's (framework/face_model_3d.h).
+using Points3 = Eigen::Matrix<double, Eigen::Dynamic, 3>;
 
 struct Landmarks {
   Points points;
