@@ -32,7 +32,7 @@
 #include "framework/errors.h"
 #include "framework/frames_csv.h"
 #include "framework/pipeline.h"
-#include "framework/statistics.h"
+#include "framework/statistics_sink.h"
 #include "framework/time_format.h"
 #include "framework/video_source.h"
 #include "framework/head_pose_stage.h"

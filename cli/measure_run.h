@@ -17,7 +17,7 @@
 #include "cli/pose_step.h"
 #include "framework/frames_csv.h"
 #include "framework/pipeline.h"
-#include "framework/statistics.h"
+#include "framework/statistics_sink.h"
 #include "framework/video_source.h"
 #include "measures/builtin_measures.h"
 

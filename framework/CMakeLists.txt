@@ -42,6 +42,7 @@ hemiface_add_library(
     pts_io.cc
     shape_model.cc
     statistics.cc
+    statistics_sink.cc
     study_statistics.cc
     symmetry_anova.cc
     time_format.cc
