@@ -30,7 +30,7 @@
 #include "bench/machine.h"
 #include "bench/naive_dlib_loop.h"
 #include "framework/errors.h"
-#include "framework/frames_csv.h"
+#include "framework/frames_csv_writer.h"
 #include "framework/pipeline.h"
 #include "framework/statistics_sink.h"
 #include "framework/time_format.h"

@@ -15,7 +15,7 @@
 #include "backends/builtin_trackers.h"
 #include "cli/option_parsing.h"
 #include "cli/pose_step.h"
-#include "framework/frames_csv.h"
+#include "framework/frames_csv_writer.h"
 #include "framework/pipeline.h"
 #include "framework/statistics_sink.h"
 #include "framework/video_source.h"

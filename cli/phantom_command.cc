@@ -13,7 +13,7 @@
 #include "cli/option_parsing.h"
 #include "framework/errors.h"
 #include "framework/file_hash.h"
-#include "framework/frames_csv.h"
+#include "framework/frames_csv_writer.h"
 #include "framework/image_files.h"
 #include "framework/phantom.h"
 #include "framework/phantom_3d.h"

@@ -25,6 +25,7 @@ hemiface_add_library(
     file_hash.cc
     model_cache.cc
     frames_csv.cc
+    frames_csv_writer.cc
     head_pose.cc
     head_pose_fitter.cc
     head_pose_stage.cc
