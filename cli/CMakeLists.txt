@@ -4,6 +4,7 @@
 hemiface_add_library(
   NAME hemiface_cli
   SRCS
+    compare_trackers.cc
     json_file.cc
     measure_command.cc
     measure_run.cc

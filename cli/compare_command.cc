@@ -12,7 +12,7 @@
 #include "cli/measure_run.h"
 #include "cli/option_parsing.h"
 #include "cli/report.h"
-#include "framework/agreement.h"
+#include "cli/compare_trackers.h"
 #include "framework/errors.h"
 #include "framework/file_hash.h"
 #include "framework/time_format.h"

@@ -7,9 +7,6 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
-#include "framework/frames_csv.h"
-#include "framework/landmark_scheme.h"
-
 namespace hemiface {
 
 // Spearman's rank correlation: Pearson of the ranks, ties given their average rank. NaN
@@ -48,15 +45,5 @@ Agreement ComputeAgreement(const std::vector<double>& a, const std::vector<doubl
 // "lower", "upper"}}; NaN is written as null.
 nlohmann::json ToJson(const Agreement& agreement);
 
-// Two trackers' frames.csv of the same input, compared on the frames both tracked (rows
-// matched by frame index):
-//   {"frames": {"both", "only_a", "only_b", "neither"},
-//    "landmarks": {"mean_nme", "median_nme", "regions": {region: mean_nme}},
-//    "measures": {column: ToJson(Agreement)}}   (columns both tables have; pairs where both
-//                                                 values are finite)
-// NME of a frame = mean distance between the two trackers' points (of all points, or of a
-// region's) / the mean of their two normalisation distances (iBUG 68: outer eye corners).
-// requires: both tables of `scheme`'s point count.
-nlohmann::json CompareTrackers(const FramesTable& a, const FramesTable& b, const LandmarkScheme& scheme);
 
 }  // namespace hemiface

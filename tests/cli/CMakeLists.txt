@@ -7,6 +7,7 @@ hemiface_add_test(FOLDER cli UNIT train_command LINK hemiface_framework FIXTURES
 hemiface_add_test(FOLDER cli UNIT compare_command LINK hemiface_framework FIXTURES_REQUIRED demo_video)
 hemiface_add_test(FOLDER cli UNIT report_command LINK hemiface_framework FIXTURES_REQUIRED demo_video)
 hemiface_add_test(FOLDER cli UNIT report_thumbnails LINK hemiface_cli FIXTURES_REQUIRED demo_video)
+hemiface_add_test(FOLDER cli UNIT compare_trackers LINK hemiface_cli)
 hemiface_add_test(FOLDER cli UNIT eval_command LINK hemiface_framework)
 hemiface_add_test(FOLDER cli UNIT robustness LINK hemiface_framework FIXTURES_REQUIRED demo_video)
 hemiface_add_test(FOLDER cli UNIT pose_step LINK hemiface_framework FIXTURES_REQUIRED demo_video)
