@@ -22,20 +22,6 @@ bool EndsWith(const std::string& s, const std::string& suffix) {
 
 }  // namespace
 
-Points MirroredLandmarks(const Points& landmarks, int width, const LandmarkScheme& scheme) {
-  if (landmarks.rows() != scheme.num_points)
-    throw Error(ErrorKind::kData, "mirroring: " + std::to_string(landmarks.rows()) + " landmarks for the " +
-                                      std::to_string(scheme.num_points) + " points of scheme '" + scheme.name + "'");
-  const std::vector<int> partner = scheme.MirrorPartners();
-  Points mirrored(landmarks.rows(), 2);
-  for (int i = 0; i < scheme.num_points; ++i) {
-    if (partner[i] < 0) throw Error(ErrorKind::kData, "mirroring: point " + std::to_string(i) + " of scheme '" + scheme.name + "' has no mirror partner");
-    mirrored(i, 0) = width - 1 - landmarks(partner[i], 0);
-    mirrored(i, 1) = landmarks(partner[i], 1);
-  }
-  return mirrored;
-}
-
 AugmentedFace MirroredFace(const cv::Mat& image, const Points& landmarks, const LandmarkScheme& scheme) {
   AugmentedFace mirrored;
   mirrored.landmarks = MirroredLandmarks(landmarks, image.cols, scheme);

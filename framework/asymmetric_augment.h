@@ -41,10 +41,7 @@ struct AugmentedFace {
 // index keeps its meaning (36-41 stay the subject's right eye). Mirroring twice gives the input.
 // Throws Error(kData) when the landmarks are not the scheme's points or a point has no partner.
 AugmentedFace MirroredFace(const cv::Mat& image, const Points& landmarks, const LandmarkScheme& scheme);
-// The landmarks of MirroredFace alone, for an image `width` pixels wide: point i is the
-// reflection (x -> width - 1 - x) of point partner(i). Its own inverse, so it also takes points
-// found on a mirrored image back to the image. Throws as MirroredFace.
-Points MirroredLandmarks(const Points& landmarks, int width, const LandmarkScheme& scheme);
+// Its landmarks alone are MirroredLandmarks (framework/landmark_scheme.h).
 
 // The face mesh's one-sided blendshapes used by default, both sides of each: mouthDimple,
 // mouthFrown, mouthPress, mouthUpperUp, mouthLowerDown, cheekSquint, noseSneer, eyeSquint,

@@ -64,4 +64,11 @@ void SaveLandmarkScheme(const LandmarkScheme& scheme, const std::string& path);
 // "ibug68" gives the built-in scheme; anything else is read as a scheme file.
 LandmarkScheme ResolveLandmarkScheme(const std::string& name_or_path);
 
+// The landmarks of the mirror image of an image `width` pixels wide, renumbered so that every
+// index keeps its meaning: point i is the reflection (x -> width - 1 - x) of point partner(i)
+// (36-41 stay the subject's right eye). Its own inverse, so it also takes points found on a
+// mirrored image back to the image. Throws Error(kData) when `landmarks` are not the scheme's
+// points or a point has no partner.
+Points MirroredLandmarks(const Points& landmarks, int width, const LandmarkScheme& scheme);
+
 }  // namespace hemiface

@@ -16,7 +16,6 @@
 #include "backends/common/face_detector.h"
 #include "backends/common/track_checks.h"
 #include "backends/dlib/flat_shape_predictor.h"
-#include "framework/asymmetric_augment.h"
 #include "framework/chimeric_face.h"
 #include "framework/errors.h"
 #include "framework/model_cache.h"
