@@ -16,7 +16,7 @@
 // on 2-D phantoms (the default script) of Grace Hopper and of --phantoms (default 5) of the six phantom photos kept out of training
 // (their annotations as the neutral face), Pearson and least-squares slope of procrustes_asym
 // (image plane, all 68 points) on the injected asymmetry, for dlib, dlib + refinement and the
-// truth. The 2-D phantom's expressions are its own displacement model (phantom.h), not the 3-D
+// truth. The 2-D phantom's expressions are its own displacement model (phantom_2d.h), not the 3-D
 // model's blendshapes. With --chimeric 1 every dlib tracker of the bench reads the face's
 // halves from its chimeras (DlibTrackerOptions::chimeric), so "dlib" is that tracker
 // throughout. With --model PATH they use that dlib model instead of the pretrained one (the
@@ -44,7 +44,7 @@
 #include "bench/machine.h"
 #include "framework/asymmetric_augment.h"
 #include "framework/face_model_3d.h"
-#include "framework/phantom.h"
+#include "framework/phantom_2d.h"
 #include "framework/piecewise_affine.h"
 #include "framework/procrustes.h"
 #include "framework/shape_model.h"

@@ -15,7 +15,7 @@
 #include "framework/file_hash.h"
 #include "framework/frames_csv_writer.h"
 #include "framework/image_files.h"
-#include "framework/phantom.h"
+#include "framework/phantom_2d.h"
 #include "framework/phantom_3d.h"
 #include "framework/pts_io.h"
 #include "framework/time_format.h"

@@ -35,7 +35,8 @@ hemiface_add_library(
     tracker_pose_bias.cc
     keyframes.cc
     landmark_scheme.cc
-    phantom.cc
+    phantom_2d.cc
+    phantom_script.cc
     phantom_3d.cc
     piecewise_affine.cc
     pipeline.cc

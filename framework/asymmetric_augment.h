@@ -14,7 +14,7 @@
 //
 // The default shapes are none of the validation phantoms' (the 3-D phantom's smile, brow,
 // eye_close and mouth_pull are mouthSmile, browInnerUp + browOuterUp, eyeBlink and
-// mouthStretch; the 2-D phantom moves landmarks by its own displacement model, phantom.h), so
+// mouthStretch; the 2-D phantom moves landmarks by its own displacement model, phantom_2d.h), so
 // a model trained on them is validated on expressions it has not seen.
 
 #include <cstdint>

@@ -8,7 +8,7 @@
 #include "framework/errors.h"
 #include "framework/head_pose_fitter.h"
 #include "framework/mesh_renderer.h"
-#include "framework/phantom.h"
+#include "framework/phantom_2d.h"
 
 namespace hemiface {
 namespace {

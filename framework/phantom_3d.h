@@ -25,7 +25,7 @@
 //    softened over the vertices within a fraction of a pixel of it so the point moves
 //    smoothly);
 //  * the pose (pose_Tx .. pose_Rz, HeadPose's conventions);
-//  * the injected asymmetry: InjectedAsymmetry (phantom.h) of the blendshapes' displacement of
+//  * the injected asymmetry: InjectedAsymmetry (phantom_2d.h) of the blendshapes' displacement of
 //    the 68 landmark vertices in the head frame, seen from the front (x, y).
 
 #include <Eigen/Core>
@@ -38,7 +38,7 @@
 #include "framework/head_pose.h"
 #include "framework/landmark_scheme.h"
 #include "framework/landmarks.h"
-#include "framework/phantom.h"
+#include "framework/phantom_script.h"
 #include "framework/piecewise_affine.h"
 
 namespace hemiface {

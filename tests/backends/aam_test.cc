@@ -12,7 +12,7 @@
 #include "backends/aam/aam_model.h"
 #include "backends/common/model_tracking.h"
 #include "framework/errors.h"
-#include "framework/phantom.h"
+#include "framework/phantom_script.h"
 #include "framework/procrustes.h"
 #include "tests/support/model_files.h"
 #include "tests/support/phantom_faces.h"

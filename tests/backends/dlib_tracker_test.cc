@@ -13,7 +13,7 @@
 
 #include "framework/asymmetric_augment.h"
 #include "framework/errors.h"
-#include "framework/phantom.h"
+#include "framework/phantom_2d.h"
 #include "framework/procrustes.h"
 #include "framework/statistics.h"
 #include "measures/procrustes_asymmetry.h"

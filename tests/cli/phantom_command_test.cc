@@ -12,7 +12,7 @@
 
 #include "framework/csv.h"
 #include "framework/file_hash.h"
-#include "framework/phantom.h"
+#include "framework/phantom_2d.h"
 #include "framework/pts_io.h"
 #include "framework/statistics.h"
 #include "tests/support/test_support.h"

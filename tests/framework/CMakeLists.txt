@@ -1,4 +1,4 @@
-foreach(unit agreement annotation_folder asymmetric_augment atomic_file chimeric_face bounded_queue csv distributions face_mesh_3d frames_csv frames_csv_writer image_files keyframes landmark_scheme model_cache phantom phantom_3d piecewise_affine pipeline procrustes pts_io registry shape_model statistics statistics_sink study_statistics symmetry_anova tracker_pose_bias turn_calibration video_source)
+foreach(unit agreement annotation_folder asymmetric_augment atomic_file chimeric_face bounded_queue csv distributions face_mesh_3d frames_csv frames_csv_writer image_files keyframes landmark_scheme model_cache phantom_2d phantom_script phantom_3d piecewise_affine pipeline procrustes pts_io registry shape_model statistics statistics_sink study_statistics symmetry_anova tracker_pose_bias turn_calibration video_source)
   hemiface_add_test(FOLDER framework UNIT ${unit} LINK hemiface_framework)
 endforeach()
 hemiface_add_test(FOLDER framework UNIT head_pose LINK hemiface_framework hemiface_measures)

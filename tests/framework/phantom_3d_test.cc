@@ -8,7 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "framework/errors.h"
-#include "framework/phantom.h"
+#include "framework/phantom_2d.h"
 #include "tests/support/test_support.h"
 
 namespace hemiface {
