@@ -50,7 +50,7 @@ find_package(Threads REQUIRED)
 # definitions (OpenSSL, zlib, Brotli support) its class layout was built with.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
-# FFmpeg's libraries, for the video reader of framework/ffmpeg_reader.h (OpenCV links them too).
+# FFmpeg's libraries, for the video reader of framework/io/ffmpeg_reader.h (OpenCV links them too).
 pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil libswscale)
 if(HEMIFACE_BUILD_PYTHON)
   # Debian's interpreter: the one python3-numpy and python3-pytest are installed for and whose
@@ -64,10 +64,10 @@ if(HEMIFACE_BUILD_PYTHON)
       "Where the Python package goes under the prefix (Debian's path for /usr)")
 endif()
 
-# summary.json's version (framework/version.h) and the package's must not drift apart.
-file(STRINGS framework/version.h version_line REGEX "kVersion = \"")
+# summary.json's version (framework/util/version.h) and the package's must not drift apart.
+file(STRINGS framework/util/version.h version_line REGEX "kVersion = \"")
 if(NOT version_line MATCHES "\"${PROJECT_VERSION}\"")
-  message(FATAL_ERROR "framework/version.h (${version_line}) does not say project version ${PROJECT_VERSION}")
+  message(FATAL_ERROR "framework/util/version.h (${version_line}) does not say project version ${PROJECT_VERSION}")
 endif()
 
 include(GNUInstallDirs)

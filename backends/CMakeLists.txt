@@ -9,17 +9,26 @@ hemiface_add_library(
     asm/asm_tracker.cc
     asm/regression_search.cc
     builtin_trackers.cc
+    common/chimeric_face.cc
     common/face_crop.cc
     common/face_detector.cc
+    common/model_cache.cc
     common/model_tracking.cc
+    common/shape_model.cc
     common/track_checks.cc
     dlib/dlib_cascade_training.cc
     dlib/dlib_trainer.cc
     dlib/dlib_tracker.cc
     dlib/flat_shape_predictor.cc
     replay/replay_tracker.cc
+  # Trackers see the plugin contract and what it stands on, never the pose step, the
+  # pipeline, phantoms or training (tests/scripts/check_layers.py).
   PUBLIC_LINK
-    hemiface_framework
+    hemiface_util
+    hemiface_geometry
+    hemiface_stats
+    hemiface_core
+    hemiface_io
   PRIVATE_LINK
     dlib::dlib
 )

@@ -5,8 +5,8 @@
 #include "backends/asm/asm_tracker.h"
 #include "backends/dlib/dlib_tracker.h"
 #include "backends/replay/replay_tracker.h"
-#include "framework/registry.h"
-#include "framework/tracker.h"
+#include "framework/core/registry.h"
+#include "framework/core/tracker.h"
 
 namespace hemiface {
 

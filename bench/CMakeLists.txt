@@ -7,6 +7,7 @@ hemiface_add_executable(
     naive_dlib_loop.cc
     throughput_bench.cc
   LINK
+    hemiface_framework
     hemiface_backends
     hemiface_measures
     dlib::dlib
@@ -16,7 +17,7 @@ hemiface_add_executable(
 hemiface_add_executable(
   NAME hemiface_shape_predictor_bench
   SRCS faces68_split.cc shape_predictor_bench.cc
-  LINK hemiface_backends dlib::dlib opencv_imgcodecs opencv_videoio
+  LINK hemiface_framework hemiface_backends dlib::dlib opencv_imgcodecs opencv_videoio
 )
 
 hemiface_add_executable(
@@ -28,19 +29,19 @@ hemiface_add_executable(
 hemiface_add_executable(
   NAME hemiface_phantom3d_bench
   SRCS machine.cc phantom3d_bench.cc
-  LINK hemiface_backends opencv_imgcodecs opencv_videoio
+  LINK hemiface_framework hemiface_backends opencv_imgcodecs opencv_videoio
 )
 
 hemiface_add_executable(
   NAME hemiface_stage_bench
   SRCS stage_bench.cc
-  LINK hemiface_backends hemiface_measures
+  LINK hemiface_framework hemiface_backends hemiface_measures
 )
 
 hemiface_add_executable(
   NAME hemiface_dlib_box_relation_bench
   SRCS dlib_box_relation_bench.cc
-  LINK hemiface_backends dlib::dlib opencv_imgcodecs opencv_videoio
+  LINK hemiface_framework hemiface_backends dlib::dlib opencv_imgcodecs opencv_videoio
 )
 
 hemiface_add_executable(
@@ -50,7 +51,7 @@ hemiface_add_executable(
     faces68_split.cc
     facemark_aam_peer.cc
     machine.cc
-  LINK hemiface_backends opencv_face opencv_objdetect opencv_imgcodecs opencv_videoio
+  LINK hemiface_framework hemiface_backends opencv_face opencv_objdetect opencv_imgcodecs opencv_videoio
 )
 
 # Runs the hemiface executable of this build as a child process: its path is compiled in, and
@@ -66,17 +67,17 @@ add_dependencies(hemiface_long_input_memory_bench hemiface)
 hemiface_add_executable(
   NAME hemiface_pose_bench
   SRCS machine.cc pose_bench.cc
-  LINK hemiface_measures
+  LINK hemiface_framework hemiface_measures
 )
 
 hemiface_add_executable(
   NAME hemiface_regression_search_bench
   SRCS regression_search_bench.cc faces68_split.cc machine.cc
-  LINK hemiface_backends opencv_imgcodecs opencv_videoio
+  LINK hemiface_framework hemiface_backends opencv_imgcodecs opencv_videoio
 )
 
 hemiface_add_executable(
   NAME hemiface_asymmetric_refine_bench
   SRCS asymmetric_refine_bench.cc faces68_split.cc machine.cc
-  LINK hemiface_backends hemiface_measures opencv_imgcodecs opencv_videoio
+  LINK hemiface_framework hemiface_backends hemiface_measures opencv_imgcodecs opencv_videoio
 )

@@ -39,16 +39,16 @@
 #include <vector>
 
 #include "backends/asm/regression_search.h"
+#include "backends/common/shape_model.h"
 #include "backends/dlib/dlib_tracker.h"
 #include "bench/faces68_split.h"
 #include "bench/machine.h"
-#include "framework/asymmetric_augment.h"
-#include "framework/face_model_3d.h"
-#include "framework/phantom_2d.h"
-#include "framework/piecewise_affine.h"
-#include "framework/procrustes.h"
-#include "framework/shape_model.h"
-#include "framework/statistics.h"
+#include "framework/geometry/piecewise_affine.h"
+#include "framework/geometry/procrustes.h"
+#include "framework/phantom/phantom_2d.h"
+#include "framework/pose/face_model_3d.h"
+#include "framework/stats/descriptive.h"
+#include "framework/training/asymmetric_augment.h"
 #include "measures/procrustes_asymmetry.h"
 
 namespace {

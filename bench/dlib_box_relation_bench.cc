@@ -24,9 +24,9 @@
 #include <vector>
 
 #include "backends/dlib/flat_shape_predictor.h"
-#include "framework/errors.h"
-#include "framework/procrustes.h"
-#include "framework/pts_io.h"
+#include "framework/geometry/procrustes.h"
+#include "framework/io/pts_io.h"
+#include "framework/util/errors.h"
 
 namespace {
 

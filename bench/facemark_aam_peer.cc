@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "framework/errors.h"
+#include "framework/util/errors.h"
 
 namespace hemiface::bench {
 namespace {

@@ -21,7 +21,7 @@
 #include <string>
 #include <vector>
 
-#include "framework/landmarks.h"
+#include "framework/geometry/landmarks.h"
 
 namespace hemiface::bench {
 

@@ -5,8 +5,8 @@
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
 
-#include "framework/asymmetric_augment.h"
-#include "framework/pts_io.h"
+#include "framework/io/pts_io.h"
+#include "framework/training/asymmetric_augment.h"
 
 namespace hemiface::bench {
 

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "framework/landmark_scheme.h"
+#include "framework/geometry/landmark_scheme.h"
 
 namespace hemiface::bench {
 

@@ -43,10 +43,10 @@
 #include "backends/asm/asm_tracker.h"
 #include "backends/common/face_detector.h"
 #include "backends/dlib/dlib_tracker.h"
-#include "bench/faces68_split.h"
 #include "bench/facemark_aam_peer.h"
+#include "bench/faces68_split.h"
 #include "bench/machine.h"
-#include "framework/landmark_scheme.h"
+#include "framework/geometry/landmark_scheme.h"
 
 namespace {
 

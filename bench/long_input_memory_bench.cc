@@ -32,8 +32,8 @@
 #include <vector>
 
 #include "bench/machine.h"
-#include "framework/errors.h"
-#include "framework/time_format.h"
+#include "framework/util/errors.h"
+#include "framework/util/time_format.h"
 
 extern char** environ;
 

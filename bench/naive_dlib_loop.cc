@@ -10,7 +10,7 @@
 #include <opencv2/videoio.hpp>
 #include <vector>
 
-#include "framework/errors.h"
+#include "framework/util/errors.h"
 
 namespace hemiface::bench {
 

@@ -1,10 +1,10 @@
 // hemiface_phantom3d_bench [PHOTO [LANDMARKS.pts]] [--frames N] [--write-frames DIR] [--write-strip FILE.png]
 //
-// The 3-D phantom's renderer (framework/phantom_3d.h) on one photo (default: the Grace Hopper
+// The 3-D phantom's renderer (framework/phantom/phantom_3d.h) on one photo (default: the Grace Hopper
 // photo of python-matplotlib-data, 512 x 600, with the dlib tracker's landmarks unless a .pts
 // file is given): the fit to the photo, then N frames (default 200) sweeping yaw -30..30 deg,
 // pitch +-15 deg and a one-sided smile, timed one thread, against the 2-D phantom's renderer
-// (a landmark-driven warp, framework/phantom_2d.h) on the same photo in the same run. Prints the
+// (a landmark-driven warp, framework/phantom/phantom_2d.h) on the same photo in the same run. Prints the
 // machine, frames per second of both and their ratio. --write-frames: PNGs of the frames at
 // yaw 0, 20 and 30 deg (neutral) and a left smile at 20 deg, with the ground-truth landmarks
 // drawn on copies (*_landmarks.png). --write-strip: the photo and the frames at yaw 0, 20 and
@@ -24,10 +24,10 @@
 
 #include "backends/builtin_trackers.h"
 #include "bench/machine.h"
-#include "framework/errors.h"
-#include "framework/phantom_2d.h"
-#include "framework/phantom_3d.h"
-#include "framework/pts_io.h"
+#include "framework/io/pts_io.h"
+#include "framework/phantom/phantom_2d.h"
+#include "framework/phantom/phantom_3d.h"
+#include "framework/util/errors.h"
 
 namespace {
 

@@ -37,12 +37,12 @@
 #include <nlohmann/json.hpp>
 
 #include "bench/machine.h"
-#include "framework/errors.h"
-#include "framework/frames_csv.h"
-#include "framework/head_pose_stage.h"
-#include "framework/statistics.h"
-#include "framework/time_format.h"
-#include "framework/tracker_pose_bias.h"
+#include "framework/io/frames_table.h"
+#include "framework/pose/head_pose_stage.h"
+#include "framework/pose/tracker_pose_bias.h"
+#include "framework/stats/descriptive.h"
+#include "framework/util/errors.h"
+#include "framework/util/time_format.h"
 #include "measures/procrustes_asymmetry.h"
 
 namespace {

@@ -1,7 +1,7 @@
 // hemiface_reader_bench VIDEO [--rounds N]
 //
 // What decoding a video costs with OpenCV's FFmpeg reader (cv::VideoCapture, cv::CAP_FFMPEG:
-// as many decoding threads as cpus) and with hemiface's (framework/ffmpeg_reader.h: one
+// as many decoding threads as cpus) and with hemiface's (framework/io/ffmpeg_reader.h: one
 // thread up to 640 x 480, the count it prints), in one process, the two alternating N times (default 3): wall time and the
 // process's CPU time (user + system, every thread) per round, their medians, and whether the
 // two gave the same frames, byte for byte. Asserts nothing.
@@ -18,8 +18,8 @@
 #include <vector>
 
 #include "bench/machine.h"
-#include "framework/ffmpeg_reader.h"
-#include "framework/statistics.h"
+#include "framework/io/ffmpeg_reader.h"
+#include "framework/stats/descriptive.h"
 
 namespace hemiface::bench {
 namespace {

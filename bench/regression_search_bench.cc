@@ -27,10 +27,10 @@
 
 #include "backends/asm/regression_search.h"
 #include "backends/common/face_detector.h"
+#include "backends/common/shape_model.h"
 #include "bench/faces68_split.h"
 #include "bench/machine.h"
-#include "framework/landmark_scheme.h"
-#include "framework/shape_model.h"
+#include "framework/geometry/landmark_scheme.h"
 
 namespace {
 

@@ -13,9 +13,9 @@
 #include <vector>
 
 #include "backends/dlib/dlib_tracker.h"
-#include "framework/errors.h"
-#include "framework/time_format.h"
-#include "framework/video_source.h"
+#include "framework/io/video_source.h"
+#include "framework/util/errors.h"
+#include "framework/util/time_format.h"
 #include "measures/builtin_measures.h"
 
 namespace {

@@ -2,7 +2,7 @@
 # Start-up and one video's speed of the CLI, whole processes, in one run (issue 19):
 #  - `measure` on a 1-frame video with the pretrained dlib model: with the model cache off
 #    (HEMIFACE_CACHE_DIR=off: the model parsed and hashed, dlib's face detector decoded, as
-#    every run did before the cache) and with a warm cache (framework/model_cache.h), beside
+#    every run did before the cache) and with a warm cache (backends/common/model_cache.h), beside
 #    `hemiface list` (the process's own start: loading the libraries);
 #  - `measure` on webcam_move.mp4 looped 3x (4,011 frames, 400x300) against single-thread
 #    FFmpeg decoding of the same file (the decode-only floor), as a ratio: this build with

@@ -15,6 +15,7 @@ hemiface_add_library(
     report_thumbnails.cc
     run_checkpoint.cc
   PUBLIC_LINK
+    hemiface_framework
     hemiface_backends
     hemiface_measures
   PRIVATE_LINK

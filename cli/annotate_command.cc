@@ -6,8 +6,8 @@
 #include "cli/annotate_server.h"
 #include "cli/commands.h"
 #include "cli/option_parsing.h"
-#include "framework/annotation_folder.h"
-#include "framework/errors.h"
+#include "framework/training/annotation_folder.h"
+#include "framework/util/errors.h"
 
 namespace hemiface::cli {
 

@@ -23,9 +23,9 @@
 #include <thread>
 #include <vector>
 
-#include "framework/errors.h"
-#include "framework/image_files.h"
-#include "framework/landmark_scheme.h"
+#include "framework/geometry/landmark_scheme.h"
+#include "framework/io/opencv_io.h"
+#include "framework/util/errors.h"
 
 extern char** environ;
 

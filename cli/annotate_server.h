@@ -15,7 +15,7 @@
 #include <iosfwd>
 #include <string>
 
-#include "framework/annotation_folder.h"
+#include "framework/training/annotation_folder.h"
 
 namespace hemiface::cli {
 

@@ -40,9 +40,9 @@
 #include "cli/study_analysis.h"
 #include "cli/study_report.h"
 #include "cli/study_table.h"
-#include "framework/errors.h"
-#include "framework/pipeline.h"
-#include "framework/time_format.h"
+#include "framework/pipeline/pipeline.h"
+#include "framework/util/errors.h"
+#include "framework/util/time_format.h"
 
 namespace hemiface::cli {
 namespace fs = std::filesystem;

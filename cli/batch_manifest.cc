@@ -5,7 +5,7 @@
 #include <fstream>
 #include <set>
 
-#include "framework/errors.h"
+#include "framework/util/errors.h"
 
 namespace hemiface::cli {
 namespace fs = std::filesystem;

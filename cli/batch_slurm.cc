@@ -10,7 +10,7 @@
 #include <memory>
 
 #include "cli/shell_quote.h"
-#include "framework/errors.h"
+#include "framework/util/errors.h"
 
 namespace hemiface::cli {
 namespace fs = std::filesystem;

@@ -8,15 +8,15 @@
 #include <iostream>
 
 #include "cli/commands.h"
+#include "cli/compare_trackers.h"
 #include "cli/json_file.h"
 #include "cli/measure_run.h"
 #include "cli/option_parsing.h"
 #include "cli/report.h"
-#include "cli/compare_trackers.h"
-#include "framework/errors.h"
-#include "framework/file_hash.h"
-#include "framework/time_format.h"
-#include "framework/version.h"
+#include "framework/util/errors.h"
+#include "framework/util/file_hash.h"
+#include "framework/util/time_format.h"
+#include "framework/util/version.h"
 
 namespace hemiface::cli {
 namespace fs = std::filesystem;

@@ -9,8 +9,8 @@
 #include <utility>
 #include <vector>
 
-#include "framework/agreement.h"
-#include "framework/statistics.h"
+#include "framework/stats/agreement.h"
+#include "framework/stats/descriptive.h"
 
 namespace hemiface::cli {
 

@@ -3,8 +3,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "framework/frames_csv.h"
-#include "framework/landmark_scheme.h"
+#include "framework/geometry/landmark_scheme.h"
+#include "framework/io/frames_table.h"
 
 namespace hemiface::cli {
 

@@ -19,12 +19,12 @@
 #include "cli/measure_run.h"
 #include "cli/option_parsing.h"
 #include "cli/report.h"
-#include "framework/errors.h"
-#include "framework/image_files.h"
-#include "framework/pts_io.h"
-#include "framework/statistics.h"
-#include "framework/time_format.h"
-#include "framework/version.h"
+#include "framework/io/opencv_io.h"
+#include "framework/io/pts_io.h"
+#include "framework/stats/descriptive.h"
+#include "framework/util/errors.h"
+#include "framework/util/time_format.h"
+#include "framework/util/version.h"
 
 namespace hemiface::cli {
 namespace fs = std::filesystem;

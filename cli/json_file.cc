@@ -2,8 +2,8 @@
 
 #include <fstream>
 
-#include "framework/atomic_file.h"
-#include "framework/errors.h"
+#include "framework/util/atomic_file.h"
+#include "framework/util/errors.h"
 
 namespace hemiface::cli {
 

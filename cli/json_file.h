@@ -4,7 +4,7 @@
 
 namespace hemiface::cli {
 
-// Writes `j` to `path` with WriteFileAtomically (framework/atomic_file.h), so a reader or a
+// Writes `j` to `path` with WriteFileAtomically (framework/util/atomic_file.h), so a reader or a
 // kill never sees a half-written file. Throws Error(kOutput).
 void WriteJsonFile(const nlohmann::json& j, const std::string& path);
 

@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "cli/commands.h"
-#include "framework/errors.h"
-#include "framework/version.h"
+#include "framework/util/errors.h"
+#include "framework/util/version.h"
 
 namespace {
 

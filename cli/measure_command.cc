@@ -13,7 +13,7 @@
 #include "cli/option_parsing.h"
 #include "cli/overlay.h"
 #include "cli/report.h"
-#include "framework/errors.h"
+#include "framework/util/errors.h"
 
 namespace hemiface::cli {
 namespace fs = std::filesystem;

@@ -21,11 +21,11 @@
 
 #include "cli/json_file.h"
 #include "cli/run_checkpoint.h"
-#include "framework/errors.h"
-#include "framework/file_hash.h"
-#include "framework/pts_io.h"
-#include "framework/time_format.h"
-#include "framework/version.h"
+#include "framework/io/pts_io.h"
+#include "framework/util/errors.h"
+#include "framework/util/file_hash.h"
+#include "framework/util/time_format.h"
+#include "framework/util/version.h"
 
 namespace hemiface::cli {
 namespace fs = std::filesystem;

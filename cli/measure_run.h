@@ -15,10 +15,10 @@
 #include "backends/builtin_trackers.h"
 #include "cli/option_parsing.h"
 #include "cli/pose_step.h"
-#include "framework/frames_csv_writer.h"
-#include "framework/pipeline.h"
-#include "framework/statistics_sink.h"
-#include "framework/video_source.h"
+#include "framework/io/video_source.h"
+#include "framework/pipeline/frames_csv_writer.h"
+#include "framework/pipeline/pipeline.h"
+#include "framework/pipeline/statistics_sink.h"
 #include "measures/builtin_measures.h"
 
 namespace hemiface::cli {
@@ -190,7 +190,7 @@ class StopOnInterrupt {
 };
 
 // A finished run's outcome from its summary: 0 when complete with faces; otherwise one line
-// on stderr and kExitInterrupted, kExitTruncated or kExitNoFace (framework/errors.h).
+// on stderr and kExitInterrupted, kExitTruncated or kExitNoFace (framework/util/errors.h).
 int RunOutcome(const nlohmann::json& summary, const std::string& out, std::ostream& err = std::cerr);
 
 // The summary on stdout: frames, each value column's statistics, the relations.

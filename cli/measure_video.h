@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "framework/landmark_scheme.h"
-#include "framework/pipeline.h"
-#include "framework/tracker.h"
+#include "framework/core/tracker.h"
+#include "framework/geometry/landmark_scheme.h"
+#include "framework/pipeline/pipeline.h"
 #include "measures/builtin_measures.h"
 
 namespace hemiface::cli {

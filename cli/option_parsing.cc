@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <sstream>
 
-#include "framework/errors.h"
+#include "framework/util/errors.h"
 
 namespace hemiface::cli {
 namespace {

@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
 
-#include "framework/errors.h"
+#include "framework/util/errors.h"
 
 namespace hemiface::cli {
 

@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "framework/image_files.h"
-#include "framework/landmark_scheme.h"
-#include "framework/pipeline.h"
+#include "framework/geometry/landmark_scheme.h"
+#include "framework/io/opencv_io.h"
+#include "framework/pipeline/pipeline.h"
 
 namespace hemiface::cli {
 

@@ -7,9 +7,9 @@
 #include <string>
 
 #include "cli/option_parsing.h"
-#include "framework/head_pose_stage.h"
-#include "framework/landmark_scheme.h"
-#include "framework/video_source.h"
+#include "framework/geometry/landmark_scheme.h"
+#include "framework/io/video_source.h"
+#include "framework/pose/head_pose_stage.h"
 
 namespace hemiface::cli {
 

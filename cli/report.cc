@@ -20,11 +20,11 @@
 #include "cli/json_file.h"
 #include "cli/report_thumbnails.h"
 #include "cli/shell_quote.h"
-#include "framework/errors.h"
-#include "framework/frames_csv.h"
-#include "framework/image_files.h"
-#include "framework/landmark_scheme.h"
-#include "framework/video_source.h"
+#include "framework/geometry/landmark_scheme.h"
+#include "framework/io/frames_table.h"
+#include "framework/io/opencv_io.h"
+#include "framework/io/video_source.h"
+#include "framework/util/errors.h"
 
 namespace hemiface::cli {
 namespace fs = std::filesystem;

@@ -21,7 +21,7 @@
 #include <vector>
 
 #include "cli/report_thumbnails.h"
-#include "framework/frames_csv.h"
+#include "framework/io/frames_table.h"
 
 namespace hemiface::cli {
 

@@ -11,7 +11,7 @@
 #include "cli/json_file.h"
 #include "cli/option_parsing.h"
 #include "cli/report.h"
-#include "framework/errors.h"
+#include "framework/util/errors.h"
 
 namespace hemiface::cli {
 namespace fs = std::filesystem;

@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "framework/frames_csv.h"
-#include "framework/landmark_scheme.h"
-#include "framework/pipeline.h"
+#include "framework/geometry/landmark_scheme.h"
+#include "framework/io/frames_table.h"
+#include "framework/pipeline/pipeline.h"
 
 namespace hemiface::cli {
 

@@ -4,9 +4,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "framework/atomic_file.h"
-#include "framework/binary_io.h"
-#include "framework/errors.h"
+#include "framework/util/atomic_file.h"
+#include "framework/util/binary_io.h"
+#include "framework/util/errors.h"
 
 namespace hemiface::cli {
 namespace {

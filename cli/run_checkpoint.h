@@ -3,7 +3,7 @@
 // `measure --resume` goes on from the next frame exactly as the run would have (frames.csv
 // and summary.json the same as an uninterrupted run's). It holds the frames done, the size of
 // frames.csv after them, the failure reasons of those frames, and the tracker's and the pose
-// step's state (framework/tracker.h's SaveState). The run writes it about every 5 s of
+// step's state (framework/core/tracker.h's SaveState). The run writes it about every 5 s of
 // frames (--checkpoint-interval) and after its last frame when stopped by SIGINT or SIGTERM,
 // each time through a temporary file and a rename, so a kill leaves the last whole one; a
 // complete run removes it.

@@ -11,14 +11,14 @@
 #include "cli/commands.h"
 #include "cli/json_file.h"
 #include "cli/option_parsing.h"
-#include "framework/errors.h"
-#include "framework/file_hash.h"
-#include "framework/image_files.h"
-#include "framework/keyframes.h"
-#include "framework/pts_io.h"
-#include "framework/time_format.h"
-#include "framework/version.h"
-#include "framework/video_source.h"
+#include "framework/io/opencv_io.h"
+#include "framework/io/pts_io.h"
+#include "framework/io/video_source.h"
+#include "framework/training/keyframes.h"
+#include "framework/util/errors.h"
+#include "framework/util/file_hash.h"
+#include "framework/util/time_format.h"
+#include "framework/util/version.h"
 
 namespace hemiface::cli {
 namespace fs = std::filesystem;

@@ -5,11 +5,11 @@
 #include <map>
 
 #include "cli/json_file.h"
-#include "framework/csv.h"
-#include "framework/errors.h"
-#include "framework/landmark_scheme.h"
-#include "framework/study_statistics.h"
-#include "framework/symmetry_anova.h"
+#include "framework/geometry/landmark_scheme.h"
+#include "framework/stats/study_statistics.h"
+#include "framework/stats/symmetry_anova.h"
+#include "framework/util/csv.h"
+#include "framework/util/errors.h"
 
 namespace hemiface::cli {
 namespace fs = std::filesystem;

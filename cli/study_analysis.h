@@ -1,6 +1,6 @@
 #pragma once
 // The study's statistics that `hemiface batch` writes to DIR/study.json after its tables,
-// from the complete rows (framework/symmetry_anova.h, framework/study_statistics.h):
+// from the complete rows (framework/stats/symmetry_anova.h, framework/stats/study_statistics.h):
 //  - a Procrustes ANOVA of object symmetry of the landmarks: subjects as individuals, frames
 //    as replicates (the same number per subject, evenly spaced over all its videos' tracked
 //    frames, at most 50; with the pose step only frames within 10 degrees of frontal yaw, as

@@ -11,9 +11,9 @@
 #include <sstream>
 
 #include "cli/json_file.h"
-#include "framework/csv.h"
-#include "framework/errors.h"
-#include "framework/time_format.h"
+#include "framework/util/csv.h"
+#include "framework/util/errors.h"
+#include "framework/util/time_format.h"
 
 namespace hemiface::cli {
 namespace fs = std::filesystem;

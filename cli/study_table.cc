@@ -8,8 +8,8 @@
 #include <set>
 
 #include "cli/json_file.h"
-#include "framework/csv.h"
-#include "framework/errors.h"
+#include "framework/util/csv.h"
+#include "framework/util/errors.h"
 
 namespace hemiface::cli {
 namespace fs = std::filesystem;

@@ -13,13 +13,13 @@ include(CMakePackageConfigHelpers)
 set(HEMIFACE_CMAKE_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/hemiface)
 
 install(TARGETS hemiface RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-# Where framework/image_files.cc looks for it: ../lib/hemiface beside bin/hemiface.
+# Where framework/io/opencv_io.cc looks for it: ../lib/hemiface beside bin/hemiface.
 install(TARGETS hemiface_opencv_io LIBRARY DESTINATION lib/hemiface)
-install(TARGETS hemiface_framework hemiface_backends hemiface_measures hemiface_cli
+install(TARGETS ${HEMIFACE_FRAMEWORK_LIBRARIES} hemiface_framework hemiface_backends hemiface_measures hemiface_cli
         EXPORT hemifaceTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 
-# Public headers, in the layout the sources include them by ("framework/measure.h").
+# Public headers, in the layout the sources include them by ("framework/core/measure.h").
 install(DIRECTORY framework measures DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/hemiface
         FILES_MATCHING PATTERN "*.h" PATTERN "data" EXCLUDE)
 # dlib's types stay inside backends/dlib/: the header of its flat predictor is not installed.

@@ -6,8 +6,8 @@
 
 #include <iostream>
 
-#include "framework/errors.h"
-#include "framework/pts_io.h"
+#include "framework/io/pts_io.h"
+#include "framework/util/errors.h"
 #include "measures/builtin_measures.h"
 
 int main(int argc, char** argv) {

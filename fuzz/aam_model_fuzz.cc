@@ -10,7 +10,7 @@
 #include <opencv2/core.hpp>
 
 #include "backends/aam/aam_model.h"
-#include "framework/errors.h"
+#include "framework/util/errors.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::istringstream in(std::string(reinterpret_cast<const char*>(data), size));

@@ -12,7 +12,7 @@
 
 #include "backends/asm/asm_fitter.h"
 #include "backends/asm/asm_model.h"
-#include "framework/errors.h"
+#include "framework/util/errors.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::istringstream in(std::string(reinterpret_cast<const char*>(data), size));

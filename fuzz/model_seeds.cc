@@ -9,7 +9,7 @@
 
 #include "backends/aam/aam_model.h"
 #include "backends/asm/asm_model.h"
-#include "framework/landmark_scheme.h"
+#include "framework/geometry/landmark_scheme.h"
 
 namespace hemiface::fuzz {
 namespace {

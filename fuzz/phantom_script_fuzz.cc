@@ -7,9 +7,9 @@
 #include <cstdint>
 #include <string>
 
-#include "framework/errors.h"
-#include "framework/landmark_scheme.h"
-#include "framework/phantom_2d.h"
+#include "framework/geometry/landmark_scheme.h"
+#include "framework/phantom/phantom_2d.h"
+#include "framework/util/errors.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const hemiface::Points neutral = hemiface::LandmarkScheme::IBug68().reference_shape * 100.0;

@@ -1,4 +1,4 @@
-// libFuzzer target: iBUG .pts landmark files (framework/pts_io, ReadPts).
+// libFuzzer target: iBUG .pts landmark files (framework/io/pts_io, ReadPts).
 // Error is the expected outcome of bad input; anything else escaping is a finding.
 
 #include <cstddef>
@@ -6,8 +6,8 @@
 #include <sstream>
 #include <string>
 
-#include "framework/errors.h"
-#include "framework/pts_io.h"
+#include "framework/io/pts_io.h"
+#include "framework/util/errors.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

@@ -1,5 +1,5 @@
 // libFuzzer target: landmark CSVs as replay reads them (backends/replay: CreateReplayTracker,
-// Track row by row, ReadReplayTimestamps; framework/frames_csv: ReadFramesCsv), for the
+// Track row by row, ReadReplayTimestamps; framework/io/frames_table: ReadFramesCsv), for the
 // iBUG 68 scheme and a 3-point scheme (so short headers reach the row parser too). These
 // readers take paths, so each input is written to a file first.
 // Error is the expected outcome of bad input; anything else escaping is a finding.
@@ -13,9 +13,9 @@
 #include <string>
 
 #include "backends/replay/replay_tracker.h"
-#include "framework/errors.h"
-#include "framework/frames_csv.h"
-#include "framework/landmark_scheme.h"
+#include "framework/geometry/landmark_scheme.h"
+#include "framework/io/frames_table.h"
+#include "framework/util/errors.h"
 
 namespace {
 

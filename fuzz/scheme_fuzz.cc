@@ -1,4 +1,4 @@
-// libFuzzer target: landmark scheme files (framework/landmark_scheme, LoadLandmarkScheme),
+// libFuzzer target: landmark scheme files (framework/geometry/landmark_scheme, LoadLandmarkScheme),
 // and the tables a loaded scheme derives (MirrorPartners, RegionNames).
 // Error is the expected outcome of bad input; anything else escaping is a finding.
 
@@ -7,8 +7,8 @@
 #include <sstream>
 #include <string>
 
-#include "framework/errors.h"
-#include "framework/landmark_scheme.h"
+#include "framework/geometry/landmark_scheme.h"
+#include "framework/util/errors.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::istringstream in(std::string(reinterpret_cast<const char*>(data), size));

@@ -5,6 +5,9 @@ hemiface_add_library(
     movement.cc
     procrustes_asymmetry.cc
     texture_reflection.cc
+  # A measure sees the plugin contract and geometry only, never a tracker.
   PUBLIC_LINK
-    hemiface_framework
+    hemiface_util
+    hemiface_geometry
+    hemiface_core
 )

@@ -1,9 +1,9 @@
 #pragma once
 // The built-in measures and the registry that selects them at run time.
 
-#include "framework/landmark_scheme.h"
-#include "framework/measure.h"
-#include "framework/registry.h"
+#include "framework/core/measure.h"
+#include "framework/core/registry.h"
+#include "framework/geometry/landmark_scheme.h"
 #include "measures/movement.h"
 #include "measures/procrustes_asymmetry.h"
 #include "measures/texture_reflection.h"

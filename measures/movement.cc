@@ -4,8 +4,8 @@
 #include <cmath>
 #include <limits>
 
-#include "framework/errors.h"
-#include "framework/procrustes.h"
+#include "framework/geometry/procrustes.h"
+#include "framework/util/errors.h"
 
 namespace hemiface {
 namespace {

@@ -5,8 +5,8 @@
 #include <limits>
 #include <set>
 
-#include "framework/errors.h"
-#include "framework/procrustes.h"
+#include "framework/geometry/procrustes.h"
+#include "framework/util/errors.h"
 
 namespace hemiface {
 namespace {

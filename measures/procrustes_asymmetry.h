@@ -24,8 +24,8 @@
 #include <string>
 #include <vector>
 
-#include "framework/landmark_scheme.h"
-#include "framework/measure.h"
+#include "framework/core/measure.h"
+#include "framework/geometry/landmark_scheme.h"
 
 namespace hemiface {
 

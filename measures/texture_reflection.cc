@@ -5,8 +5,8 @@
 #include <limits>
 #include <opencv2/imgproc.hpp>
 
-#include "framework/errors.h"
-#include "framework/piecewise_affine.h"
+#include "framework/geometry/piecewise_affine.h"
+#include "framework/util/errors.h"
 
 namespace hemiface {
 namespace {

@@ -27,8 +27,8 @@
 
 #include <memory>
 
-#include "framework/landmark_scheme.h"
-#include "framework/measure.h"
+#include "framework/core/measure.h"
+#include "framework/geometry/landmark_scheme.h"
 
 namespace hemiface {
 

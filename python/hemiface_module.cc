@@ -21,11 +21,11 @@
 #include <vector>
 
 #include "cli/measure_video.h"
-#include "framework/errors.h"
-#include "framework/landmark_scheme.h"
-#include "framework/pipeline.h"
-#include "framework/tracker.h"
-#include "framework/version.h"
+#include "framework/core/tracker.h"
+#include "framework/geometry/landmark_scheme.h"
+#include "framework/pipeline/pipeline.h"
+#include "framework/util/errors.h"
+#include "framework/util/version.h"
 #include "measures/procrustes_asymmetry.h"
 
 namespace py = pybind11;
@@ -287,7 +287,7 @@ PYBIND11_MODULE(_hemiface, m) {
   using namespace hemiface::python;
   m.doc() = "C++ side of the hemiface package; use `import hemiface`.";
   m.attr("__version__") = hemiface::kVersion;
-  // The exit codes of runs that ended with incomplete results (framework/errors.h), which
+  // The exit codes of runs that ended with incomplete results (framework/util/errors.h), which
   // measure() turns into a warning, NoFaceError or KeyboardInterrupt.
   m.attr("_EXIT_TRUNCATED") = hemiface::kExitTruncated;
   m.attr("_EXIT_NO_FACE") = hemiface::kExitNoFace;

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Derives hemiface's 3-D face mesh file (framework/data/face3d_mesh.txt), which the 3-D
+"""Derives hemiface's 3-D face mesh file (framework/pose/data/face3d_mesh.txt), which the 3-D
 phantoms render, from ../shared/data/face3d (ICT-FaceKit, MIT licence).
 
 What it keeps (ICT's head frame: x toward the subject's left, y up, z toward the viewer;

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Derives hemiface's 3-D face model file (framework/data/face3d_ibug68.txt) from
+"""Derives hemiface's 3-D face model file (framework/pose/data/face3d_ibug68.txt) from
 ../shared/data/face3d (ICT-FaceKit, MIT licence).
 
 What it keeps (positions in cm, ICT's head frame: x toward the subject's left, y up, z

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The tracker pose bias (framework/tracker_pose_bias.h) from 3-D phantoms.
+"""The tracker pose bias (framework/pose/tracker_pose_bias.h) from 3-D phantoms.
 
   derive_pose_bias.py select FACES68_DIR
       the near-frontal, closed-mouth photos of faces68 (nose tip within 3% of the inter-ocular

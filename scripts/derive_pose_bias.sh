@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Derives framework/data/dlib68_pose_bias.txt (framework/tracker_pose_bias.h): a 3-D phantom
+# Derives framework/pose/data/dlib68_pose_bias.txt (framework/pose/tracker_pose_bias.h): a 3-D phantom
 # (`hemiface phantom --render 3d`) of each near-frontal, closed-mouth photo of
 # ../shared/data/faces68/train but the six that bench/phantom3d_validation.sh validates on
 # (151 photos), turning from 0 to +30, -30 and back to 0 deg of yaw with no expression, is
@@ -8,7 +8,7 @@
 # with the pose step and no bias removed and dumps the frontal points; scripts/derive_pose_bias.py
 # fits the table. Deterministic: the same build gives the same file. About 20-30 minutes.
 # usage: scripts/derive_pose_bias.sh OUT_FILE [WORK_DIR]
-#   then: diff OUT_FILE framework/data/dlib68_pose_bias.txt
+#   then: diff OUT_FILE framework/pose/data/dlib68_pose_bias.txt
 # env:   BUILD_DIR (default build), HEMIFACE_DATA (default ../shared/data)
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)

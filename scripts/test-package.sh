@@ -45,9 +45,14 @@ step "1. cmake --install to $work/prefix"
 prefix=$work/prefix
 cmake --install "$build" --prefix "$prefix" >/dev/null
 py_dir=$prefix/lib/python3/dist-packages
-for file in bin/hemiface lib/libhemiface_framework.a lib/libhemiface_backends.a lib/libhemiface_measures.a \
+# framework's sub-libraries but core (headers only); hemiface::framework is an interface
+# target over the nine.
+for sub in util geometry stats io pose pipeline phantom training; do
+  [ -e "$prefix/lib/libhemiface_$sub.a" ] || fail "the install lacks lib/libhemiface_$sub.a"
+done
+for file in bin/hemiface lib/libhemiface_backends.a lib/libhemiface_measures.a \
             lib/libhemiface_cli.a lib/cmake/hemiface/hemifaceConfig.cmake lib/cmake/hemiface/hemifaceConfigVersion.cmake \
-            lib/cmake/hemiface/hemifaceTargets.cmake include/hemiface/framework/measure.h \
+            lib/cmake/hemiface/hemifaceTargets.cmake include/hemiface/framework/core/measure.h \
             include/hemiface/measures/builtin_measures.h include/hemiface/backends/builtin_trackers.h \
             include/hemiface/cli/measure_video.h share/man/man1/hemiface.1 lib/python3/dist-packages/hemiface/__init__.py \
             lib/hemiface/libhemiface_opencv_io.so; do
@@ -64,7 +69,7 @@ done
   fail "the installed binary could not measure the demo"
 grep -q '"status": "complete"' "$work/prefix-run/summary.json" || fail "the installed binary's run is not complete"
 # The report's thumbnails are written through the module of image and video files
-# (framework/image_files.h), which the binary finds in ../lib/hemiface.
+# (framework/io/opencv_io.h), which the binary finds in ../lib/hemiface.
 (cd "$work" && "$prefix/bin/hemiface" report "$work/prefix-run" >/dev/null) || fail "the installed binary could not write the report"
 ls "$work/prefix-run/thumbnails/"*.jpg >/dev/null || fail "the installed binary's report has no thumbnails"
 

@@ -9,10 +9,10 @@
 #include <random>
 
 #include "backends/common/model_file.h"
-#include "framework/binary_io.h"
-#include "framework/errors.h"
-#include "framework/procrustes.h"
-#include "framework/statistics.h"
+#include "framework/geometry/procrustes.h"
+#include "framework/stats/descriptive.h"
+#include "framework/util/binary_io.h"
+#include "framework/util/errors.h"
 
 namespace hemiface {
 namespace {

@@ -1,6 +1,6 @@
 #pragma once
 // Active Appearance Model (Cootes, Edwards & Taylor 1998; Matthews & Baker 2004): the
-// statistical shape model of framework/shape_model, a grey-level texture model over the
+// statistical shape model of backends/common/shape_model, a grey-level texture model over the
 // shape-free face (piecewise-affine warp to the mean shape, each texture normalised to zero
 // mean and unit variance, PCA), and the combined appearance model (PCA of shape parameters,
 // weighted to the texture's units, concatenated with texture parameters), at several
@@ -23,10 +23,10 @@
 
 #include "backends/common/face_crop.h"
 #include "backends/common/face_detector.h"
-#include "framework/landmark_scheme.h"
-#include "framework/landmarks.h"
-#include "framework/piecewise_affine.h"
-#include "framework/shape_model.h"
+#include "backends/common/shape_model.h"
+#include "framework/geometry/landmark_scheme.h"
+#include "framework/geometry/landmarks.h"
+#include "framework/geometry/piecewise_affine.h"
 
 namespace hemiface {
 

@@ -7,8 +7,8 @@
 #include "backends/aam/aam_fitter.h"
 #include "backends/aam/aam_model.h"
 #include "backends/common/model_tracking.h"
-#include "framework/errors.h"
-#include "framework/file_hash.h"
+#include "framework/util/errors.h"
+#include "framework/util/file_hash.h"
 
 namespace hemiface {
 namespace {

@@ -9,9 +9,9 @@
 #include <random>
 
 #include "backends/common/model_file.h"
-#include "framework/binary_io.h"
-#include "framework/errors.h"
-#include "framework/statistics.h"
+#include "framework/stats/descriptive.h"
+#include "framework/util/binary_io.h"
+#include "framework/util/errors.h"
 
 namespace hemiface {
 namespace {

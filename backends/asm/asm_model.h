@@ -1,6 +1,6 @@
 #pragma once
 // Active Shape Model (Cootes, Taylor, Cooper & Graham 1995; Cootes & Taylor, "Statistical
-// models of appearance", ch. 7): the statistical shape model of framework/shape_model and,
+// models of appearance", ch. 7): the statistical shape model of backends/common/shape_model and,
 // for every landmark at every resolution, a model of the grey-level profile along the
 // normal to the shape's contour through it.
 //
@@ -29,12 +29,12 @@
 
 #include <opencv2/core.hpp>
 
-#include "backends/common/face_crop.h"
 #include "backends/asm/regression_search.h"
+#include "backends/common/face_crop.h"
 #include "backends/common/face_detector.h"
-#include "framework/landmark_scheme.h"
-#include "framework/landmarks.h"
-#include "framework/shape_model.h"
+#include "backends/common/shape_model.h"
+#include "framework/geometry/landmark_scheme.h"
+#include "framework/geometry/landmarks.h"
 
 namespace hemiface {
 

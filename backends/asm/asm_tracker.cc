@@ -6,8 +6,8 @@
 #include "backends/asm/asm_fitter.h"
 #include "backends/asm/asm_model.h"
 #include "backends/common/model_tracking.h"
-#include "framework/errors.h"
-#include "framework/file_hash.h"
+#include "framework/util/errors.h"
+#include "framework/util/file_hash.h"
 
 namespace hemiface {
 namespace {

@@ -15,7 +15,7 @@
 
 #include "backends/common/face_detector.h"
 #include "backends/dlib/dlib_tracker.h"
-#include "framework/tracker.h"
+#include "framework/core/tracker.h"
 
 namespace hemiface {
 

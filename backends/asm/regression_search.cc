@@ -8,9 +8,9 @@
 #include <opencv2/imgproc.hpp>
 #include <random>
 
-#include "framework/errors.h"
-#include "framework/procrustes.h"
-#include "framework/statistics.h"
+#include "framework/geometry/procrustes.h"
+#include "framework/stats/descriptive.h"
+#include "framework/util/errors.h"
 
 namespace hemiface {
 namespace {

@@ -31,8 +31,8 @@
 #include <opencv2/core.hpp>
 
 #include "backends/common/face_detector.h"
-#include "framework/binary_io.h"
-#include "framework/landmarks.h"
+#include "framework/geometry/landmarks.h"
+#include "framework/util/binary_io.h"
 
 namespace hemiface {
 

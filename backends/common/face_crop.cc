@@ -5,7 +5,7 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
-#include "framework/procrustes.h"
+#include "framework/geometry/procrustes.h"
 
 namespace hemiface {
 namespace {

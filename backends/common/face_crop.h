@@ -9,7 +9,7 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
-#include "framework/landmarks.h"
+#include "framework/geometry/landmarks.h"
 
 namespace hemiface {
 

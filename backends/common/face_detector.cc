@@ -11,9 +11,9 @@
 #include <sstream>
 #include <thread>
 
-#include "framework/file_hash.h"
-#include "framework/model_cache.h"
-#include "framework/procrustes.h"
+#include "backends/common/model_cache.h"
+#include "framework/geometry/procrustes.h"
+#include "framework/util/file_hash.h"
 
 namespace hemiface {
 namespace {

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "framework/binary_io.h"
-#include "framework/landmarks.h"
+#include "framework/geometry/landmarks.h"
+#include "framework/util/binary_io.h"
 
 namespace hemiface {
 
@@ -87,7 +87,7 @@ class FaceDetector {
 
   const FaceDetectorOptions& options() const { return options_; }
 
-  // Its run count, for a tracker's SaveState / RestoreState (framework/tracker.h); the
+  // Its run count, for a tracker's SaveState / RestoreState (framework/core/tracker.h); the
   // detector keeps nothing else from one image to the next.
   void SaveState(BinaryWriter* out) const { out->Value<int64_t>(several_faces_); }
   void RestoreState(BinaryReader* in) { several_faces_ = in->Value<int64_t>("detections with several faces"); }

@@ -8,8 +8,8 @@
 
 #include "backends/common/face_crop.h"
 #include "backends/common/face_detector.h"
-#include "framework/binary_io.h"
-#include "framework/errors.h"
+#include "framework/util/binary_io.h"
+#include "framework/util/errors.h"
 
 namespace hemiface {
 

@@ -22,9 +22,9 @@
 
 #include "backends/common/face_detector.h"
 #include "backends/common/track_checks.h"
-#include "framework/frame.h"
-#include "framework/landmark_scheme.h"
-#include "framework/tracker.h"
+#include "framework/core/frame.h"
+#include "framework/core/tracker.h"
+#include "framework/geometry/landmark_scheme.h"
 
 namespace hemiface {
 
@@ -81,7 +81,7 @@ class ModelTracking {
 
   // What it carries from frame to frame (the previous fit, the confirmation's reference look,
   // the counts; the start tracker's own state), for its tracker's SaveState / RestoreState
-  // (framework/tracker.h): std::nullopt when a start tracker cannot save its state.
+  // (framework/core/tracker.h): std::nullopt when a start tracker cannot save its state.
   std::optional<std::string> SaveState() const;
   // Throws Error(kData) for bytes SaveState did not write.
   void RestoreState(const std::string& state);

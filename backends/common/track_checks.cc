@@ -4,7 +4,7 @@
 #include <opencv2/core/eigen.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "framework/procrustes.h"
+#include "framework/geometry/procrustes.h"
 
 namespace hemiface {
 namespace {

@@ -6,8 +6,8 @@
 #include <string>
 
 #include "backends/common/face_detector.h"
-#include "framework/binary_io.h"
-#include "framework/landmarks.h"
+#include "framework/geometry/landmarks.h"
+#include "framework/util/binary_io.h"
 
 namespace hemiface {
 
@@ -48,7 +48,7 @@ class FaceConfirmation {
   const Counts& counts() const { return counts_; }
 
   // Where the interval stands, the reference look and the counts, for a tracker's SaveState
-  // / RestoreState (framework/tracker.h).
+  // / RestoreState (framework/core/tracker.h).
   void SaveState(BinaryWriter* out) const;
   void RestoreState(BinaryReader* in);
 

@@ -3,7 +3,7 @@
 #include <dlib/image_processing.h>
 
 #include "backends/dlib/dlib_trainer.h"
-#include "framework/errors.h"
+#include "framework/util/errors.h"
 
 namespace hemiface {
 

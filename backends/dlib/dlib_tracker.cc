@@ -13,13 +13,13 @@
 #include <sstream>
 #include <opencv2/imgproc.hpp>
 
+#include "backends/common/chimeric_face.h"
 #include "backends/common/face_detector.h"
+#include "backends/common/model_cache.h"
 #include "backends/common/track_checks.h"
 #include "backends/dlib/flat_shape_predictor.h"
-#include "framework/chimeric_face.h"
-#include "framework/errors.h"
-#include "framework/model_cache.h"
-#include "framework/procrustes.h"
+#include "framework/geometry/procrustes.h"
+#include "framework/util/errors.h"
 
 namespace hemiface {
 namespace {
@@ -36,7 +36,7 @@ const FaceBoxRelation kDetectorBox;
 // A model file loaded once per process and shared by every dlib tracker that runs it (a run's
 // pre-pass tracker and its main one, compare's lanes, batch's workers). Parsing the 100 MB
 // pretrained model takes about 0.3 s and hashing it 0.1 s, so a process after the first maps
-// the predictor from the model cache (framework/model_cache.h): its flat form, named by the
+// the predictor from the model cache (backends/common/model_cache.h): its flat form, named by the
 // model's SHA-256, which the cache remembers for the unchanged file. FlatShapePredictor::
 // Predict is const and thread safe.
 std::string FirstLine(const std::string& s) { return s.substr(0, s.find('\n')); }
@@ -246,7 +246,7 @@ class DlibTrackerImpl final : public Tracker {
   }
 
   // The frame's landmarks: `points`, or with options_.chimeric each half's points read from
-  // the face's chimera that kept that half (framework/chimeric_face.h), about the midline
+  // the face's chimera that kept that half (backends/common/chimeric_face.h), about the midline
   // fitted to `points`, from the box of `points` moved onto the midline; the midline points
   // stay those of `points` (a chimera puts them on the midline whatever the face does).
   Points Final(const cv::Mat& image, Points points) {

@@ -27,7 +27,7 @@
 #include <memory>
 #include <string>
 
-#include "framework/tracker.h"
+#include "framework/core/tracker.h"
 
 namespace hemiface {
 
@@ -60,7 +60,7 @@ struct DlibTrackerOptions {
   bool mirror = false;
   // Read each half's points from a chimera: the frame with the half of the face on one side of
   // its midline (fitted to the eyes and nose of the prediction) kept and the other half
-  // replaced by its mirror image (framework/chimeric_face.h). A generic model's shape prior
+  // replaced by its mirror image (backends/common/chimeric_face.h). A generic model's shape prior
   // pulls a one-sided expression toward symmetry; on a chimera the true shape is symmetric.
   // With `mirror` each chimera's prediction is mirror-averaged too. Three times the
   // predictor's cost. An experiment of issue 18, not a command-line option: it

@@ -9,7 +9,7 @@
 
 #include "backends/dlib/dlib_cascade_training.h"
 #include "backends/dlib/flat_shape_predictor.h"
-#include "framework/errors.h"
+#include "framework/util/errors.h"
 
 namespace hemiface {
 namespace {

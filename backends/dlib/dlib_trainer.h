@@ -17,7 +17,7 @@
 #include <opencv2/core.hpp>
 
 #include "backends/common/face_detector.h"
-#include "framework/landmarks.h"
+#include "framework/geometry/landmarks.h"
 
 namespace hemiface {
 

@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "framework/binary_io.h"
+#include "framework/util/binary_io.h"
 
 namespace hemiface {
 namespace {

@@ -20,8 +20,8 @@
 #include <vector>
 
 #include "backends/common/face_detector.h"
-#include "framework/landmarks.h"
-#include "framework/model_cache.h"
+#include "backends/common/model_cache.h"
+#include "framework/geometry/landmarks.h"
 
 namespace hemiface {
 

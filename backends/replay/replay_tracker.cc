@@ -4,10 +4,10 @@
 #include <filesystem>
 #include <map>
 
-#include "framework/csv.h"
-#include "framework/errors.h"
-#include "framework/file_hash.h"
-#include "framework/pts_io.h"
+#include "framework/io/pts_io.h"
+#include "framework/util/csv.h"
+#include "framework/util/errors.h"
+#include "framework/util/file_hash.h"
 
 namespace hemiface {
 namespace fs = std::filesystem;

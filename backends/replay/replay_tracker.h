@@ -18,8 +18,8 @@
 #include <string>
 #include <vector>
 
-#include "framework/landmark_scheme.h"
-#include "framework/tracker.h"
+#include "framework/core/tracker.h"
+#include "framework/geometry/landmark_scheme.h"
 
 namespace hemiface {
 

@@ -18,8 +18,8 @@
 #include <vector>
 
 #include "cli/measure_video.h"
-#include "framework/errors.h"
-#include "framework/measure.h"
+#include "framework/core/measure.h"
+#include "framework/util/errors.h"
 #include "measures/builtin_measures.h"
 
 namespace {

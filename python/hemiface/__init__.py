@@ -21,7 +21,7 @@ import warnings
 
 from . import _hemiface
 from ._hemiface import (  # noqa: F401  (the exceptions are part of the API)
-    _EXIT_INTERRUPTED,  # the exit codes of runs with incomplete results (framework/errors.h)
+    _EXIT_INTERRUPTED,  # the exit codes of runs with incomplete results (framework/util/errors.h)
     _EXIT_NO_FACE,
     _EXIT_TRUNCATED,
     DataError,

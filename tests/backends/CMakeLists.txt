@@ -1,3 +1,4 @@
+add_subdirectory(common)
 hemiface_add_test(FOLDER backends UNIT replay_tracker LINK hemiface_backends hemiface_measures)
 hemiface_add_test(FOLDER backends UNIT dlib_tracker LINK hemiface_backends hemiface_measures)
 # Includes dlib headers to compare against dlib's own predictor.

@@ -11,11 +11,11 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "framework/asymmetric_augment.h"
-#include "framework/errors.h"
-#include "framework/phantom_2d.h"
-#include "framework/procrustes.h"
-#include "framework/statistics.h"
+#include "framework/geometry/procrustes.h"
+#include "framework/phantom/phantom_2d.h"
+#include "framework/stats/descriptive.h"
+#include "framework/training/asymmetric_augment.h"
+#include "framework/util/errors.h"
 #include "measures/procrustes_asymmetry.h"
 #include "tests/support/test_support.h"
 

@@ -7,8 +7,8 @@
 #include <limits>
 #include <sstream>
 
-#include "framework/errors.h"
-#include "framework/pts_io.h"
+#include "framework/io/pts_io.h"
+#include "framework/util/errors.h"
 #include "tests/support/test_support.h"
 
 using namespace hemiface;

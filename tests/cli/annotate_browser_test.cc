@@ -11,8 +11,8 @@
 
 #include <filesystem>
 
-#include "framework/annotation_folder.h"
-#include "framework/pts_io.h"
+#include "framework/io/pts_io.h"
+#include "framework/training/annotation_folder.h"
 #include "tests/cli/annotate_test_support.h"
 #include "tests/cli/browser_test_support.h"
 #include "tests/support/test_support.h"

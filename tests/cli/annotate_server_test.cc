@@ -13,8 +13,8 @@
 #include <random>
 #include <thread>
 
-#include "framework/annotation_folder.h"
-#include "framework/pts_io.h"
+#include "framework/io/pts_io.h"
+#include "framework/training/annotation_folder.h"
 #include "tests/cli/annotate_test_support.h"
 #include "tests/support/test_support.h"
 // After Eigen: <httplib.h> brings <resolv.h>, whose _res macro breaks Eigen's headers.

@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <thread>
 
-#include "framework/pts_io.h"
+#include "framework/io/pts_io.h"
 #include "tests/support/test_support.h"
 
 namespace hemiface::testing {

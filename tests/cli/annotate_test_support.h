@@ -9,7 +9,7 @@
 #include <thread>
 #include <vector>
 
-#include "framework/landmarks.h"
+#include "framework/geometry/landmarks.h"
 
 namespace hemiface::testing {
 

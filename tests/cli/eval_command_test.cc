@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 
-#include "framework/pts_io.h"
+#include "framework/io/pts_io.h"
 #include "tests/support/test_support.h"
 
 using hemiface::testing::ExpectOneLineError;

@@ -6,8 +6,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "framework/csv.h"
-#include "framework/file_hash.h"
+#include "framework/util/csv.h"
+#include "framework/util/file_hash.h"
 #include "tests/support/test_support.h"
 
 using namespace hemiface;

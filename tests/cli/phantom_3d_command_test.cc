@@ -8,7 +8,7 @@
 #include <fstream>
 #include <opencv2/videoio.hpp>
 
-#include "framework/phantom_script.h"
+#include "framework/phantom/phantom_script.h"
 #include "tests/support/test_support.h"
 
 namespace hemiface {

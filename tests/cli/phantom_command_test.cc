@@ -10,11 +10,11 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "framework/csv.h"
-#include "framework/file_hash.h"
-#include "framework/phantom_2d.h"
-#include "framework/pts_io.h"
-#include "framework/statistics.h"
+#include "framework/io/pts_io.h"
+#include "framework/phantom/phantom_2d.h"
+#include "framework/stats/descriptive.h"
+#include "framework/util/csv.h"
+#include "framework/util/file_hash.h"
 #include "tests/support/test_support.h"
 
 using namespace hemiface;

@@ -11,9 +11,9 @@
 #include <sstream>
 #include <random>
 
-#include "framework/frames_csv.h"
-#include "framework/landmark_scheme.h"
-#include "framework/synthetic_face_3d.h"
+#include "framework/geometry/landmark_scheme.h"
+#include "framework/io/frames_table.h"
+#include "framework/phantom/synthetic_face_3d.h"
 #include "tests/support/test_support.h"
 
 namespace hemiface {
@@ -146,7 +146,7 @@ TEST_CASE("synthetic faces through the replay tracker: pose_Ry, and procrustes_a
 // with --pose-landmarks exact (the options for landmarks that follow the 3-D model): the
 // symmetric face at most 0.01 and the smile within 10% over |yaw| <= 30. Measured 2026-12-18:
 // exact 0.0033 and 1.4%, the defaults 0.0065 and 3.4% (on this face; over 40 people they
-// miss for three, framework/head_pose_test).
+// miss for three, framework/pose/head_pose_test).
 TEST_CASE("a face far from the mean through the replay tracker: --pose-landmarks exact") {
   const std::string dir = testing::FreshDir("cli_pose_exact");
   const std::vector<SyntheticFrame> truth = WriteSyntheticCsv(dir + "/faces.csv", -1, 1.5, 0.0);

@@ -11,8 +11,8 @@
 #include <random>
 
 #include "cli/report.h"
-#include "framework/frames_csv.h"
-#include "framework/video_source.h"
+#include "framework/io/frames_table.h"
+#include "framework/io/video_source.h"
 #include "tests/support/test_support.h"
 
 using namespace hemiface;

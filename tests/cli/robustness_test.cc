@@ -20,8 +20,8 @@
 #include <opencv2/videoio.hpp>
 #include <thread>
 
-#include "framework/binary_io.h"
-#include "framework/frames_csv.h"
+#include "framework/io/frames_table.h"
+#include "framework/util/binary_io.h"
 #include "tests/support/test_support.h"
 
 using hemiface::testing::Quote;

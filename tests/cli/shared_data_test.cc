@@ -10,13 +10,13 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "framework/asymmetric_augment.h"
-#include "framework/csv.h"
-#include "framework/face_mesh_3d.h"
-#include "framework/face_model_3d.h"
-#include "framework/landmark_scheme.h"
-#include "framework/pts_io.h"
-#include "framework/shape_model.h"
+#include "backends/common/shape_model.h"
+#include "framework/geometry/landmark_scheme.h"
+#include "framework/io/pts_io.h"
+#include "framework/pose/face_mesh_3d.h"
+#include "framework/pose/face_model_3d.h"
+#include "framework/training/asymmetric_augment.h"
+#include "framework/util/csv.h"
 #include "tests/support/test_support.h"
 
 using hemiface::testing::RunHemiface;

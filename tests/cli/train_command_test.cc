@@ -8,8 +8,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "framework/annotation_folder.h"
-#include "framework/pts_io.h"
+#include "framework/io/pts_io.h"
+#include "framework/training/annotation_folder.h"
 #include "tests/support/test_support.h"
 
 using hemiface::testing::ExpectOneLineError;

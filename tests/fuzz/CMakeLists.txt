@@ -5,7 +5,7 @@
 set(HEMIFACE_FUZZ_SEED_LIBRARY_SRCS ${PROJECT_SOURCE_DIR}/fuzz/model_seeds.cc ${PROJECT_SOURCE_DIR}/fuzz/dlib_seed.cc)
 add_library(hemiface_fuzz_regression_seeds STATIC ${HEMIFACE_FUZZ_SEED_LIBRARY_SRCS})
 target_compile_options(hemiface_fuzz_regression_seeds PRIVATE ${HEMIFACE_WARNINGS})
-target_link_libraries(hemiface_fuzz_regression_seeds PUBLIC hemiface_backends PRIVATE dlib::dlib)
+target_link_libraries(hemiface_fuzz_regression_seeds PUBLIC hemiface_framework hemiface_backends PRIVATE dlib::dlib)
 
 # target -> the generated valid model it also gets (model_seeds.h), if any.
 set(HEMIFACE_FUZZ_REGRESSIONS
@@ -21,7 +21,7 @@ foreach(entry ${HEMIFACE_FUZZ_REGRESSIONS})
   target_compile_options(${test_target} PRIVATE ${HEMIFACE_WARNINGS})
   target_compile_definitions(${test_target} PRIVATE HEMIFACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                     HEMIFACE_FUZZ_TARGET="${target}")
-  target_link_libraries(${test_target} PRIVATE doctest::doctest hemiface_backends)
+  target_link_libraries(${test_target} PRIVATE doctest::doctest hemiface_framework hemiface_backends)
   if(seed)
     target_compile_definitions(${test_target} PRIVATE HEMIFACE_FUZZ_GENERATED_SEED=${seed})
     target_link_libraries(${test_target} PRIVATE hemiface_fuzz_regression_seeds)

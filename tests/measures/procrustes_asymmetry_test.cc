@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "framework/errors.h"
-#include "framework/procrustes.h"
+#include "framework/geometry/procrustes.h"
+#include "framework/util/errors.h"
 #include "tests/support/test_support.h"
 
 using namespace hemiface;

@@ -7,9 +7,9 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "framework/errors.h"
-#include "framework/head_pose_fitter.h"
-#include "framework/synthetic_face_3d.h"
+#include "framework/phantom/synthetic_face_3d.h"
+#include "framework/pose/head_pose_fitter.h"
+#include "framework/util/errors.h"
 #include "tests/support/test_support.h"
 
 using namespace hemiface;

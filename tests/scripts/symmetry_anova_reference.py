@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
-"""Reference numbers for tests/framework/symmetry_anova_test.cc ("a small example against an
+"""Reference numbers for tests/framework/stats/symmetry_anova_test.cc ("a small example against an
 independent implementation"): the Procrustes ANOVA of object symmetry of a 5-point, 3-individual,
-2-replicate dataset, computed a different way from framework/symmetry_anova.cc.
+2-replicate dataset, computed a different way from framework/stats/symmetry_anova.cc.
 
 Independent of the C++ code: points are complex numbers, the optimal rotation of a centred
 unit-size z onto the consensus m is the phase of sum(conj(z) * m) (no SVD), the GPA starts from
@@ -100,7 +100,7 @@ def main():
     for name, num, den in [("ind", "ind", "is"), ("side", "side", "is"), ("is", "is", "err")]:
         f = ms[num] / ms[den]
         print("F %-5s %.17g  p %.17g  df %d, %d" % (name, f, upper_f(f, df[num], df[den]), df[num], df[den]))
-    # Variance components (framework/symmetry_anova.h): the error of the asymmetric part from
+    # Variance components (framework/stats/symmetry_anova.h): the error of the asymmetric part from
     # each replicate's asymmetry a = (original - mirror copy) / 2 about the individual's mean
     # asymmetry, counted twice (once per side); likewise the symmetric part s = (original + mirror) / 2.
     def half(i, j, sign):

@@ -8,7 +8,7 @@
 #include <sstream>
 #include <string>
 
-#include "framework/errors.h"
+#include "framework/util/errors.h"
 
 namespace hemiface::testing {
 

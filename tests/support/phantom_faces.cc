@@ -2,7 +2,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "framework/phantom_2d.h"
+#include "framework/phantom/phantom_2d.h"
 #include "tests/support/test_support.h"
 
 namespace hemiface::testing {

@@ -1,12 +1,12 @@
 #pragma once
 // Faces with exactly known landmarks for the model trackers' tests: phantom frames of the
-// packaged Grace Hopper photo (framework/phantom_2d.h).
+// packaged Grace Hopper photo (framework/phantom/phantom_2d.h).
 
 #include <opencv2/core.hpp>
 #include <vector>
 
-#include "framework/landmarks.h"
-#include "framework/phantom_script.h"
+#include "framework/geometry/landmarks.h"
+#include "framework/phantom/phantom_script.h"
 
 namespace hemiface::testing {
 

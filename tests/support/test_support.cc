@@ -20,8 +20,8 @@
 #include <stdexcept>
 #include <unistd.h>
 
-#include "framework/csv.h"
-#include "framework/landmark_scheme.h"
+#include "framework/geometry/landmark_scheme.h"
+#include "framework/util/csv.h"
 
 namespace hemiface::testing {
 namespace fs = std::filesystem;

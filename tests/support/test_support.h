@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "framework/errors.h"
-#include "framework/landmarks.h"
+#include "framework/geometry/landmarks.h"
+#include "framework/util/errors.h"
 
 namespace hemiface::testing {
 
@@ -82,7 +82,7 @@ std::string Quote(const std::string& path);
 // The message of the hemiface::Error `f` throws (its kind in *kind), or "no error".
 std::string ErrorOf(const std::function<void()>& f, ErrorKind* kind = nullptr);
 
-// Temporary files WriteFileAtomically (framework/atomic_file.h) left in `dir`.
+// Temporary files WriteFileAtomically (framework/util/atomic_file.h) left in `dir`.
 int CountTemporaries(const std::string& dir);
 
 }  // namespace hemiface::testing
