@@ -6,7 +6,7 @@ hemiface_add_library(
   NAME hemiface_test_support
   SRCS support/phantom_faces.cc support/test_support.cc
   # The tests read and write image and video files with OpenCV directly too (the library's
-  # own calls go through libhemiface_opencv_io.so, framework/image_files.h).
+  # own calls go through libhemiface_opencv_io.so, framework/io/opencv_io.h).
   PUBLIC_LINK hemiface_framework opencv_imgcodecs opencv_videoio
 )
 target_compile_definitions(hemiface_test_support PRIVATE
@@ -22,6 +22,16 @@ set_tests_properties(fixture/demo_video PROPERTIES FIXTURES_SETUP demo_video)
 
 # The documentation's links and images, and the README sections the code names: no build needed.
 add_test(NAME docs/links COMMAND python3 ${PROJECT_SOURCE_DIR}/tests/scripts/check_doc_links.py ${PROJECT_SOURCE_DIR})
+
+# framework/'s layering (docs/development.md, "Layout"): every include and link of the tree in
+# the dependency order, and each rule broken on purpose in the checker's own fixture trees.
+if(Python3_EXECUTABLE)
+  set(pytest_python ${Python3_EXECUTABLE})
+else()
+  set(pytest_python python3)
+endif()
+add_test(NAME framework/layers
+         COMMAND ${pytest_python} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/scripts/check_layers_test.py)
 
 add_subdirectory(framework)
 add_subdirectory(measures)
