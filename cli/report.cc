@@ -72,6 +72,11 @@ std::string MeasureNames(const nlohmann::json& summary) {
 struct Series {
   std::map<std::string, int> column;  // name -> 1-based column in series.tsv
   std::map<std::string, int64_t> count;
+
+  // Whether series.tsv has the column and it has values.
+  bool Has(const std::string& name) const { return column.count(name) > 0 && count.count(name) > 0; }
+  // The column's number, as gnuplot's `using` takes it.
+  std::string Using(const std::string& name) const { return std::to_string(column.at(name)); }
 };
 
 // plots/series.tsv: time then the plotted columns, NaN where a frame has no value.
@@ -344,129 +349,132 @@ ReportResult WriteCompareReport(const std::string& folder, const nlohmann::json&
   return result;
 }
 
-ReportResult WriteReport(const std::string& folder, const ThumbnailKeeper* kept) {
-  const std::string summary_path = (fs::path(folder) / "summary.json").string();
-  if (!fs::exists(summary_path))
-    throw Error(ErrorKind::kInput, "no summary.json in '" + folder + "' (not a hemiface measure folder)");
-  const nlohmann::json summary = ReadJsonFile(summary_path);
-  const FramesTable table = ReadFramesCsv((fs::path(folder) / "frames.csv").string());
-  const LandmarkScheme scheme = LandmarkScheme::IBug68();
-  const double fps = summary.value("/input/fps"_json_pointer, 0.0);
+namespace {
 
-  ReportResult result;
-  std::vector<std::string> notes;
-  const fs::path plots_dir = CreatePlotsDir(folder);
-  std::error_code ec;
-  const Series series = WriteSeries(table, fps, (plots_dir / "series.tsv").string());
-  auto has = [&](const std::string& c) { return series.column.count(c) > 0 && series.count.count(c) > 0; };
-  auto col = [&](const std::string& c) { return std::to_string(series.column.at(c)); };
+// The plots of a measure folder, each (name, gnuplot body drawing from series.tsv) whose
+// columns have values.
+std::vector<std::pair<std::string, std::string>> MeasurePlots(const nlohmann::json& summary, const Series& series, double fps) {
   const std::string x_label = fps > 0 ? "time (s)" : "frame";
-  std::vector<std::pair<std::string, std::string>> plots;  // name, gnuplot body
-  if (has("procrustes_asym")) {
+  std::vector<std::pair<std::string, std::string>> plots;
+  if (series.Has("procrustes_asym")) {
     std::string body = "set title 'Shape asymmetry by frame'\nset xlabel '" + x_label + "'\nset ylabel 'procrustes asym (/ IOD)'\n";
-    const bool image = has("procrustes_asym_image");
-    std::string plot = "plot 'series.tsv' using 1:" + col("procrustes_asym") + " with lines lw 1.5 title 'procrustes\\_asym" +
+    const bool image = series.Has("procrustes_asym_image");
+    std::string plot = "plot 'series.tsv' using 1:" + series.Using("procrustes_asym") + " with lines lw 1.5 title 'procrustes\\_asym" +
                        (image ? " (seen from the front)'" : "'");
     if (image)
-      plot += ", '' using 1:" + col("procrustes_asym_image") + " with lines lw 1 lc rgb '#a0a0a0' title 'in the image plane'";
-    if (has("texture_asym_mean")) {
+      plot += ", '' using 1:" + series.Using("procrustes_asym_image") + " with lines lw 1 lc rgb '#a0a0a0' title 'in the image plane'";
+    if (series.Has("texture_asym_mean")) {
       body += "set y2label 'texture asym (grey levels)'\nset y2tics\n";
-      plot += ", '' using 1:" + col("texture_asym_mean") + " axes x1y2 with lines lw 1 title 'texture\\_asym\\_mean (right)'";
+      plot += ", '' using 1:" + series.Using("texture_asym_mean") + " axes x1y2 with lines lw 1 title 'texture\\_asym\\_mean (right)'";
     }
     plots.emplace_back("asymmetry_by_frame", body + plot);
   }
-  if (has("movement_left") && has("movement_right")) {
+  if (series.Has("movement_left") && series.Has("movement_right")) {
     plots.emplace_back("movement_by_frame", "set title 'Movement from the neutral face: left and right halves'\nset xlabel '" +
                                                 x_label + "'\nset ylabel 'movement (/ IOD)'\nplot 'series.tsv' using 1:" +
-                                                col("movement_left") + " with lines lw 1.5 lc rgb '#0078ff' title 'left', '' using 1:" +
-                                                col("movement_right") + " with lines lw 1.5 lc rgb '#ff8c00' title 'right'");
+                                                series.Using("movement_left") + " with lines lw 1.5 lc rgb '#0078ff' title 'left', '' using 1:" +
+                                                series.Using("movement_right") + " with lines lw 1.5 lc rgb '#ff8c00' title 'right'");
     plots.emplace_back("movement_left_right",
                        "set title 'Left against right movement'\nset xlabel 'right half (/ IOD)'\nset ylabel 'left half (/ IOD)'\n"
                        "set size ratio -1\nplot 'series.tsv' using " +
-                           col("movement_right") + ":" + col("movement_left") +
+                           series.Using("movement_right") + ":" + series.Using("movement_left") +
                            " with points pt 7 ps 0.4 lc rgb '#404040' title 'frames', x with lines lc rgb 'red' title 'y = x'");
   }
-  if (has("procrustes_asym") && has("movement")) {
+  if (series.Has("procrustes_asym") && series.Has("movement")) {
     const nlohmann::json& r = summary["relations"]["pearson_asymmetry_movement"];
     const std::string pearson = r.contains("value") && r["value"].is_number() ? FormatNumber(r["value"].get<double>(), "%.3f") : "undefined";
     plots.emplace_back("asymmetry_vs_movement", "set title 'Asymmetry against overall movement (Pearson r = " + pearson +
                                                     ")'\nset xlabel 'movement (/ IOD)'\nset ylabel 'procrustes asym (/ IOD)'\n"
                                                     "plot 'series.tsv' using " +
-                                                    col("movement") + ":" + col("procrustes_asym") +
+                                                    series.Using("movement") + ":" + series.Using("procrustes_asym") +
                                                     " with points pt 7 ps 0.4 lc rgb '#404040' title 'frames'");
   }
-  if (has("pose_Ry")) {
-    auto degrees = [&](const std::string& c) { return "($" + col(c) + "*57.29578)"; };
+  if (series.Has("pose_Ry")) {
+    auto degrees = [&](const std::string& c) { return "($" + series.Using(c) + "*57.29578)"; };
     plots.emplace_back("head_pose_by_frame", "set title 'Head pose by frame (relative to the camera ray)'\nset xlabel '" + x_label +
                                                  "'\nset ylabel 'degrees'\nplot 'series.tsv' using 1:" + degrees("pose_Ry") +
                                                  " with lines lw 1.5 title 'yaw (pose\\_Ry; > 0: to their own right)', '' using 1:" +
                                                  degrees("pose_Rx") + " with lines lw 1 title 'pitch (pose\\_Rx)', '' using 1:" +
                                                  degrees("pose_Rz") + " with lines lw 1 title 'roll (pose\\_Rz)'");
   }
-  // gnuplot draws while the thumbnails are cut.
-  GnuplotRun gnuplot(plots, plots_dir.string());
-  std::vector<std::string> thumbnail_notes;
+  return plots;
+}
 
-  // Thumbnails of the asymmetry peaks: from what `kept` holds, else from the input decoded again.
-  std::vector<std::pair<size_t, std::string>> thumbs;  // row, file name
-  std::map<int64_t, size_t> wanted;                    // frame, row: those still to decode
-  auto write_thumbnail = [&](size_t row, const cv::Mat& pixels, const cv::Rect& box) {
-    const std::string name = "frame_" + std::to_string(table.frame[row]) + ".jpg";
-    const std::string path = (fs::path(folder) / "thumbnails" / name).string();
-    if (!WriteImageFile(path, Thumbnail(pixels, box, table.landmarks[row], scheme)))
-      throw Error(ErrorKind::kOutput, "cannot write '" + path + "'");
-    thumbs.emplace_back(row, name);
-  };
+// The thumbnails written to FOLDER/thumbnails: each the table's row it shows and its file name.
+using PeakThumbnails = std::vector<std::pair<size_t, std::string>>;
+
+// Writes FOLDER/thumbnails/frame_N.jpg of the table's `row` from `pixels`, the frame's pixels
+// of `box` (ThumbnailPixels), and adds it to *thumbs.
+void WriteThumbnail(const std::string& folder, const FramesTable& table, const LandmarkScheme& scheme, size_t row,
+                    const cv::Mat& pixels, const cv::Rect& box, PeakThumbnails* thumbs) {
+  const std::string name = "frame_" + std::to_string(table.frame[row]) + ".jpg";
+  const std::string path = (fs::path(folder) / "thumbnails" / name).string();
+  if (!WriteImageFile(path, Thumbnail(pixels, box, table.landmarks[row], scheme)))
+    throw Error(ErrorKind::kOutput, "cannot write '" + path + "'");
+  thumbs->emplace_back(row, name);
+}
+
+// The thumbnails of `wanted` (frame -> row) from the input of summary.json decoded again.
+// Throws Error(kInput) or Error(kData) when the input cannot be read, Error(kOutput) when a
+// thumbnail cannot be written.
+void DecodeThumbnails(const std::string& folder, const nlohmann::json& summary, const FramesTable& table, double fps,
+                      const LandmarkScheme& scheme, const std::map<int64_t, size_t>& wanted, PeakThumbnails* thumbs) {
+  const std::string input = summary.value("/input/path"_json_pointer, std::string());
+  const std::string kind = summary.value("/input/kind"_json_pointer, std::string());
+  if (kind == "landmarks") throw Error(ErrorKind::kInput, "the input has no images");
+  VideoSourceOptions options;
+  options.stills = kind == "stills";
+  if (fps > 0) options.folder_fps = fps;
+  std::unique_ptr<VideoSource> source = OpenVideoSource(input, options);
+  // The frames between the peaks are passed over (decoded, not converted).
+  Frame frame;
+  int64_t next = 0;  // the index of the source's next frame
+  for (auto it = wanted.begin(); it != wanted.end(); ++it) {
+    while (next < it->first && source->Skip()) ++next;
+    if (next < it->first || !source->Next(&frame)) break;
+    next = frame.index + 1;
+    if (frame.index != it->first || frame.image.empty()) continue;
+    const cv::Rect box = ThumbnailBox(table.landmarks[it->second], frame.image.cols, frame.image.rows);
+    WriteThumbnail(folder, table, scheme, it->second, ThumbnailPixels(frame.image, box), box, thumbs);
+  }
+}
+
+// Thumbnails of the asymmetry peaks, in the order of the frames: from what `kept` holds
+// (counted in *from_kept), else from the input decoded again; why that failed goes to *notes.
+PeakThumbnails WritePeakThumbnails(const std::string& folder, const nlohmann::json& summary, const FramesTable& table,
+                                   double fps, const ThumbnailKeeper* kept, int* from_kept, std::vector<std::string>* notes) {
+  const LandmarkScheme scheme = LandmarkScheme::IBug68();
+  PeakThumbnails thumbs;
+  std::map<int64_t, size_t> wanted;  // frame, row: those still to decode
   const std::vector<size_t> peaks = PeakRows(table, PeakGap(fps));
+  std::error_code ec;
   if (!peaks.empty()) fs::create_directories(fs::path(folder) / "thumbnails", ec);
   for (size_t r : peaks) {
     cv::Mat pixels;
     cv::Rect box;
     if (kept && kept->Find(table.frame[r], table.landmarks[r], &pixels, &box)) {
-      write_thumbnail(r, pixels, box);
-      ++result.thumbnails_kept;
+      WriteThumbnail(folder, table, scheme, r, pixels, box, &thumbs);
+      ++*from_kept;
     } else {
       wanted[table.frame[r]] = r;
     }
   }
   if (!wanted.empty()) {
-    const std::string input = summary.value("/input/path"_json_pointer, std::string());
-    const std::string kind = summary.value("/input/kind"_json_pointer, std::string());
     try {
-      if (kind == "landmarks") throw Error(ErrorKind::kInput, "the input has no images");
-      VideoSourceOptions options;
-      options.stills = kind == "stills";
-      if (fps > 0) options.folder_fps = fps;
-      std::unique_ptr<VideoSource> source = OpenVideoSource(input, options);
-      // The frames between the peaks are passed over (decoded, not converted).
-      Frame frame;
-      int64_t next = 0;  // the index of the source's next frame
-      for (auto it = wanted.begin(); it != wanted.end(); ++it) {
-        while (next < it->first && source->Skip()) ++next;
-        if (next < it->first || !source->Next(&frame)) break;
-        next = frame.index + 1;
-        if (frame.index != it->first || frame.image.empty()) continue;
-        const cv::Rect box = ThumbnailBox(table.landmarks[it->second], frame.image.cols, frame.image.rows);
-        write_thumbnail(it->second, ThumbnailPixels(frame.image, box), box);
-      }
+      DecodeThumbnails(folder, summary, table, fps, scheme, wanted, &thumbs);
     } catch (const Error& e) {
       if (e.kind() == ErrorKind::kOutput) throw;
-      thumbnail_notes.push_back(std::string("no thumbnails: ") + e.what());
+      notes->push_back(std::string("no thumbnails: ") + e.what());
     }
   }
-  // In the order of the frames.
   std::sort(thumbs.begin(), thumbs.end(), [&](const auto& a, const auto& b) { return table.frame[a.first] < table.frame[b.first]; });
-  for (const auto& t : thumbs) result.thumbnails.push_back((fs::path(folder) / "thumbnails" / t.second).string());
-  gnuplot.Finish(&result, &notes);
-  if (plots.empty()) notes.push_back("no plotted column has values (no tracked frame?)");
-  notes.insert(notes.end(), thumbnail_notes.begin(), thumbnail_notes.end());
+  return thumbs;
+}
 
-  // report.html
+// report.html's table of the input, the tracker and the settings.
+std::string InputHtml(const nlohmann::json& summary) {
   std::ostringstream html;
-  const std::string title = "hemiface: " + fs::path(summary.value("/input/path"_json_pointer, std::string("?"))).filename().string();
-  html << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>" << HtmlEscaped(title) << "</title>\n"
-       << kReportStyle << "</head><body>\n";
-  html << "<h1>" << HtmlEscaped(title) << "</h1>\n<h2>Input and settings</h2>\n<table>\n";
+  html << "<h2>Input and settings</h2>\n<table>\n";
   const nlohmann::json& frames = summary["frames"];
   for (const auto& [key, value] : {std::pair<std::string, std::string>{"input", summary.value("/input/path"_json_pointer, std::string())},
                                    {"frames", frames.is_object() ? JsonText(frames["total"]) : "?"},
@@ -481,6 +489,12 @@ ReportResult WriteReport(const std::string& folder, const ThumbnailKeeper* kept)
     html << "<tr><td>" << HtmlEscaped(key) << "</td><td>" << HtmlEscaped(value) << "</td></tr>\n";
   html << "</table>\n<p>Every option, model hash and library version: <a href=\"summary.json\">summary.json</a>; "
           "per-frame values: <a href=\"frames.csv\">frames.csv</a>.</p>\n";
+  return html.str();
+}
+
+// report.html's tables of summary.json's statistics and relations.
+std::string ColumnStatisticsHtml(const nlohmann::json& summary) {
+  std::ostringstream html;
   html << "<h2>Statistics over the tracked frames</h2>\n<table>\n<tr><th>column</th><th>frames</th><th>mean</th><th>median</th>"
           "<th>p95</th><th>max</th><th>frame of max</th></tr>\n";
   for (const auto& [column, s] : summary["statistics"].items()) {
@@ -497,22 +511,65 @@ ReportResult WriteReport(const std::string& folder, const ThumbnailKeeper* kept)
            << JsonText(r["frames"]) << "</td></tr>\n";
     html << "</table>\n";
   }
-  html << PoseHtml(summary);
-  html << "<h2>Plots</h2>\n" << PlotsHtml(result.plots);
+  return html.str();
+}
+
+// report.html's figures of the peaks' thumbnails; empty without thumbnails.
+std::string PeaksHtml(const FramesTable& table, const PeakThumbnails& thumbs) {
+  if (thumbs.empty()) return "";
+  std::ostringstream html;
+  html << "<h2>Frames at the highest asymmetry peaks</h2>\n<p>Subject's left side blue, right side orange, midline green.</p>"
+          "\n<div class=\"thumbs\">\n";
+  const auto it = std::find(table.value_columns.begin(), table.value_columns.end(), "procrustes_asym");
+  const std::vector<double>& v = table.values[static_cast<size_t>(it - table.value_columns.begin())];
+  for (const auto& [row, name] : thumbs)
+    html << "<figure style=\"display:inline-block\"><img src=\"thumbnails/" << name << "\" alt=\"" << name << "\"><figcaption>frame "
+         << table.frame[row] << ": procrustes_asym " << FormatNumber(v[row]) << "</figcaption></figure>\n";
+  html << "</div>\n";
+  return html.str();
+}
+
+// report.html of a measure folder.
+std::string ReportHtml(const nlohmann::json& summary, const FramesTable& table, const std::vector<std::string>& plots,
+                       const std::vector<std::string>& notes, const PeakThumbnails& thumbs) {
+  std::ostringstream html;
+  const std::string title = "hemiface: " + fs::path(summary.value("/input/path"_json_pointer, std::string("?"))).filename().string();
+  html << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>" << HtmlEscaped(title) << "</title>\n"
+       << kReportStyle << "</head><body>\n";
+  html << "<h1>" << HtmlEscaped(title) << "</h1>\n" << InputHtml(summary) << ColumnStatisticsHtml(summary) << PoseHtml(summary);
+  html << "<h2>Plots</h2>\n" << PlotsHtml(plots);
   for (const std::string& note : notes) html << "<p><em>" << HtmlEscaped(note) << "</em></p>\n";
-  if (!thumbs.empty()) {
-    html << "<h2>Frames at the highest asymmetry peaks</h2>\n<p>Subject's left side blue, right side orange, midline green.</p>"
-            "\n<div class=\"thumbs\">\n";
-    const auto it = std::find(table.value_columns.begin(), table.value_columns.end(), "procrustes_asym");
-    const std::vector<double>& v = table.values[static_cast<size_t>(it - table.value_columns.begin())];
-    for (const auto& [row, name] : thumbs)
-      html << "<figure style=\"display:inline-block\"><img src=\"thumbnails/" << name << "\" alt=\"" << name << "\"><figcaption>frame "
-           << table.frame[row] << ": procrustes_asym " << FormatNumber(v[row]) << "</figcaption></figure>\n";
-    html << "</div>\n";
-  }
+  html << PeaksHtml(table, thumbs);
   html << "</body></html>\n";
+  return html.str();
+}
+
+}  // namespace
+
+ReportResult WriteReport(const std::string& folder, const ThumbnailKeeper* kept) {
+  const std::string summary_path = (fs::path(folder) / "summary.json").string();
+  if (!fs::exists(summary_path))
+    throw Error(ErrorKind::kInput, "no summary.json in '" + folder + "' (not a hemiface measure folder)");
+  const nlohmann::json summary = ReadJsonFile(summary_path);
+  const FramesTable table = ReadFramesCsv((fs::path(folder) / "frames.csv").string());
+  const double fps = summary.value("/input/fps"_json_pointer, 0.0);
+
+  ReportResult result;
+  std::vector<std::string> notes;
+  const fs::path plots_dir = CreatePlotsDir(folder);
+  const Series series = WriteSeries(table, fps, (plots_dir / "series.tsv").string());
+  const std::vector<std::pair<std::string, std::string>> plots = MeasurePlots(summary, series, fps);
+  // gnuplot draws while the thumbnails are cut.
+  GnuplotRun gnuplot(plots, plots_dir.string());
+  std::vector<std::string> thumbnail_notes;
+  const PeakThumbnails thumbs = WritePeakThumbnails(folder, summary, table, fps, kept, &result.thumbnails_kept, &thumbnail_notes);
+  for (const auto& t : thumbs) result.thumbnails.push_back((fs::path(folder) / "thumbnails" / t.second).string());
+  gnuplot.Finish(&result, &notes);
+  if (plots.empty()) notes.push_back("no plotted column has values (no tracked frame?)");
+  notes.insert(notes.end(), thumbnail_notes.begin(), thumbnail_notes.end());
+
   result.html = (fs::path(folder) / "report.html").string();
-  WriteHtmlFile(result.html, html.str());
+  WriteHtmlFile(result.html, ReportHtml(summary, table, result.plots, notes, thumbs));
   for (size_t i = 0; i < notes.size(); ++i) result.note += (i ? "; " : "") + notes[i];
   return result;
 }
