@@ -168,178 +168,212 @@ std::string UrlPathSegment(const std::string& text) {
   return out;
 }
 
-ReportResult WriteStudyReport(const Manifest& manifest, const std::vector<RowOutcome>& outcomes, const std::string& dir) {
-  const size_t n = manifest.rows.size();
-  std::vector<RowData> rows(n);
-  std::vector<std::string> subjects, conditions;
-  auto add_unique = [](std::vector<std::string>* list, const std::string& s) {
-    const auto it = std::find(list->begin(), list->end(), s);
-    if (it != list->end()) return static_cast<size_t>(it - list->begin());
-    list->push_back(s);
-    return list->size() - 1;
-  };
-  std::vector<std::string> shown_means;
-  for (size_t r = 0; r < n; ++r) {
-    const ManifestRow& row = manifest.rows[r];
-    add_unique(&subjects, row.subject);
-    add_unique(&conditions, row.condition);
-    const fs::path summary = fs::path(dir) / row.folder() / "summary.json";
-    if (!fs::exists(summary)) continue;
-    try {
-      rows[r].summary = ReadJsonFile(summary.string());
-    } catch (const Error& e) {
-      rows[r].summary_error = e.what();
-      continue;
-    }
-    const nlohmann::json statistics = rows[r].summary.value("statistics", nlohmann::json::object());
-    for (const std::string& column : kOtherMeans)
-      if (statistics.contains(column) && std::find(shown_means.begin(), shown_means.end(), column) == shown_means.end())
-        shown_means.push_back(column);
+namespace {
+
+// The place of `s` in `list`; list.size() when it is not there.
+size_t Place(const std::vector<std::string>& list, const std::string& s) {
+  return static_cast<size_t>(std::find(list.begin(), list.end(), s) - list.begin());
+}
+
+void AddUnique(std::vector<std::string>* list, const std::string& s) {
+  if (Place(*list, s) == list->size()) list->push_back(s);
+}
+
+// What the page is made of: the manifest's rows, how each ended, what their summary.json say.
+struct Study {
+  const Manifest& manifest;
+  const std::vector<RowOutcome>& outcomes;
+  std::string dir;
+  std::vector<RowData> rows;
+  std::vector<std::string> subjects, conditions;  // in the manifest's order
+  std::vector<std::string> shown_means;           // those of kOtherMeans that a row has
+
+  bool Complete(size_t r) const { return outcomes[r].state == "complete"; }
+  size_t RowsWhere(const std::string& state) const {
+    size_t count = 0;
+    for (size_t r = 0; r < rows.size(); ++r) count += outcomes[r].state == state;
+    return count;
   }
-  auto complete = [&](size_t r) { return outcomes[r].state == "complete"; };
-  auto statistic = [&](size_t r, const std::string& column, const std::string& name) {
+  // Row r's summary.json statistics[column][name], or null.
+  nlohmann::json Statistic(size_t r, const std::string& column, const std::string& name) const {
     const nlohmann::json& s = rows[r].summary;
     if (!s.is_object()) return nlohmann::json();
     return s.value("statistics", nlohmann::json::object()).value(column, nlohmann::json::object()).value(name, nlohmann::json());
-  };
+  }
+};
 
-  ReportResult result;
-  std::vector<std::string> notes;
-  const fs::path plots_dir = CreatePlotsDir(dir);
-  std::vector<std::pair<std::string, std::string>> plots;  // name, gnuplot body
-  // Per subject: why it has no plot, or "" when it has one.
-  std::vector<std::string> subject_missing(subjects.size());
-  std::vector<std::vector<std::string>> subject_left_out(subjects.size());  // rows not plotted, and why
-  for (size_t k = 0; k < subjects.size(); ++k) {
-    std::string tsv, clauses;
-    int blocks = 0;
-    const std::string name = "subject_" + std::to_string(k + 1);
-    for (size_t r = 0; r < n; ++r) {
-      const ManifestRow& row = manifest.rows[r];
-      if (row.subject != subjects[k]) continue;
-      const std::string label = "session " + row.session + ", " + row.condition;
-      if (!complete(r)) {
-        subject_left_out[k].push_back(label + ": " + outcomes[r].state +
-                                      (outcomes[r].reason.empty() ? "" : " (" + outcomes[r].reason + ")"));
-        continue;
-      }
-      VideoSeries series;
-      try {
-        series = ReadSeries((fs::path(dir) / row.folder() / "frames.csv").string(), label);
-      } catch (const Error& e) {
-        subject_left_out[k].push_back(label + ": " + e.what());
-        continue;
-      }
-      if (!series.has_column) {
-        subject_left_out[k].push_back(label + ": no procrustes_asym column (the procrustes measure did not run)");
-        continue;
-      }
-      std::ostringstream block;
-      block << "# " << blocks << "\n";
-      for (size_t i = 0; i < series.time.size(); ++i)
-        block << FormatNumber(series.time[i], "%.6f") << "\t"
-              << (std::isfinite(series.value[i]) ? FormatNumber(series.value[i], "%.9g") : "NaN") << "\n";
-      tsv += (blocks ? "\n\n" : "") + block.str();
-      clauses += std::string(blocks ? ", " : "") + "'" + name + ".tsv' index " + std::to_string(blocks) +
-                 " using 1:2 with lines lw 1.2 title " + GnuplotQuoted(label) + " noenhanced";
-      ++blocks;
-    }
-    if (blocks == 0) {
-      subject_missing[k] = "no complete video with procrustes_asym: nothing to plot";
+// The rows' subjects, conditions and DIR/<folder>/summary.json (where there is one).
+Study ReadStudy(const Manifest& manifest, const std::vector<RowOutcome>& outcomes, const std::string& dir) {
+  Study study{manifest, outcomes, dir, std::vector<RowData>(manifest.rows.size()), {}, {}, {}};
+  for (size_t r = 0; r < manifest.rows.size(); ++r) {
+    const ManifestRow& row = manifest.rows[r];
+    AddUnique(&study.subjects, row.subject);
+    AddUnique(&study.conditions, row.condition);
+    const fs::path summary = fs::path(dir) / row.folder() / "summary.json";
+    if (!fs::exists(summary)) continue;
+    try {
+      study.rows[r].summary = ReadJsonFile(summary.string());
+    } catch (const Error& e) {
+      study.rows[r].summary_error = e.what();
       continue;
     }
-    WriteTsv(plots_dir / (name + ".tsv"), tsv);
-    plots.emplace_back(name, "set title " + GnuplotQuoted("Shape asymmetry by frame: " + subjects[k]) +
-                                 " noenhanced\nset xlabel 'time (s)'\nset ylabel 'procrustes asym (/ IOD)'\nset key top left noenhanced\n"
-                                 "plot " + clauses);
+    const nlohmann::json statistics = study.rows[r].summary.value("statistics", nlohmann::json::object());
+    for (const std::string& column : kOtherMeans)
+      if (statistics.contains(column)) AddUnique(&study.shown_means, column);
   }
+  return study;
+}
 
-  // Each subject's mean of its videos' procrustes_asym means, per condition (as study.json's
-  // contrasts average them).
+using PlotList = std::vector<std::pair<std::string, std::string>>;  // name, gnuplot body
+
+// A subject's plot: why it has none ("" when it has one), and the rows it leaves out and why.
+struct SubjectPlot {
+  std::string missing;
+  std::vector<std::string> left_out;
+};
+
+// plots/subject_K.tsv of subject k (0-based), its complete videos' procrustes_asym over time,
+// and its gnuplot body, added to *plots.
+SubjectPlot PlotSubject(const Study& study, size_t k, const fs::path& plots_dir, PlotList* plots) {
+  SubjectPlot plot;
+  std::string tsv, clauses;
+  int blocks = 0;
+  const std::string name = "subject_" + std::to_string(k + 1);
+  for (size_t r = 0; r < study.manifest.rows.size(); ++r) {
+    const ManifestRow& row = study.manifest.rows[r];
+    if (row.subject != study.subjects[k]) continue;
+    const std::string label = "session " + row.session + ", " + row.condition;
+    const RowOutcome& outcome = study.outcomes[r];
+    if (!study.Complete(r)) {
+      plot.left_out.push_back(label + ": " + outcome.state + (outcome.reason.empty() ? "" : " (" + outcome.reason + ")"));
+      continue;
+    }
+    VideoSeries series;
+    try {
+      series = ReadSeries((fs::path(study.dir) / row.folder() / "frames.csv").string(), label);
+    } catch (const Error& e) {
+      plot.left_out.push_back(label + ": " + e.what());
+      continue;
+    }
+    if (!series.has_column) {
+      plot.left_out.push_back(label + ": no procrustes_asym column (the procrustes measure did not run)");
+      continue;
+    }
+    std::ostringstream block;
+    block << "# " << blocks << "\n";
+    for (size_t i = 0; i < series.time.size(); ++i)
+      block << FormatNumber(series.time[i], "%.6f") << "\t"
+            << (std::isfinite(series.value[i]) ? FormatNumber(series.value[i], "%.9g") : "NaN") << "\n";
+    tsv += (blocks ? "\n\n" : "") + block.str();
+    clauses += std::string(blocks ? ", " : "") + "'" + name + ".tsv' index " + std::to_string(blocks) +
+               " using 1:2 with lines lw 1.2 title " + GnuplotQuoted(label) + " noenhanced";
+    ++blocks;
+  }
+  if (blocks == 0) {
+    plot.missing = "no complete video with procrustes_asym: nothing to plot";
+    return plot;
+  }
+  WriteTsv(plots_dir / (name + ".tsv"), tsv);
+  plots->emplace_back(name, "set title " + GnuplotQuoted("Shape asymmetry by frame: " + study.subjects[k]) +
+                                " noenhanced\nset xlabel 'time (s)'\nset ylabel 'procrustes asym (/ IOD)'\nset key top left noenhanced\n"
+                                "plot " + clauses);
+  return plot;
+}
+
+// plots/conditions.tsv, each subject's mean of its videos' procrustes_asym means per condition
+// (as study.json's contrasts average them), and its gnuplot body, added to *plots. Returns why
+// there is no plot, or "".
+std::string PlotConditions(const Study& study, const fs::path& plots_dir, PlotList* plots) {
   std::map<std::pair<size_t, size_t>, std::pair<double, int>> sums;  // (subject, condition) -> sum, count
-  for (size_t r = 0; r < n; ++r) {
-    const nlohmann::json mean = statistic(r, "procrustes_asym", "mean");
-    if (!complete(r) || !mean.is_number()) continue;
-    const size_t s = add_unique(&subjects, manifest.rows[r].subject), c = add_unique(&conditions, manifest.rows[r].condition);
+  for (size_t r = 0; r < study.manifest.rows.size(); ++r) {
+    const nlohmann::json mean = study.Statistic(r, "procrustes_asym", "mean");
+    if (!study.Complete(r) || !mean.is_number()) continue;
+    const size_t s = Place(study.subjects, study.manifest.rows[r].subject), c = Place(study.conditions, study.manifest.rows[r].condition);
     sums[{s, c}].first += mean.get<double>();
     ++sums[{s, c}].second;
   }
-  std::string conditions_missing;
-  if (sums.empty()) {
-    conditions_missing = "no complete video has a mean procrustes_asym: nothing to plot";
-  } else {
-    std::ostringstream tsv;
-    for (size_t c = 0; c < conditions.size(); ++c) {
-      tsv << c + 1;
-      for (size_t s = 0; s < subjects.size(); ++s) {
-        const auto it = sums.find({s, c});
-        tsv << "\t" << (it == sums.end() ? "NaN" : FormatNumber(it->second.first / it->second.second, "%.9g"));
-      }
-      tsv << "\n";
+  if (sums.empty()) return "no complete video has a mean procrustes_asym: nothing to plot";
+  const std::vector<std::string>& subjects = study.subjects;
+  const std::vector<std::string>& conditions = study.conditions;
+  std::ostringstream tsv;
+  for (size_t c = 0; c < conditions.size(); ++c) {
+    tsv << c + 1;
+    for (size_t s = 0; s < subjects.size(); ++s) {
+      const auto it = sums.find({s, c});
+      tsv << "\t" << (it == sums.end() ? "NaN" : FormatNumber(it->second.first / it->second.second, "%.9g"));
     }
-    WriteTsv(plots_dir / "conditions.tsv", tsv.str());
-    std::string tics, clauses;
-    for (size_t c = 0; c < conditions.size(); ++c)
-      tics += (c ? ", " : "") + GnuplotQuoted(conditions[c]) + " " + std::to_string(c + 1);
-    for (size_t s = 0; s < subjects.size(); ++s)
-      clauses += std::string(s ? ", " : "") + "'conditions.tsv' using 1:" + std::to_string(s + 2) +
-                 " with linespoints lw 1.5 pt 7 title " + GnuplotQuoted(subjects[s]) + " noenhanced";
-    plots.emplace_back("conditions", "set title 'Mean shape asymmetry of each subject by condition'\nset ylabel "
-                                     "'mean procrustes asym (/ IOD)'\nset xrange [0.5:" +
-                                         std::to_string(conditions.size()) + ".5]\nset xtics (" + tics +
-                                         ") noenhanced\nset key outside right noenhanced\nplot " + clauses);
+    tsv << "\n";
   }
-  RunGnuplot(plots, plots_dir.string(), &result, &notes);
-  auto plotted = [&](const std::string& name) {
-    const std::string png = (plots_dir / (name + ".png")).string();
-    return std::find(result.plots.begin(), result.plots.end(), png) != result.plots.end();
-  };
-  // Why a plot gnuplot was given is missing: its own failure, or no gnuplot at all.
-  auto not_plotted = [&](const std::string& name) {
-    for (const std::string& note : notes)
-      if (note.find(" " + name + ".gp ") != std::string::npos) return "<p><em>No plot: " + HtmlEscaped(note) + ".</em></p>\n";
-    return "<p><em>No plot: " + HtmlEscaped(notes.empty() ? "gnuplot wrote no PNG" : notes.front()) + ".</em></p>\n";
-  };
+  WriteTsv(plots_dir / "conditions.tsv", tsv.str());
+  std::string tics, clauses;
+  for (size_t c = 0; c < conditions.size(); ++c)
+    tics += (c ? ", " : "") + GnuplotQuoted(conditions[c]) + " " + std::to_string(c + 1);
+  for (size_t s = 0; s < subjects.size(); ++s)
+    clauses += std::string(s ? ", " : "") + "'conditions.tsv' using 1:" + std::to_string(s + 2) +
+               " with linespoints lw 1.5 pt 7 title " + GnuplotQuoted(subjects[s]) + " noenhanced";
+  plots->emplace_back("conditions", "set title 'Mean shape asymmetry of each subject by condition'\nset ylabel "
+                                    "'mean procrustes asym (/ IOD)'\nset xrange [0.5:" +
+                                        std::to_string(conditions.size()) + ".5]\nset xtics (" + tics +
+                                        ") noenhanced\nset key outside right noenhanced\nplot " + clauses);
+  return "";
+}
 
-  // report.html
-  size_t n_complete = 0, n_failed = 0;
-  for (size_t r = 0; r < n; ++r) {
-    n_complete += complete(r);
-    n_failed += outcomes[r].state == "failed";
-  }
+// The plot `name` on the page, or why it is missing: `missing` (nothing to plot), else its own
+// failure among gnuplot's notes, else no gnuplot at all.
+std::string PlotOrWhyNot(const std::string& name, const std::string& missing, const fs::path& plots_dir,
+                         const ReportResult& result, const std::vector<std::string>& notes) {
+  if (!missing.empty()) return "<p><em>No plot: " + HtmlEscaped(missing) + ".</em></p>\n";
+  const std::string png = (plots_dir / (name + ".png")).string();
+  if (std::find(result.plots.begin(), result.plots.end(), png) != result.plots.end()) return PlotsHtml({png});
+  for (const std::string& note : notes)
+    if (note.find(" " + name + ".gp ") != std::string::npos) return "<p><em>No plot: " + HtmlEscaped(note) + ".</em></p>\n";
+  return "<p><em>No plot: " + HtmlEscaped(notes.empty() ? "gnuplot wrote no PNG" : notes.front()) + ".</em></p>\n";
+}
+
+// The page's head, its title and what the manifest's rows came to.
+std::string HeadHtml(const Study& study, size_t n_complete) {
+  const size_t n = study.manifest.rows.size(), n_failed = study.RowsWhere("failed");
   std::ostringstream html;
-  const std::string title = "hemiface study: " + fs::path(manifest.path).filename().string();
+  const std::string title = "hemiface study: " + fs::path(study.manifest.path).filename().string();
   html << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>" << HtmlEscaped(title) << "</title>\n"
        << kReportStyle << "<style>.rows{font-size:90%}.rows td:nth-child(-n+4){text-align:left}</style>\n</head><body>\n<h1>" << HtmlEscaped(title) << "</h1>\n<p>Manifest "
-       << HtmlEscaped(fs::absolute(manifest.path).string()) << ": " << n << " rows, " << n_complete << " complete, " << n_failed
+       << HtmlEscaped(fs::absolute(study.manifest.path).string()) << ": " << n << " rows, " << n_complete << " complete, " << n_failed
        << " failed, " << n - n_complete - n_failed << " not finished. Written " << HtmlEscaped(NowIso8601())
        << ". Tables: <a href=\"study.csv\">study.csv</a> (one row per video), <a href=\"study_frames.csv\">study_frames.csv</a> "
           "(every frame), <a href=\"study.json\">study.json</a> (the statistics), <a href=\"batch.json\">batch.json</a> (this "
           "run).</p>\n";
+  return html.str();
+}
 
+// `name` with <wbr> after its underscores: a long column name may break there, to keep the
+// table within the page.
+std::string Breakable(const std::string& name) {
+  std::string out;
+  for (char c : name) out += c == '_' ? std::string("_<wbr>") : std::string(1, c);
+  return out;
+}
+
+// The table of the rows: how each ended, its procrustes_asym and other means, its report.
+std::string RowsHtml(const Study& study) {
+  std::ostringstream html;
   html << "<h2 id=\"rows\">Rows</h2>\n<table class=\"rows\">\n";
-  // <wbr>: a long column name may break after its underscores, to keep the table within the page.
-  auto breakable = [](const std::string& name) {
-    std::string out;
-    for (char c : name) out += c == '_' ? std::string("_<wbr>") : std::string(1, c);
-    return out;
-  };
   std::vector<std::string> header = {"subject", "session", "condition", "state", "frames tracked",
-                                     breakable("procrustes_asym") + " mean", "median", "p95"};
-  for (const std::string& column : shown_means) header.push_back(breakable(column) + " mean");
+                                     Breakable("procrustes_asym") + " mean", "median", "p95"};
+  for (const std::string& column : study.shown_means) header.push_back(Breakable(column) + " mean");
   header.push_back("report");
   html << TableRow(header, "th");
-  for (size_t r = 0; r < n; ++r) {
-    const ManifestRow& row = manifest.rows[r];
-    const nlohmann::json frames = rows[r].summary.is_object() ? rows[r].summary.value("frames", nlohmann::json()) : nlohmann::json();
-    std::string state = HtmlEscaped(outcomes[r].state);
-    if (!outcomes[r].reason.empty()) state += ": " + HtmlEscaped(outcomes[r].reason);
-    if (!rows[r].summary_error.empty()) state += " (summary.json: " + HtmlEscaped(rows[r].summary_error) + ")";
+  for (size_t r = 0; r < study.manifest.rows.size(); ++r) {
+    const ManifestRow& row = study.manifest.rows[r];
+    const RowData& data = study.rows[r];
+    const nlohmann::json frames = data.summary.is_object() ? data.summary.value("frames", nlohmann::json()) : nlohmann::json();
+    std::string state = HtmlEscaped(study.outcomes[r].state);
+    if (!study.outcomes[r].reason.empty()) state += ": " + HtmlEscaped(study.outcomes[r].reason);
+    if (!data.summary_error.empty()) state += " (summary.json: " + HtmlEscaped(data.summary_error) + ")";
     std::vector<std::string> cells = {HtmlEscaped(row.subject), HtmlEscaped(row.session), HtmlEscaped(row.condition), state,
                                       frames.is_object() ? Value(frames, "success") + " of " + Value(frames, "total") : "&ndash;"};
-    for (const char* s : {"mean", "median", "p95"}) cells.push_back(Cell(statistic(r, "procrustes_asym", s)));
-    for (const std::string& column : shown_means) cells.push_back(Cell(statistic(r, column, "mean")));
-    if (fs::exists(fs::path(dir) / row.folder() / "report.html")) {
+    for (const char* s : {"mean", "median", "p95"}) cells.push_back(Cell(study.Statistic(r, "procrustes_asym", s)));
+    for (const std::string& column : study.shown_means) cells.push_back(Cell(study.Statistic(r, column, "mean")));
+    if (fs::exists(fs::path(study.dir) / row.folder() / "report.html")) {
       const std::string href = UrlPathSegment(row.subject) + "/" + UrlPathSegment(row.session + "_" + row.condition) + "/report.html";
       cells.push_back("<a href=\"" + href + "\">report</a>");
     } else {
@@ -349,23 +383,13 @@ ReportResult WriteStudyReport(const Manifest& manifest, const std::vector<RowOut
   }
   html << "</table>\n<p>Values of procrustes_asym are in interocular distances; movement_laterality &gt; 0: the subject's left "
           "side moves more. A row without a report was measured with <code>--no-report</code> or has not finished.</p>\n";
+  return html.str();
+}
 
-  html << "<h2 id=\"subjects\">Shape asymmetry per subject</h2>\n<p>procrustes_asym of every frame over time, one line per complete video "
-          "of the subject.</p>\n";
-  for (size_t k = 0; k < subjects.size(); ++k) {
-    html << "<h3>" << HtmlEscaped(subjects[k]) << "</h3>\n";
-    const std::string name = "subject_" + std::to_string(k + 1);
-    if (!subject_missing[k].empty()) html << "<p><em>No plot: " << HtmlEscaped(subject_missing[k]) << ".</em></p>\n";
-    else if (plotted(name)) html << PlotsHtml({(plots_dir / (name + ".png")).string()});
-    else html << not_plotted(name);
-    for (const std::string& left_out : subject_left_out[k]) html << "<p><em>Not plotted: " << HtmlEscaped(left_out) << "</em></p>\n";
-  }
-  html << "<h2 id=\"conditions\">Shape asymmetry by condition</h2>\n<p>Each subject's mean procrustes_asym per condition (the mean of its "
-          "videos' means), subjects as lines: the data of the condition contrasts below.</p>\n";
-  if (!conditions_missing.empty()) html << "<p><em>No plot: " << HtmlEscaped(conditions_missing) << ".</em></p>\n";
-  else if (plotted("conditions")) html << PlotsHtml({(plots_dir / "conditions.png").string()});
-  else html << not_plotted("conditions");
-
+// The statistics section: DIR/study.json's, or why there are none; and a word when they are
+// not of this batch's complete rows.
+std::string StatisticsSectionHtml(const std::string& dir, size_t n_complete) {
+  std::ostringstream html;
   html << "<h2 id=\"statistics\">Statistics</h2>\n<p>From the complete rows, as in <a href=\"study.json\">study.json</a>. How to read them: the "
           "ANOVA's replicates are frames of the same videos, which are serially correlated, not independent measurements, so "
           "its F and p of individual &times; side over error are optimistic (p too small); read the effects' sizes and the "
@@ -392,6 +416,36 @@ ReportResult WriteStudyReport(const Manifest& manifest, const std::vector<RowOut
            << " complete: it is from an earlier run (the statistics step failed in this one?).</em></p>\n";
     html << StatisticsHtml(study);
   }
+  return html.str();
+}
+
+}  // namespace
+
+ReportResult WriteStudyReport(const Manifest& manifest, const std::vector<RowOutcome>& outcomes, const std::string& dir) {
+  const Study study = ReadStudy(manifest, outcomes, dir);
+  ReportResult result;
+  std::vector<std::string> notes;
+  const fs::path plots_dir = CreatePlotsDir(dir);
+  PlotList plots;
+  std::vector<SubjectPlot> subject_plots;
+  for (size_t k = 0; k < study.subjects.size(); ++k) subject_plots.push_back(PlotSubject(study, k, plots_dir, &plots));
+  const std::string conditions_missing = PlotConditions(study, plots_dir, &plots);
+  RunGnuplot(plots, plots_dir.string(), &result, &notes);
+
+  const size_t n_complete = study.RowsWhere("complete");
+  std::ostringstream html;
+  html << HeadHtml(study, n_complete) << RowsHtml(study);
+  html << "<h2 id=\"subjects\">Shape asymmetry per subject</h2>\n<p>procrustes_asym of every frame over time, one line per complete video "
+          "of the subject.</p>\n";
+  for (size_t k = 0; k < study.subjects.size(); ++k) {
+    html << "<h3>" << HtmlEscaped(study.subjects[k]) << "</h3>\n";
+    html << PlotOrWhyNot("subject_" + std::to_string(k + 1), subject_plots[k].missing, plots_dir, result, notes);
+    for (const std::string& left_out : subject_plots[k].left_out) html << "<p><em>Not plotted: " << HtmlEscaped(left_out) << "</em></p>\n";
+  }
+  html << "<h2 id=\"conditions\">Shape asymmetry by condition</h2>\n<p>Each subject's mean procrustes_asym per condition (the mean of its "
+          "videos' means), subjects as lines: the data of the condition contrasts below.</p>\n";
+  html << PlotOrWhyNot("conditions", conditions_missing, plots_dir, result, notes);
+  html << StatisticsSectionHtml(dir, n_complete);
   html << "</body></html>\n";
   result.html = (fs::path(dir) / "report.html").string();
   WriteHtmlFile(result.html, html.str());
