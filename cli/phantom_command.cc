@@ -110,6 +110,193 @@ nlohmann::json SegmentsToJson(const PhantomScript& script) {
   return j;
 }
 
+void PrintPhantomHelp(const po::options_description& options) {
+  std::cout << "usage: hemiface phantom [--script FILE] [--render auto|2d|3d] [--image FILE] [--landmarks FILE.pts] --out DIR\n"
+               "                        [--overwrite]\n\n"
+               "Turns a face photo into a video of scripted expressions with known, injected asymmetry: a 2-D\n"
+               "warp of the photo, or (--render 3d, or a script with turn or blend) a 3-D head that turns.\n"
+               "Writes DIR/video.avi, its ground-truth landmarks DIR/landmarks.csv (frames.csv format, for\n"
+               "'hemiface measure DIR/video.avi --tracker replay --landmarks DIR/landmarks.csv'), the injected\n"
+               "asymmetry per frame DIR/truth.csv, and the settings DIR/phantom.json.\n"
+            << options << "\nThe default script (the format is described in docs/phantom.md, 'Script'):\n\n"
+            << kDefaultPhantomScript << "\nThe default 3-D script (--render 3d):\n\n" << kDefault3dPhantomScript;
+}
+
+// The script to play, and which renderer plays it.
+struct ChosenScript {
+  PhantomScript script;
+  std::string text;  // as read, for phantom.json
+  std::string name;  // in messages: its file, or which built-in one
+  bool three_d = false;
+};
+
+// --script, or the built-in script of --render, and the renderer it needs; throws
+// Error(kUsage) for options that do not go with it.
+ChosenScript ChooseScript(const Settings& s) {
+  if (s.render != "auto" && s.render != "2d" && s.render != "3d")
+    throw Error(ErrorKind::kUsage, "--render: expected auto, 2d or 3d, got '" + s.render + "'");
+  ChosenScript chosen;
+  chosen.text = s.render == "3d" ? kDefault3dPhantomScript : kDefaultPhantomScript;
+  chosen.name = s.script.empty() ? (s.render == "3d" ? "default 3-D script" : "default script") : s.script;
+  chosen.script = s.script.empty() ? ParsePhantomScript(chosen.text, chosen.name) : ReadPhantomScript(s.script, &chosen.text);
+  chosen.three_d = s.render == "3d" || (s.render == "auto" && chosen.script.Is3d());
+  if (s.render == "2d" && chosen.script.Is3d())
+    throw Error(ErrorKind::kUsage, "'" + chosen.name + "' turns the head or uses blendshapes, which needs --render 3d");
+  if (!chosen.three_d && !s.face3d.empty()) throw Error(ErrorKind::kUsage, "--face3d is for 3-D phantoms (--render 3d)");
+  if (chosen.three_d && s.no_symmetrise) throw Error(ErrorKind::kUsage, "--no-symmetrise is for 2-D phantoms");
+  return chosen;
+}
+
+// The photo's neutral landmarks: --landmarks, else the dlib tracker's; *source says which.
+Points NeutralLandmarks(const Settings& s, const cv::Mat& image, nlohmann::json* source) {
+  if (s.landmarks.empty()) return PhotoLandmarks(image, s.image, source);
+  Points points = ReadPts(s.landmarks, 68);
+  *source = {{"kind", "pts"}, {"path", s.landmarks}, {"sha256", Sha256OfFile(s.landmarks)}};
+  return points;
+}
+
+// Either renderer behind one Render: the 3-D head, or the 2-D warp of the photo (checked on
+// construction not to fold the image at any frame of the script).
+class FrameRenderer {
+ public:
+  FrameRenderer(const ChosenScript& chosen, const cv::Mat& image, const Points& photo_landmarks, const FaceMesh3d& mesh,
+                bool symmetrise)
+      : mesh_(mesh) {
+    options_.symmetrise = symmetrise;
+    if (chosen.three_d) {
+      solid_ = std::make_unique<Phantom3dRenderer>(image, photo_landmarks, mesh, BuiltinFaceModel3d());
+    } else {
+      flat_ = std::make_unique<PhantomRenderer>(image, photo_landmarks, options_);
+      for (int64_t k = 0; k < chosen.script.FrameCount(); ++k) flat_->CheckUnfolded(PhantomStateAt(chosen.script, k));
+    }
+  }
+
+  PhantomFrame Render(const PhantomState& state) const {
+    PhantomFrame frame;
+    if (solid_) {
+      Phantom3dFrame f = RenderPhantom3dState(*solid_, mesh_, state);
+      frame.image = std::move(f.image);
+      frame.landmarks = std::move(f.landmarks);
+      frame.injected = f.injected_asymmetry;
+      frame.has_pose = true;
+      frame.translation_mm = f.translation_mm;
+      frame.euler = f.euler;
+    } else {
+      frame.image = flat_->Render(state);
+      frame.landmarks = flat_->Landmarks(state);
+      frame.injected = flat_->InjectedAsymmetry(state);
+    }
+    return frame;
+  }
+
+  // phantom.json's description of the renderer and of its injected_asym.
+  void Describe(const std::string& face3d, nlohmann::json* settings) const {
+    if (solid_) {
+      (*settings)["renderer"] = solid_->Describe();
+      (*settings)["blendshapes"] = {{"smile", "mouthSmile_L/_R"}, {"brow", "browInnerUp_L/_R + browOuterUp_L/_R"},
+                                    {"eye_close", "eyeBlink_L/_R"}, {"mouth_pull", "mouthStretch_L/_R"},
+                                    {"available", mesh_.expressions.size()}, {"face3d", face3d}};
+      (*settings)["injected_asym"] =
+          "RMS over the iBUG 68 mirror pairs (l, r) and midline points (m, m) of |d_l - Reflect(d_r)| / 2, divided by the "
+          "neutral inter-ocular distance |p45 - p36|; d = the blendshapes' displacement of the landmark vertices in the "
+          "head frame seen from the front (x, y), pose excluded; Reflect negates x";
+    } else {
+      (*settings)["neutral"] = {{"symmetrised", options_.symmetrise}, {"points", PointsToJson(flat_->neutral())}};
+      (*settings)["model"] = options_.model.ToJson();
+      (*settings)["injected_asym"] =
+          "RMS over the iBUG 68 mirror pairs (l, r) and midline points (m, m) of |d_l - Reflect(d_r)| / 2, divided by the "
+          "neutral inter-ocular distance |p45 - p36|; d = displacement from neutral excluding the pan, Reflect negates the "
+          "component along the eye line";
+    }
+  }
+
+ private:
+  const FaceMesh3d& mesh_;
+  PhantomRendererOptions options_;
+  std::unique_ptr<PhantomRenderer> flat_;
+  std::unique_ptr<Phantom3dRenderer> solid_;
+};
+
+std::string OutputFile(const std::string& out, const char* name) { return (fs::path(out) / name).string(); }
+
+// Creates the output folder; without --overwrite, refuses one that holds a phantom.
+void PrepareOutputFolder(const Settings& s) {
+  std::error_code ec;
+  fs::create_directories(s.out, ec);
+  if (ec || !fs::is_directory(s.out)) throw Error(ErrorKind::kOutput, "cannot create output folder '" + s.out + "'");
+  if (!s.overwrite)
+    for (const char* name : kOutputFiles)
+      if (fs::exists(OutputFile(s.out, name)))
+        throw Error(ErrorKind::kOutput, "output folder '" + s.out + "' already holds a phantom; pass --overwrite to replace it");
+  // phantom.json is written last, so a folder with it holds a complete phantom.
+  fs::remove(OutputFile(s.out, "phantom.json"), ec);
+}
+
+// truth.csv's row of frame k.
+std::string TruthRow(int64_t k, const PhantomState& state, bool three_d, double injected) {
+  char row[320];
+  int n = std::snprintf(row, sizeof(row), "%lld,%.6f,%d,%s,%s,%.6f,%.6f,%.4f,%.4f,", static_cast<long long>(k),
+                        state.timestamp_s, state.segment, ToString(state.expression), ToString(state.side),
+                        state.amount_left, state.amount_right, state.pan.x(), state.pan.y());
+  if (three_d)
+    n += std::snprintf(row + n, sizeof(row) - static_cast<size_t>(n), "%.4f,%.4f,%.4f,", state.euler_deg.x(),
+                       state.euler_deg.y(), state.euler_deg.z());
+  std::snprintf(row + n, sizeof(row) - static_cast<size_t>(n), "%.9g\n", injected);
+  return row;
+}
+
+// landmarks.csv's row of frame k: its true landmarks, as a tracker that found them would
+// give them, and in 3-D its true pose.
+void WriteLandmarksRow(int64_t k, const PhantomState& state, const PhantomFrame& rendered, bool three_d, FramesCsvWriter* csv) {
+  Frame frame;
+  frame.index = k;
+  frame.timestamp_s = state.timestamp_s;
+  TrackResult track;
+  track.success = true;
+  track.confidence = 1.0;
+  track.landmarks = Landmarks::AllVisible(rendered.landmarks);
+  std::vector<MeasureResult> pose(three_d ? 1 : 0);
+  if (three_d) {
+    pose[0].valid = true;
+    pose[0].values = {1, rendered.translation_mm.x(), rendered.translation_mm.y(), rendered.translation_mm.z(),
+                      rendered.euler.x(), rendered.euler.y(), rendered.euler.z()};
+  }
+  csv->Consume(frame, track, pose);
+}
+
+// Renders every frame of the script into OUT/video.avi, landmarks.csv and truth.csv; returns
+// the video's description for phantom.json.
+nlohmann::json WriteFrames(const std::string& out, const ChosenScript& chosen, const FrameRenderer& renderer, const cv::Mat& image) {
+  const bool three_d = chosen.three_d;
+  nlohmann::json video;
+  const std::unique_ptr<VideoFileWriter> writer = OpenVideo(OutputFile(out, "video.avi"), chosen.script.fps, image.size(), &video);
+  // 3-D: the true pose in landmarks.csv, with OpenFace's names (so a replay compares it).
+  const std::vector<std::string> pose_columns = {"pose_success", "pose_Tx", "pose_Ty", "pose_Tz", "pose_Rx", "pose_Ry", "pose_Rz"};
+  FramesCsvWriter landmarks_csv(OutputFile(out, "landmarks.csv"), 68,
+                                three_d ? std::vector<std::vector<std::string>>{pose_columns} : std::vector<std::vector<std::string>>{});
+  std::ofstream truth(OutputFile(out, "truth.csv"));
+  if (!truth) throw Error(ErrorKind::kOutput, "cannot create '" + OutputFile(out, "truth.csv") + "'");
+  truth << "frame,timestamp,segment,expression,side,amount_left,amount_right,pan_x,pan_y,"
+        << (three_d ? "pitch_deg,yaw_deg,roll_deg," : "") << "injected_asym\n";
+  for (int64_t k = 0; k < chosen.script.FrameCount(); ++k) {
+    const PhantomState state = PhantomStateAt(chosen.script, k);
+    const PhantomFrame rendered = renderer.Render(state);
+    writer->Write(rendered.image);
+    WriteLandmarksRow(k, state, rendered, three_d, &landmarks_csv);
+    truth << TruthRow(k, state, three_d, rendered.injected);
+  }
+  writer->Close();
+  landmarks_csv.Close();
+  truth.close();
+  if (!truth) throw Error(ErrorKind::kOutput, "write error on '" + OutputFile(out, "truth.csv") + "'");
+  if (!fs::is_regular_file(OutputFile(out, "video.avi")) || fs::file_size(OutputFile(out, "video.avi")) == 0)
+    throw Error(ErrorKind::kOutput, "write error on '" + OutputFile(out, "video.avi") + "'");
+  video["file"] = "video.avi";
+  video["width"] = image.cols;
+  video["height"] = image.rows;
+  return video;
+}
+
 }  // namespace
 
 int RunPhantom(const std::vector<std::string>& args) {
@@ -118,172 +305,50 @@ int RunPhantom(const std::vector<std::string>& args) {
   po::variables_map vm;
   ParseStrict("phantom", args, options, po::positional_options_description(), &vm);
   if (vm.count("help")) {
-    std::cout << "usage: hemiface phantom [--script FILE] [--render auto|2d|3d] [--image FILE] [--landmarks FILE.pts] --out DIR\n"
-                 "                        [--overwrite]\n\n"
-                 "Turns a face photo into a video of scripted expressions with known, injected asymmetry: a 2-D\n"
-                 "warp of the photo, or (--render 3d, or a script with turn or blend) a 3-D head that turns.\n"
-                 "Writes DIR/video.avi, its ground-truth landmarks DIR/landmarks.csv (frames.csv format, for\n"
-                 "'hemiface measure DIR/video.avi --tracker replay --landmarks DIR/landmarks.csv'), the injected\n"
-                 "asymmetry per frame DIR/truth.csv, and the settings DIR/phantom.json.\n"
-              << options << "\nThe default script (the format is described in docs/phantom.md, 'Script'):\n\n"
-              << kDefaultPhantomScript << "\nThe default 3-D script (--render 3d):\n\n" << kDefault3dPhantomScript;
+    PrintPhantomHelp(options);
     return 0;
   }
   if (s.out.empty()) throw Error(ErrorKind::kUsage, "missing --out DIR (see 'hemiface phantom --help')");
 
   // Validate and read everything before touching the output folder.
-  if (s.render != "auto" && s.render != "2d" && s.render != "3d")
-    throw Error(ErrorKind::kUsage, "--render: expected auto, 2d or 3d, got '" + s.render + "'");
-  std::string script_text = s.render == "3d" ? kDefault3dPhantomScript : kDefaultPhantomScript;
-  const std::string script_name = s.script.empty() ? (s.render == "3d" ? "default 3-D script" : "default script") : s.script;
-  const PhantomScript script =
-      s.script.empty() ? ParsePhantomScript(script_text, script_name) : ReadPhantomScript(s.script, &script_text);
-  const bool three_d = s.render == "3d" || (s.render == "auto" && script.Is3d());
-  if (s.render == "2d" && script.Is3d())
-    throw Error(ErrorKind::kUsage, "'" + script_name + "' turns the head or uses blendshapes, which needs --render 3d");
-  if (!three_d && !s.face3d.empty()) throw Error(ErrorKind::kUsage, "--face3d is for 3-D phantoms (--render 3d)");
-  if (three_d && s.no_symmetrise) throw Error(ErrorKind::kUsage, "--no-symmetrise is for 2-D phantoms");
+  const ChosenScript chosen = ChooseScript(s);
   FaceMesh3d mesh = BuiltinFaceMesh3d();
   if (!s.face3d.empty()) AddFace3dExpressions(s.face3d, &mesh);
-  if (three_d) CheckPhantom3dScript(script, mesh, script_name);
+  if (chosen.three_d) CheckPhantom3dScript(chosen.script, mesh, chosen.name);
   const cv::Mat image = ReadImage(s.image);
   nlohmann::json photo_source;
-  Points photo_landmarks;
-  if (s.landmarks.empty()) {
-    photo_landmarks = PhotoLandmarks(image, s.image, &photo_source);
-  } else {
-    photo_landmarks = ReadPts(s.landmarks, 68);
-    photo_source = {{"kind", "pts"}, {"path", s.landmarks}, {"sha256", Sha256OfFile(s.landmarks)}};
-  }
-  PhantomRendererOptions renderer_options;
-  renderer_options.symmetrise = !s.no_symmetrise;
-  const int64_t frames = script.FrameCount();
-  std::unique_ptr<PhantomRenderer> flat;
-  std::unique_ptr<Phantom3dRenderer> solid;
-  if (three_d) {
-    solid = std::make_unique<Phantom3dRenderer>(image, photo_landmarks, mesh, BuiltinFaceModel3d());
-  } else {
-    flat = std::make_unique<PhantomRenderer>(image, photo_landmarks, renderer_options);
-    for (int64_t k = 0; k < frames; ++k) flat->CheckUnfolded(PhantomStateAt(script, k));
-  }
-  auto render = [&](const PhantomState& state) {
-    PhantomFrame frame;
-    if (solid) {
-      Phantom3dFrame f = RenderPhantom3dState(*solid, mesh, state);
-      frame.image = std::move(f.image);
-      frame.landmarks = std::move(f.landmarks);
-      frame.injected = f.injected_asymmetry;
-      frame.has_pose = true;
-      frame.translation_mm = f.translation_mm;
-      frame.euler = f.euler;
-    } else {
-      frame.image = flat->Render(state);
-      frame.landmarks = flat->Landmarks(state);
-      frame.injected = flat->InjectedAsymmetry(state);
-    }
-    return frame;
-  };
+  const Points photo_landmarks = NeutralLandmarks(s, image, &photo_source);
+  const FrameRenderer renderer(chosen, image, photo_landmarks, mesh, !s.no_symmetrise);
 
-  std::error_code ec;
-  fs::create_directories(s.out, ec);
-  if (ec || !fs::is_directory(s.out)) throw Error(ErrorKind::kOutput, "cannot create output folder '" + s.out + "'");
-  auto in_out = [&](const char* name) { return (fs::path(s.out) / name).string(); };
-  if (!s.overwrite)
-    for (const char* name : kOutputFiles)
-      if (fs::exists(in_out(name)))
-        throw Error(ErrorKind::kOutput, "output folder '" + s.out + "' already holds a phantom; pass --overwrite to replace it");
-  // phantom.json is written last, so a folder with it holds a complete phantom.
-  fs::remove(in_out("phantom.json"), ec);
+  PrepareOutputFolder(s);
+  const nlohmann::json video = WriteFrames(s.out, chosen, renderer, image);
 
-  nlohmann::json video;
-  const std::unique_ptr<VideoFileWriter> writer = OpenVideo(in_out("video.avi"), script.fps, image.size(), &video);
-  // 3-D: the true pose in landmarks.csv, with OpenFace's names (so a replay compares it).
-  const std::vector<std::string> pose_columns = {"pose_success", "pose_Tx", "pose_Ty", "pose_Tz", "pose_Rx", "pose_Ry", "pose_Rz"};
-  FramesCsvWriter landmarks_csv(in_out("landmarks.csv"), 68,
-                                three_d ? std::vector<std::vector<std::string>>{pose_columns} : std::vector<std::vector<std::string>>{});
-  std::ofstream truth(in_out("truth.csv"));
-  if (!truth) throw Error(ErrorKind::kOutput, "cannot create '" + in_out("truth.csv") + "'");
-  truth << "frame,timestamp,segment,expression,side,amount_left,amount_right,pan_x,pan_y,"
-        << (three_d ? "pitch_deg,yaw_deg,roll_deg," : "") << "injected_asym\n";
-  char row[320];
-  for (int64_t k = 0; k < frames; ++k) {
-    const PhantomState state = PhantomStateAt(script, k);
-    const PhantomFrame rendered = render(state);
-    writer->Write(rendered.image);
-    Frame frame;
-    frame.index = k;
-    frame.timestamp_s = state.timestamp_s;
-    TrackResult track;
-    track.success = true;
-    track.confidence = 1.0;
-    track.landmarks = Landmarks::AllVisible(rendered.landmarks);
-    std::vector<MeasureResult> pose(three_d ? 1 : 0);
-    if (three_d) {
-      pose[0].valid = true;
-      pose[0].values = {1, rendered.translation_mm.x(), rendered.translation_mm.y(), rendered.translation_mm.z(),
-                        rendered.euler.x(), rendered.euler.y(), rendered.euler.z()};
-    }
-    landmarks_csv.Consume(frame, track, pose);
-    int n = std::snprintf(row, sizeof(row), "%lld,%.6f,%d,%s,%s,%.6f,%.6f,%.4f,%.4f,", static_cast<long long>(k),
-                          state.timestamp_s, state.segment, ToString(state.expression), ToString(state.side),
-                          state.amount_left, state.amount_right, state.pan.x(), state.pan.y());
-    if (three_d)
-      n += std::snprintf(row + n, sizeof(row) - static_cast<size_t>(n), "%.4f,%.4f,%.4f,", state.euler_deg.x(),
-                         state.euler_deg.y(), state.euler_deg.z());
-    std::snprintf(row + n, sizeof(row) - static_cast<size_t>(n), "%.9g\n", rendered.injected);
-    truth << row;
-  }
-  writer->Close();
-  landmarks_csv.Close();
-  truth.close();
-  if (!truth) throw Error(ErrorKind::kOutput, "write error on '" + in_out("truth.csv") + "'");
-  if (!fs::is_regular_file(in_out("video.avi")) || fs::file_size(in_out("video.avi")) == 0)
-    throw Error(ErrorKind::kOutput, "write error on '" + in_out("video.avi") + "'");
-
-  video["file"] = "video.avi";
-  video["width"] = image.cols;
-  video["height"] = image.rows;
+  const int64_t frames = chosen.script.FrameCount();
   nlohmann::json settings;
   settings["hemiface_version"] = kVersion;
   settings["command"] = "phantom";
   settings["created"] = NowIso8601();
-  settings["script"] = {{"source", s.script.empty() ? "built-in default" : s.script}, {"text", script_text},
-                        {"segments", SegmentsToJson(script)}};
+  settings["script"] = {{"source", s.script.empty() ? "built-in default" : s.script}, {"text", chosen.text},
+                        {"segments", SegmentsToJson(chosen.script)}};
   settings["image"] = {{"path", s.image}, {"sha256", Sha256OfFile(s.image)}, {"width", image.cols}, {"height", image.rows}};
   settings["photo_landmarks"] = photo_source;
   settings["photo_landmarks"]["points"] = PointsToJson(photo_landmarks);
-  settings["render"] = three_d ? "3d" : "2d";
-  if (three_d) {
-    settings["renderer"] = solid->Describe();
-    settings["blendshapes"] = {{"smile", "mouthSmile_L/_R"}, {"brow", "browInnerUp_L/_R + browOuterUp_L/_R"},
-                               {"eye_close", "eyeBlink_L/_R"}, {"mouth_pull", "mouthStretch_L/_R"},
-                               {"available", mesh.expressions.size()}, {"face3d", s.face3d}};
-    settings["injected_asym"] =
-        "RMS over the iBUG 68 mirror pairs (l, r) and midline points (m, m) of |d_l - Reflect(d_r)| / 2, divided by the "
-        "neutral inter-ocular distance |p45 - p36|; d = the blendshapes' displacement of the landmark vertices in the "
-        "head frame seen from the front (x, y), pose excluded; Reflect negates x";
-  } else {
-    settings["neutral"] = {{"symmetrised", renderer_options.symmetrise}, {"points", PointsToJson(flat->neutral())}};
-    settings["model"] = renderer_options.model.ToJson();
-    settings["injected_asym"] =
-        "RMS over the iBUG 68 mirror pairs (l, r) and midline points (m, m) of |d_l - Reflect(d_r)| / 2, divided by the "
-        "neutral inter-ocular distance |p45 - p36|; d = displacement from neutral excluding the pan, Reflect negates the "
-        "component along the eye line";
-  }
-  settings["fps"] = script.fps;
+  settings["render"] = chosen.three_d ? "3d" : "2d";
+  renderer.Describe(s.face3d, &settings);
+  settings["fps"] = chosen.script.fps;
   settings["frames"] = frames;
-  settings["duration_s"] = script.DurationSeconds();
+  settings["duration_s"] = chosen.script.DurationSeconds();
   settings["video"] = video;
   settings["options"] = OptionsToJson(options, vm);
   settings["versions"] = {{"hemiface", kVersion}, {"opencv", CV_VERSION}};
-  WriteJsonFile(settings, in_out("phantom.json"));
+  WriteJsonFile(settings, OutputFile(s.out, "phantom.json"));
 
-  std::cout << "phantom: " << frames << " frames at " << script.fps << " fps, " << image.cols << "x" << image.rows << ", "
+  std::cout << "phantom: " << frames << " frames at " << chosen.script.fps << " fps, " << image.cols << "x" << image.rows << ", "
             << video["codec"].get<std::string>() << (video["lossless"].get<bool>() ? " (lossless)" : "") << "\n"
-            << "video:     " << in_out("video.avi") << "\n"
-            << "landmarks: " << in_out("landmarks.csv") << "\n"
-            << "truth:     " << in_out("truth.csv") << "\n"
-            << "settings:  " << in_out("phantom.json") << "\n";
+            << "video:     " << OutputFile(s.out, "video.avi") << "\n"
+            << "landmarks: " << OutputFile(s.out, "landmarks.csv") << "\n"
+            << "truth:     " << OutputFile(s.out, "truth.csv") << "\n"
+            << "settings:  " << OutputFile(s.out, "phantom.json") << "\n";
   return 0;
 }
 
