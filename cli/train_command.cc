@@ -222,114 +222,182 @@ nlohmann::json TrainDlib(const std::vector<cv::Mat>& images, const std::vector<P
           {"training_error_note", "mean landmark error on the training images themselves (in-sample), sub-pixel, from the landmarks' box"}};
 }
 
-}  // namespace
-
-int RunTrain(const std::vector<std::string>& args) {
-  Settings s;
+po::options_description TrainOptions(Settings* s) {
+  // The description is copied into the option, so the string need not outlive it.
   const std::string shapes_help =
       "asymmetric: the one-sided blendshapes drawn from, comma-separated (default: " + JoinNames(DefaultAsymmetricShapes()) + ")";
   po::options_description options("Options");
   options.add_options()
       ("help,h", "show this help")
-      ("tracker,t", po::value(&s.tracker), "the kind of model: aam, asm or dlib")
-      ("images,i", po::value(&s.images), "folder of images, each with a .pts file of the same name (300-W, 1-based; headerless accepted)")
-      ("out,o", po::value(&s.out), "the model file to write (required)")
-      ("overwrite", po::bool_switch(&s.overwrite), "replace an existing model file")
-      ("shape-variance", po::value(&s.aam.shape.variance_kept)->default_value(s.aam.shape.variance_kept), "share of shape variance the shape modes keep")
-      ("aam-texture-variance", po::value(&s.aam.texture_variance_kept)->default_value(s.aam.texture_variance_kept), "share of texture variance the texture modes keep")
-      ("aam-combined-variance", po::value(&s.aam.combined_variance_kept)->default_value(s.aam.combined_variance_kept), "share of the combined parameters' variance kept")
-      ("aam-reference-size", po::value(&s.aam.reference_size)->default_value(s.aam.reference_size), "RMS size (px) of the model face at the finest level")
-      ("aam-levels", po::value(&s.aam.levels)->default_value(s.aam.levels), "pyramid levels")
-      ("aam-regression-images", po::value(&s.aam.regression_images)->default_value(s.aam.regression_images), "regression fitter: training faces displaced to learn it (0: no regression fitter)")
-      ("aam-features", po::value(&s.aam.features)->default_value(s.aam.features), "the texture: grey (grey levels) or igo (gradient orientations: for generic models; docs/trackers.md)")
-      ("asm-reference-size", po::value(&s.asm_.reference_size)->default_value(s.asm_.reference_size), "RMS size (px) of the model face at the finest level")
-      ("asm-levels", po::value(&s.asm_.levels)->default_value(s.asm_.levels), "pyramid levels")
-      ("asm-profile", po::value(&s.asm_.profile_half_length)->default_value(s.asm_.profile_half_length), "profile half length k: profiles of 2k + 1 values")
-      ("asm-fitter", po::value(&s.asm_.fitter)->default_value(s.asm_.fitter), "profiles (search along the contour normals) or regression (a learnt cascade over gradient features: for generic models; docs/trackers.md)")
-      ("asm-stages", po::value(&s.asm_.regression.stages)->default_value(s.asm_.regression.stages), "regression: cascade stages")
-      ("asm-box-samples", po::value(&s.asm_.regression.box_samples)->default_value(s.asm_.regression.box_samples), "regression: training starts per image around its detector box")
-      ("asm-near-samples", po::value(&s.asm_.regression.near_samples)->default_value(s.asm_.regression.near_samples), "regression: training starts per image near its landmarks (as tracking starts)")
-      ("asm-lambda", po::value(&s.asm_.regression.lambda)->default_value(s.asm_.regression.lambda), "regression: ridge penalty")
-      ("dlib-cascade-depth", po::value(&s.dlib.cascade_depth)->default_value(s.dlib.cascade_depth), "cascade levels")
-      ("dlib-trees", po::value(&s.dlib.trees_per_level)->default_value(s.dlib.trees_per_level), "regression trees per cascade level")
-      ("dlib-oversampling", po::value(&s.dlib.oversampling)->default_value(s.dlib.oversampling), "initial shapes per training sample")
-      ("dlib-boxes", po::value(&s.dlib.boxes_per_image)->default_value(s.dlib.boxes_per_image), "boxes per image: the landmarks' box and jittered copies")
-      ("dlib-box-jitter", po::value(&s.dlib.box_jitter)->default_value(s.dlib.box_jitter), "largest shift and scale change of a jittered box, share of its side")
-      ("dlib-tree-depth", po::value(&s.dlib.tree_depth)->default_value(s.dlib.tree_depth), "splits from a regression tree's root to a leaf")
-      ("dlib-feature-pool", po::value(&s.dlib.feature_pool_size)->default_value(s.dlib.feature_pool_size), "candidate pixels per cascade level")
-      ("dlib-nu", po::value(&s.dlib.nu)->default_value(s.dlib.nu), "shrinkage of each tree's step, in (0, 1]")
-      ("augment", po::value(&s.augment)->default_value(s.augment), "none; mirror (every image also mirrored, points relabelled); dlib: asymmetric (mirrors and one-sided 3-D deformations)")
-      ("augment-count", po::value(&s.augmentation.deformations)->default_value(s.augmentation.deformations), "asymmetric: one-sided deformations per image")
-      ("augment-seed", po::value(&s.augmentation.seed)->default_value(s.augmentation.seed), "asymmetric: seed of the deformations' draws")
-      ("augment-shapes", po::value<std::vector<std::string>>(&s.augment_shapes)->multitoken()->composing(), shapes_help.c_str())
-      ("augment-max-shapes", po::value(&s.augmentation.max_shapes)->default_value(s.augmentation.max_shapes), "asymmetric: a deformation combines 1..N shapes of one side")
-      ("augment-min-weight", po::value(&s.augmentation.min_weight)->default_value(s.augmentation.min_weight), "asymmetric: least weight of a shape (1: its full extent)")
-      ("augment-max-weight", po::value(&s.augmentation.max_weight)->default_value(s.augmentation.max_weight), "asymmetric: greatest weight of a shape (at most 3; above 1 extrapolates the blendshape)")
-      ("face3d", po::value(&s.face3d), "asymmetric: a face3d folder (ICT-FaceKit, ../shared/data/face3d) for its 57 blendshapes; the defaults need it");
-  po::variables_map vm;
-  ParseStrict("train", args, options, po::positional_options_description(), &vm);
-  if (vm.count("help")) {
-    std::cout << "usage: hemiface train --tracker aam|asm|dlib --images DIR --out MODEL\n\n"
-                 "Trains a model on every image in DIR that has a .pts file beside it (iBUG 68 points).\n"
-                 "Images without one are skipped and counted. aam, asm: the face detector's box relation to\n"
-                 "the landmarks is measured on the same images, so tracking starts where the detector puts faces.\n"
-                 "dlib: a shape predictor (dlib's trainer, dlib's file format) for --tracker dlib --model MODEL,\n"
-                 "trained from the dlib tracker's own boxes; about 10 s for 20 images with the defaults.\n"
-                 "--augment asymmetric --face3d DIR adds every image's mirror and --augment-count one-sided\n"
-                 "deformations of it (the 3-D face model's blendshapes, none of the phantoms' own), so that the\n"
-                 "model sees asymmetric faces (docs/asymmetric_model.md).\n"
-              << options << "\n";
-    return 0;
-  }
-  if (s.tracker.empty()) throw Error(ErrorKind::kUsage, "missing --tracker (aam, asm or dlib)");
-  if (s.tracker != "aam" && s.tracker != "asm" && s.tracker != "dlib")
-    throw Error(ErrorKind::kUsage, "cannot train tracker '" + s.tracker + "'; trainable: aam, asm, dlib");
-  CheckTrackerOptions(vm, s.tracker);
-  if (s.augment != "none" && s.augment != "mirror" && s.augment != "asymmetric")
-    throw Error(ErrorKind::kUsage, "unknown --augment '" + s.augment + "'; known: none, mirror, asymmetric");
-  if (s.augment == "asymmetric" && s.tracker != "dlib")
-    throw Error(ErrorKind::kUsage, "--augment asymmetric applies to tracker 'dlib', not '" + s.tracker + "' (mirror applies to all)");
+      ("tracker,t", po::value(&s->tracker), "the kind of model: aam, asm or dlib")
+      ("images,i", po::value(&s->images), "folder of images, each with a .pts file of the same name (300-W, 1-based; headerless accepted)")
+      ("out,o", po::value(&s->out), "the model file to write (required)")
+      ("overwrite", po::bool_switch(&s->overwrite), "replace an existing model file")
+      ("shape-variance", po::value(&s->aam.shape.variance_kept)->default_value(s->aam.shape.variance_kept), "share of shape variance the shape modes keep")
+      ("aam-texture-variance", po::value(&s->aam.texture_variance_kept)->default_value(s->aam.texture_variance_kept), "share of texture variance the texture modes keep")
+      ("aam-combined-variance", po::value(&s->aam.combined_variance_kept)->default_value(s->aam.combined_variance_kept), "share of the combined parameters' variance kept")
+      ("aam-reference-size", po::value(&s->aam.reference_size)->default_value(s->aam.reference_size), "RMS size (px) of the model face at the finest level")
+      ("aam-levels", po::value(&s->aam.levels)->default_value(s->aam.levels), "pyramid levels")
+      ("aam-regression-images", po::value(&s->aam.regression_images)->default_value(s->aam.regression_images), "regression fitter: training faces displaced to learn it (0: no regression fitter)")
+      ("aam-features", po::value(&s->aam.features)->default_value(s->aam.features), "the texture: grey (grey levels) or igo (gradient orientations: for generic models; docs/trackers.md)")
+      ("asm-reference-size", po::value(&s->asm_.reference_size)->default_value(s->asm_.reference_size), "RMS size (px) of the model face at the finest level")
+      ("asm-levels", po::value(&s->asm_.levels)->default_value(s->asm_.levels), "pyramid levels")
+      ("asm-profile", po::value(&s->asm_.profile_half_length)->default_value(s->asm_.profile_half_length), "profile half length k: profiles of 2k + 1 values")
+      ("asm-fitter", po::value(&s->asm_.fitter)->default_value(s->asm_.fitter), "profiles (search along the contour normals) or regression (a learnt cascade over gradient features: for generic models; docs/trackers.md)")
+      ("asm-stages", po::value(&s->asm_.regression.stages)->default_value(s->asm_.regression.stages), "regression: cascade stages")
+      ("asm-box-samples", po::value(&s->asm_.regression.box_samples)->default_value(s->asm_.regression.box_samples), "regression: training starts per image around its detector box")
+      ("asm-near-samples", po::value(&s->asm_.regression.near_samples)->default_value(s->asm_.regression.near_samples), "regression: training starts per image near its landmarks (as tracking starts)")
+      ("asm-lambda", po::value(&s->asm_.regression.lambda)->default_value(s->asm_.regression.lambda), "regression: ridge penalty")
+      ("dlib-cascade-depth", po::value(&s->dlib.cascade_depth)->default_value(s->dlib.cascade_depth), "cascade levels")
+      ("dlib-trees", po::value(&s->dlib.trees_per_level)->default_value(s->dlib.trees_per_level), "regression trees per cascade level")
+      ("dlib-oversampling", po::value(&s->dlib.oversampling)->default_value(s->dlib.oversampling), "initial shapes per training sample")
+      ("dlib-boxes", po::value(&s->dlib.boxes_per_image)->default_value(s->dlib.boxes_per_image), "boxes per image: the landmarks' box and jittered copies")
+      ("dlib-box-jitter", po::value(&s->dlib.box_jitter)->default_value(s->dlib.box_jitter), "largest shift and scale change of a jittered box, share of its side")
+      ("dlib-tree-depth", po::value(&s->dlib.tree_depth)->default_value(s->dlib.tree_depth), "splits from a regression tree's root to a leaf")
+      ("dlib-feature-pool", po::value(&s->dlib.feature_pool_size)->default_value(s->dlib.feature_pool_size), "candidate pixels per cascade level")
+      ("dlib-nu", po::value(&s->dlib.nu)->default_value(s->dlib.nu), "shrinkage of each tree's step, in (0, 1]")
+      ("augment", po::value(&s->augment)->default_value(s->augment), "none; mirror (every image also mirrored, points relabelled); dlib: asymmetric (mirrors and one-sided 3-D deformations)")
+      ("augment-count", po::value(&s->augmentation.deformations)->default_value(s->augmentation.deformations), "asymmetric: one-sided deformations per image")
+      ("augment-seed", po::value(&s->augmentation.seed)->default_value(s->augmentation.seed), "asymmetric: seed of the deformations' draws")
+      ("augment-shapes", po::value<std::vector<std::string>>(&s->augment_shapes)->multitoken()->composing(), shapes_help.c_str())
+      ("augment-max-shapes", po::value(&s->augmentation.max_shapes)->default_value(s->augmentation.max_shapes), "asymmetric: a deformation combines 1..N shapes of one side")
+      ("augment-min-weight", po::value(&s->augmentation.min_weight)->default_value(s->augmentation.min_weight), "asymmetric: least weight of a shape (1: its full extent)")
+      ("augment-max-weight", po::value(&s->augmentation.max_weight)->default_value(s->augmentation.max_weight), "asymmetric: greatest weight of a shape (at most 3; above 1 extrapolates the blendshape)")
+      ("face3d", po::value(&s->face3d), "asymmetric: a face3d folder (ICT-FaceKit, ../shared/data/face3d) for its 57 blendshapes; the defaults need it");
+  return options;
+}
+
+void PrintTrainHelp(const po::options_description& options) {
+  std::cout << "usage: hemiface train --tracker aam|asm|dlib --images DIR --out MODEL\n\n"
+               "Trains a model on every image in DIR that has a .pts file beside it (iBUG 68 points).\n"
+               "Images without one are skipped and counted. aam, asm: the face detector's box relation to\n"
+               "the landmarks is measured on the same images, so tracking starts where the detector puts faces.\n"
+               "dlib: a shape predictor (dlib's trainer, dlib's file format) for --tracker dlib --model MODEL,\n"
+               "trained from the dlib tracker's own boxes; about 10 s for 20 images with the defaults.\n"
+               "--augment asymmetric --face3d DIR adds every image's mirror and --augment-count one-sided\n"
+               "deformations of it (the 3-D face model's blendshapes, none of the phantoms' own), so that the\n"
+               "model sees asymmetric faces (docs/asymmetric_model.md).\n"
+            << options << "\n";
+}
+
+// Checks the options against each other and their bounds, and the folders and the model file;
+// completes *s (the augmentation's shapes, ASM's shape model options as AAM's).
+void CheckSettings(const po::variables_map& vm, Settings* s) {
+  if (s->tracker.empty()) throw Error(ErrorKind::kUsage, "missing --tracker (aam, asm or dlib)");
+  if (s->tracker != "aam" && s->tracker != "asm" && s->tracker != "dlib")
+    throw Error(ErrorKind::kUsage, "cannot train tracker '" + s->tracker + "'; trainable: aam, asm, dlib");
+  CheckTrackerOptions(vm, s->tracker);
+  if (s->augment != "none" && s->augment != "mirror" && s->augment != "asymmetric")
+    throw Error(ErrorKind::kUsage, "unknown --augment '" + s->augment + "'; known: none, mirror, asymmetric");
+  if (s->augment == "asymmetric" && s->tracker != "dlib")
+    throw Error(ErrorKind::kUsage, "--augment asymmetric applies to tracker 'dlib', not '" + s->tracker + "' (mirror applies to all)");
   for (const char* name : {"asm-stages", "asm-box-samples", "asm-near-samples", "asm-lambda"})
-    if (vm.count(name) && !vm[name].defaulted() && s.asm_.fitter != "regression")
+    if (vm.count(name) && !vm[name].defaulted() && s->asm_.fitter != "regression")
       throw Error(ErrorKind::kUsage, "--" + std::string(name) + " applies to --asm-fitter regression");
   for (const auto& [name, value] : vm)
-    if (!value.defaulted() && (name.rfind("augment-", 0) == 0 || name == "face3d") && s.augment != "asymmetric")
+    if (!value.defaulted() && (name.rfind("augment-", 0) == 0 || name == "face3d") && s->augment != "asymmetric")
       throw Error(ErrorKind::kUsage, "--" + name + " applies to --augment asymmetric");
-  if (!s.augment_shapes.empty()) s.augmentation.shapes = SplitList(s.augment_shapes);
-  s.asm_.shape = s.aam.shape;
-  if (s.images.empty()) throw Error(ErrorKind::kUsage, "missing --images DIR (see 'hemiface train --help')");
-  if (s.out.empty()) throw Error(ErrorKind::kUsage, "missing --out MODEL (see 'hemiface train --help')");
+  if (!s->augment_shapes.empty()) s->augmentation.shapes = SplitList(s->augment_shapes);
+  s->asm_.shape = s->aam.shape;
+  if (s->images.empty()) throw Error(ErrorKind::kUsage, "missing --images DIR (see 'hemiface train --help')");
+  if (s->out.empty()) throw Error(ErrorKind::kUsage, "missing --out MODEL (see 'hemiface train --help')");
   std::string error;
-  const bool valid = s.tracker == "aam" ? s.aam.Check(&error) : s.tracker == "asm" ? s.asm_.Check(&error) : s.dlib.Check(&error);
+  const bool valid = s->tracker == "aam" ? s->aam.Check(&error) : s->tracker == "asm" ? s->asm_.Check(&error) : s->dlib.Check(&error);
   if (!valid) throw Error(ErrorKind::kUsage, error);
-  if (s.augment == "asymmetric" && !s.augmentation.Check(&error)) throw Error(ErrorKind::kUsage, error);
-  if (!s.face3d.empty() && !fs::is_directory(s.face3d)) throw Error(ErrorKind::kInput, "--face3d '" + s.face3d + "' is not a folder");
-  if (!fs::is_directory(s.images)) throw Error(ErrorKind::kInput, "--images '" + s.images + "' is not a folder");
-  if (fs::exists(s.out) && !s.overwrite)
-    throw Error(ErrorKind::kOutput, "model '" + s.out + "' already exists; pass --overwrite to replace it");
+  if (s->augment == "asymmetric" && !s->augmentation.Check(&error)) throw Error(ErrorKind::kUsage, error);
+  if (!s->face3d.empty() && !fs::is_directory(s->face3d)) throw Error(ErrorKind::kInput, "--face3d '" + s->face3d + "' is not a folder");
+  if (!fs::is_directory(s->images)) throw Error(ErrorKind::kInput, "--images '" + s->images + "' is not a folder");
+  if (fs::exists(s->out) && !s->overwrite)
+    throw Error(ErrorKind::kOutput, "model '" + s->out + "' already exists; pass --overwrite to replace it");
+}
 
-  const LandmarkScheme scheme = LandmarkScheme::IBug68();
-  std::vector<cv::Mat> images;
-  std::vector<Points> shapes;
+// The annotated images of --images and their landmarks (at least 2); returns how many images
+// had no .pts.
+int ReadTrainingImages(const Settings& s, const LandmarkScheme& scheme, std::vector<cv::Mat>* images, std::vector<Points>* shapes) {
   int without_pts = 0;
   for (const AnnotatedImage& annotated : ListAnnotatedImages(s.images, &without_pts)) {
     cv::Mat image = ReadImageFile(annotated.image);
     if (image.empty()) throw Error(ErrorKind::kInput, "cannot read image '" + annotated.image + "'");
-    shapes.push_back(ReadPts(annotated.pts, scheme.num_points));
-    images.push_back(std::move(image));
+    shapes->push_back(ReadPts(annotated.pts, scheme.num_points));
+    images->push_back(std::move(image));
   }
-  if (images.size() < 2)
-    throw Error(ErrorKind::kData, "--images '" + s.images + "' has " + std::to_string(images.size()) +
+  if (images->size() < 2)
+    throw Error(ErrorKind::kData, "--images '" + s.images + "' has " + std::to_string(images->size()) +
                                       " annotated images; a model needs at least 2 (NAME.jpg with NAME.pts)");
-  // Which of them were reviewed, and corrected, in `hemiface annotate`.
-  const std::map<std::string, ReviewRecord> reviews = ReadReviewRecords(s.images);
+  return without_pts;
+}
+
+// Of the annotated images, those reviewed in `hemiface annotate`, and those corrected there.
+struct ReviewCounts {
   int reviewed = 0, corrected = 0;
-  for (const AnnotatedImage& annotated : ListAnnotatedImages(s.images)) {
+};
+
+ReviewCounts CountReviews(const std::string& folder) {
+  const std::map<std::string, ReviewRecord> reviews = ReadReviewRecords(folder);
+  ReviewCounts counts;
+  for (const AnnotatedImage& annotated : ListAnnotatedImages(folder)) {
     const auto found = reviews.find(fs::path(annotated.image).filename().string());
     if (found == reviews.end()) continue;
-    ++reviewed;
-    if (found->second.moved_points > 0) ++corrected;
+    ++counts.reviewed;
+    if (found->second.moved_points > 0) ++counts.corrected;
   }
+  return counts;
+}
+
+// Trains and writes the model of s.tracker; returns its part of the summary, and in *line what
+// the summary line says of it. aam, asm: *relation is measured on the images.
+nlohmann::json TrainModel(const std::vector<cv::Mat>& images, const std::vector<Points>& shapes, const LandmarkScheme& scheme,
+                          const Settings& s, FaceBoxRelation* relation, std::string* line) {
+  if (s.tracker == "dlib") return TrainDlib(images, shapes, s, line);
+  FaceDetector detector{FaceDetectorOptions()};
+  std::vector<std::optional<FaceBox>> detections;
+  *relation = MeasureFaceBoxRelation(&detector, images, shapes, &detections);
+  return s.tracker == "aam" ? TrainAam(images, shapes, scheme, *relation, s, line)
+                            : TrainAsm(images, shapes, scheme, *relation, detections, s, line);
+}
+
+// The summary's account of --augment.
+nlohmann::json AugmentationJson(const Settings& s, const AugmentationCounts& augmented, size_t training_images, double seconds) {
+  return {{"mode", s.augment},
+          {"mirrors", augmented.mirrors},
+          {"deformations", augmented.deformations},
+          {"unfitted_photos", augmented.unfitted_photos},
+          {"deformations_outside_image", augmented.outside_image},
+          {"training_images", training_images},
+          {"seconds", seconds},
+          {"shapes", s.augment == "asymmetric" ? nlohmann::json(s.augmentation.shapes) : nlohmann::json::array()},
+          {"note", s.augment == "asymmetric"
+                       ? "mirrors relabelled with the iBUG mirror pairs; deformations: the photo's own face rendered by the 3-D "
+                         "phantom renderer at its own pose with 1..max_shapes one-sided blendshapes of one side at uniform weights, "
+                         "landmarks = annotations + the render's landmark displacement"
+                       : s.augment == "mirror" ? "mirrors relabelled with the iBUG mirror pairs" : "none"}};
+}
+
+nlohmann::json BoxRelationJson(const Settings& s, const FaceBoxRelation& relation) {
+  return {{"faces", relation.faces}, {"dx", relation.dx}, {"dy", relation.dy}, {"side", relation.side},
+          {"note", s.tracker == "dlib"       ? "the dlib tracker's fixed 300-W relation (it uses no other)"
+                   : relation.faces == 0 ? "no training image had a detected face: dlib's 300-W relation used"
+                                         : "measured on the training images"}};
+}
+
+}  // namespace
+
+int RunTrain(const std::vector<std::string>& args) {
+  Settings s;
+  const po::options_description options = TrainOptions(&s);
+  po::variables_map vm;
+  ParseStrict("train", args, options, po::positional_options_description(), &vm);
+  if (vm.count("help")) {
+    PrintTrainHelp(options);
+    return 0;
+  }
+  CheckSettings(vm, &s);
+
+  const LandmarkScheme scheme = LandmarkScheme::IBug68();
+  std::vector<cv::Mat> images;
+  std::vector<Points> shapes;
+  const int without_pts = ReadTrainingImages(s, scheme, &images, &shapes);
+  const ReviewCounts reviews = CountReviews(s.images);
 
   const auto start = std::chrono::steady_clock::now();
   const size_t annotated_images = images.size();
@@ -337,16 +405,7 @@ int RunTrain(const std::vector<std::string>& args) {
   const double augment_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   FaceBoxRelation relation;
   std::string line;
-  nlohmann::json model;
-  if (s.tracker == "dlib") {
-    model = TrainDlib(images, shapes, s, &line);
-  } else {
-    FaceDetector detector{FaceDetectorOptions()};
-    std::vector<std::optional<FaceBox>> detections;
-    relation = MeasureFaceBoxRelation(&detector, images, shapes, &detections);
-    model = s.tracker == "aam" ? TrainAam(images, shapes, scheme, relation, s, &line)
-                               : TrainAsm(images, shapes, scheme, relation, detections, s, &line);
-  }
+  nlohmann::json model = TrainModel(images, shapes, scheme, s, &relation, &line);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   model["path"] = s.out;
   model["sha256"] = Sha256OfFile(s.out);
@@ -359,30 +418,14 @@ int RunTrain(const std::vector<std::string>& args) {
       {"images", {{"folder", s.images},
                   {"annotated", annotated_images},
                   {"without_pts", without_pts},
-                  {"reviewed", reviewed},
-                  {"corrected", corrected},
+                  {"reviewed", reviews.reviewed},
+                  {"corrected", reviews.corrected},
                   {"review_note", "from annotations.json: images saved in 'hemiface annotate', and those with points moved "
                                   "from the original"}}},
       {"options", OptionsToJson(options, vm)},
-      {"augmentation",
-       {{"mode", s.augment},
-        {"mirrors", augmented.mirrors},
-        {"deformations", augmented.deformations},
-        {"unfitted_photos", augmented.unfitted_photos},
-        {"deformations_outside_image", augmented.outside_image},
-        {"training_images", images.size()},
-        {"seconds", augment_seconds},
-        {"shapes", s.augment == "asymmetric" ? nlohmann::json(s.augmentation.shapes) : nlohmann::json::array()},
-        {"note", s.augment == "asymmetric"
-                     ? "mirrors relabelled with the iBUG mirror pairs; deformations: the photo's own face rendered by the 3-D "
-                       "phantom renderer at its own pose with 1..max_shapes one-sided blendshapes of one side at uniform weights, "
-                       "landmarks = annotations + the render's landmark displacement"
-                     : s.augment == "mirror" ? "mirrors relabelled with the iBUG mirror pairs" : "none"}}},
+      {"augmentation", AugmentationJson(s, augmented, images.size(), augment_seconds)},
       {"model", model},
-      {"box_relation", {{"faces", relation.faces}, {"dx", relation.dx}, {"dy", relation.dy}, {"side", relation.side},
-                        {"note", s.tracker == "dlib"       ? "the dlib tracker's fixed 300-W relation (it uses no other)"
-                                 : relation.faces == 0 ? "no training image had a detected face: dlib's 300-W relation used"
-                                                       : "measured on the training images"}}},
+      {"box_relation", BoxRelationJson(s, relation)},
       {"seconds", seconds}};
   WriteJsonFile(summary, s.out + ".json");
   std::cout << "trained " << s.tracker << " on " << annotated_images << " images (" << without_pts << " without .pts skipped) in "
@@ -391,8 +434,8 @@ int RunTrain(const std::vector<std::string>& args) {
     std::cout << "\naugmented (" << s.augment << "): " << augmented.mirrors << " mirrors, " << augmented.deformations
               << " one-sided deformations (" << augmented.unfitted_photos << " photos not fitted, " << augmented.outside_image
               << " deformations with a point outside the image dropped), " << images.size() << " training images";
-  std::cout << "\nreviewed in 'hemiface annotate': " << reviewed << " of " << annotated_images
-            << " images, " << corrected << " corrected (points moved)\nmodel: " << s.out << "\nsummary: " << s.out << ".json\n";
+  std::cout << "\nreviewed in 'hemiface annotate': " << reviews.reviewed << " of " << annotated_images
+            << " images, " << reviews.corrected << " corrected (points moved)\nmodel: " << s.out << "\nsummary: " << s.out << ".json\n";
   return 0;
 }
 
