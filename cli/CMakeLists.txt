@@ -9,7 +9,7 @@ hemiface_add_library(
     measure_run.cc
     option_parsing.cc
     overlay.cc
-    pose_step.cc
+    pose_options.cc
     report.cc
     report_thumbnails.cc
     run_checkpoint.cc

@@ -14,7 +14,7 @@
 
 #include "backends/builtin_trackers.h"
 #include "cli/option_parsing.h"
-#include "cli/pose_step.h"
+#include "cli/pose_options.h"
 #include "framework/frames_csv.h"
 #include "framework/pipeline.h"
 #include "framework/statistics.h"

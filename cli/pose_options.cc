@@ -1,4 +1,4 @@
-#include "cli/pose_step.h"
+#include "cli/pose_options.h"
 
 #include <cstdio>
 #include <filesystem>
