@@ -6,13 +6,19 @@ hemiface_add_library(
   SRCS
     json_file.cc
     measure_command.cc
+    measure_options.cc
     measure_run.cc
+    measure_run_resume.cc
+    neutral_face.cc
     option_parsing.cc
     overlay.cc
     pose_options.cc
+    pre_pass.cc
     report.cc
     report_thumbnails.cc
     run_checkpoint.cc
+    run_console.cc
+    run_summary.cc
   PUBLIC_LINK
     hemiface_backends
     hemiface_measures

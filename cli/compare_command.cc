@@ -12,6 +12,7 @@
 #include "cli/measure_run.h"
 #include "cli/option_parsing.h"
 #include "cli/report.h"
+#include "cli/run_console.h"
 #include "framework/agreement.h"
 #include "framework/errors.h"
 #include "framework/file_hash.h"

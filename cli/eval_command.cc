@@ -16,7 +16,7 @@
 
 #include "cli/commands.h"
 #include "cli/json_file.h"
-#include "cli/measure_run.h"
+#include "cli/measure_options.h"
 #include "cli/option_parsing.h"
 #include "cli/report.h"
 #include "framework/errors.h"

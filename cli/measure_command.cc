@@ -9,30 +9,16 @@
 #include <optional>
 
 #include "cli/commands.h"
+#include "cli/measure_options.h"
 #include "cli/measure_run.h"
 #include "cli/option_parsing.h"
 #include "cli/overlay.h"
 #include "cli/report.h"
+#include "cli/run_console.h"
 #include "framework/errors.h"
 
 namespace hemiface::cli {
 namespace fs = std::filesystem;
-
-po::options_description MeasureCommandOptions(MeasureSettings* s, MeasureCommandSettings* c) {
-  po::options_description general("General");
-  general.add_options()
-      ("help,h", "show this help")
-      ("input", po::value(&s->input), "video file, image folder, or (with --tracker replay and no --landmarks) a landmark file")
-      ("out,o", po::value(&s->out), "output folder (required): frames.csv, summary.json")
-      ("tracker,t", po::value(&s->tracker)->default_value("dlib"), "tracker (see 'hemiface list')")
-      ("resume", po::bool_switch(&c->resume),
-       "continue the interrupted run in --out (same input and options): exactly, from its checkpoint.bin")
-      ("checkpoint-interval", po::value(&c->checkpoint_interval_s)->default_value(5.0, "5"),
-       "seconds between checkpoints (checkpoint.bin, for --resume); also one when SIGINT or SIGTERM stops the run")
-      ("no-report", po::bool_switch(&c->no_report), "no plots, thumbnails or report.html (see 'hemiface report')")
-      ("overlay", po::value(&c->overlay_path), "also write this video (.mp4): the input with landmarks and asymmetry drawn");
-  return general;
-}
 
 namespace {
 

@@ -1,97 +1,22 @@
 #pragma once
-// What `measure` and `compare` share: the tracker and measure options, and one tracker's
-// run of the measures over an input into a folder (frames.csv, summary.json).
+// One tracker's run of the measures over an input into a folder (frames.csv, summary.json),
+// for `measure` and `compare`: MeasureRun.
 
-#include <atomic>
 #include <cstdint>
 #include <functional>
-#include <iostream>
-#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
-#include "backends/builtin_trackers.h"
-#include "cli/option_parsing.h"
-#include "cli/pose_options.h"
+#include "cli/measure_options.h"
+#include "cli/run_summary.h"
 #include "framework/frames_csv.h"
 #include "framework/pipeline.h"
 #include "framework/statistics.h"
 #include "framework/video_source.h"
-#include "measures/builtin_measures.h"
 
 namespace hemiface::cli {
-
-struct MeasureSettings {
-  std::string input, out, tracker, model;
-  std::vector<std::string> measures;
-  bool stills = false, overwrite = false, quiet = false;
-  double folder_fps = 25;
-  TrackerConfig tracker_config;
-  std::vector<std::string> procrustes_regions, procrustes_points, procrustes_weights;
-  bool procrustes_no_midline = false;
-  int texture_pixels_per_iod = TextureReflectionOptions().pixels_per_iod;
-  bool texture_no_equalise = false;
-  double texture_max_angle_deg = TextureReflectionOptions().max_surface_angle_deg;
-  int neutral_frame = -1;
-  double neutral_time = -1;
-  std::string neutral_landmarks;
-  double neutral_window = 3.0;
-  bool movement_scale = false, movement_no_midline = false;
-  PoseSettings pose;
-};
-
-// measure's own options: --help, INPUT, --out, --tracker, --resume, --no-report, --overlay
-// (cli/measure_command.cc; batch offers them, but INPUT, --out, --resume and --overlay, as
-// manifest columns).
-struct MeasureCommandSettings {
-  bool no_report = false, resume = false;
-  double checkpoint_interval_s = 5;
-  std::string overlay_path;
-};
-po::options_description MeasureCommandOptions(MeasureSettings* s, MeasureCommandSettings* c);
-
-// The options of measure and compare about the run: --measure, --stills, --fps,
-// --overwrite, --quiet.
-po::options_description RunOptions(MeasureSettings* s);
-
-// Parses a run command's args: its own `general` options, RunOptions,
-// TrackerAndMeasureOptions and PoseOptions (checked); INPUT positional. Returns all the options (for --help and
-// summary.json).
-po::options_description ParseRunCommand(const std::string& command, const po::options_description& general,
-                                        MeasureSettings* s, bool model_option, const std::vector<std::string>& args,
-                                        po::variables_map* vm);
-
-// The option groups of the trackers and the measures. `model_option`: whether the single
-// --model of measure is offered (compare has one per tracker instead).
-po::options_description TrackerAndMeasureOptions(MeasureSettings* s, bool model_option);
-
-// The measures to run: s.measures split, "all" expanded, duplicates dropped, procrustes by
-// default; each checked against the registry (Error(kUsage) naming the known ones).
-std::vector<std::string> ResolveMeasureNames(const MeasureSettings& s, const MeasureRegistry& measures);
-
-// Tracker options given for none of `trackers`, measure options for none of `measures`,
-// and conflicting neutral choices: Error(kUsage).
-void CheckOptionConflicts(const po::variables_map& vm, const std::vector<std::string>& trackers,
-                          const std::vector<std::string>& measures);
-
-// The face detection options are parsed once (into the dlib options); every other tracker
-// that detects gets the same. --model, if given, goes to dlib, aam and asm.
-void ShareDetectionOptions(MeasureSettings* s);
-
-// Progress on stderr: one updating line on a terminal, a line every 5 s otherwise.
-class ProgressPrinter {
- public:
-  explicit ProgressPrinter(bool enabled);
-  void operator()(const PipelineProgress& p);
-  void Finish();
-
- private:
-  bool enabled_, tty_;
-  bool printed_ = false;
-  double last_line_s_ = -1e9;
-};
 
 // One tracker measuring an input into a folder: its tracker (from the registry), the pose
 // step (its identity fitted on the first frames, tracked with this tracker), the measures
@@ -112,6 +37,7 @@ class MeasureRun {
   // Creates the folder, summary.json ("running") and frames.csv. requires: CheckOutput passed.
   void Start();
 
+  // Resuming (cli/measure_run_resume.cc).
   // Instead of Start (--resume): continues the interrupted or killed run in the folder. Its
   // summary.json must be of the same input (SHA-256) and the same tracker and measure
   // options (Error(kUsage) naming what differs, or saying there is nothing to resume).
@@ -168,32 +94,9 @@ class MeasureRun {
   std::unique_ptr<StatisticsSink> statistics_;
   nlohmann::json summary_;
   nlohmann::json neutral_origin_;
-  nlohmann::json pre_pass_;  // frames and seconds of TrackFirstFrames, null without one
-  // Of the frames a resumed run found done: their count, how many were tracked, why the
-  // others failed, and the earlier runs' summaries.
-  int64_t done_frames_ = 0, done_success_ = 0;
-  std::map<std::string, int64_t> done_failures_;
+  FramesDone done_;  // by earlier runs, for a resumed run
   bool exact_ = false;
   std::string inexact_why_;
-  nlohmann::json earlier_runs_ = nlohmann::json::array();
 };
-
-// While it lives, SIGINT and SIGTERM set flag() (the pipeline stops after the frame at hand)
-// instead of killing the process.
-class StopOnInterrupt {
- public:
-  StopOnInterrupt();
-  ~StopOnInterrupt();
-  StopOnInterrupt(const StopOnInterrupt&) = delete;
-  StopOnInterrupt& operator=(const StopOnInterrupt&) = delete;
-  const std::atomic<bool>* flag() const;
-};
-
-// A finished run's outcome from its summary: 0 when complete with faces; otherwise one line
-// on stderr and kExitInterrupted, kExitTruncated or kExitNoFace (framework/errors.h).
-int RunOutcome(const nlohmann::json& summary, const std::string& out, std::ostream& err = std::cerr);
-
-// The summary on stdout: frames, each value column's statistics, the relations.
-void PrintSummary(const nlohmann::json& summary, const std::string& out, std::ostream& os = std::cout);
 
 }  // namespace hemiface::cli
