@@ -282,117 +282,152 @@ RowOutcome RecordedOutcome(const std::string& folder, const nlohmann::json& argu
   return {"not run", ""};
 }
 
+// What the workers of RunRows share.
+struct RowsRun {
+  const CheckedStudy& study;
+  const BatchSettings& b;
+  StudyProgress& progress;
+  const std::atomic<bool>* stop;
+  std::vector<RowOutcome>& outcomes;
+  std::vector<nlohmann::json>& logs;
+};
+
+// A measured row's last step: its report, if deferred, and its record.
+struct MeasuredRow {
+  std::function<void()> finish;  // null for a row skipped
+  bool deferred = false;         // finish writes a report: run it beside the next row's tracking
+};
+
+// The row's `measure` with `context` into `folder` (its record written first): --resume when
+// `action` says so (--overwrite when that is refused, e.g. a run killed before its first
+// frame, noted in `log`), else --overwrite. Returns its outcome; `*report` is dropped when
+// there is none to write.
+RowOutcome MeasureRowVideo(const std::vector<std::string>& row_arguments, const std::string& folder,
+                           const nlohmann::json& record, Action action, const MeasureVideoContext& context,
+                           const std::ostringstream& err, std::function<void()>* report, nlohmann::json* log) {
+  auto run = [&](const std::string& mode) {
+    std::vector<std::string> args = row_arguments;
+    args.insert(args.end(), {"--out", folder, mode});
+    return MeasureVideo(args, context);
+  };
+  try {
+    fs::create_directories(folder);
+    WriteJsonFile(record, (fs::path(folder) / kRowFile).string());
+    int code = 0;
+    if (action == Action::kResume) {
+      try {
+        code = run("--resume");
+      } catch (const Error& e) {
+        if (e.kind() != ErrorKind::kUsage) throw;
+        (*log)["resume_refused"] = e.what();  // e.g. killed before its first frame: run afresh
+        *report = nullptr;
+        code = run("--overwrite");
+      }
+    } else {
+      code = run("--overwrite");
+    }
+    return code == kExitInterrupted ? RowOutcome{"interrupted", FirstLine(err.str())}
+           : code == 0 || code == kExitTruncated || code == kExitNoFace ? OutcomeOfSummary(folder)
+                                                                       : RowOutcome{"failed", FirstLine(err.str())};
+  } catch (const std::exception& e) {
+    *report = nullptr;
+    return {"failed", FirstLine(e.what())};
+  }
+}
+
+// Measures row r as PlanRow says (or skips it, done before).
+MeasuredRow MeasureRow(RowsRun& rows, size_t r) {
+  const ManifestRow& row = rows.study.manifest.rows[r];
+  const std::string folder = (fs::path(rows.b.out) / row.folder()).string();
+  const nlohmann::json arguments = rows.study.row_arguments[r];
+  RowPlan plan = PlanRow(folder, arguments);
+  if (plan.action == Action::kResume && !plan.exact && !rows.b.resume_interrupted) plan.action = Action::kFresh;
+  rows.logs[r] = {{"line", row.line}, {"folder", row.folder()}, {"action", plan.why}};
+  if (plan.action == Action::kSkip) {
+    rows.outcomes[r] = OutcomeOfSummary(folder);
+    rows.progress.RowFinished(row.folder(), rows.outcomes[r], "done before");
+    return {};
+  }
+  const Clock::time_point start = Clock::now();
+  // Shared with the deferred report, which prints its lines into them.
+  const auto out = std::make_shared<std::ostringstream>(), err = std::make_shared<std::ostringstream>();
+  MeasureVideoContext context;
+  context.out = out.get();
+  context.err = err.get();
+  context.stop = rows.stop;
+  std::function<void()> report;
+  context.defer_report = [&report](std::function<void()> task) { report = std::move(task); };
+  int64_t last_done = 0;
+  context.progress = [&](const PipelineProgress& p) {
+    rows.progress.AddFrames(p.frames_done - last_done);
+    last_done = p.frames_done;
+  };
+  nlohmann::json record = {{"manifest", fs::absolute(rows.b.manifest).string()}, {"line", row.line}, {"arguments", arguments}};
+  RowOutcome outcome = MeasureRowVideo(rows.study.row_arguments[r], folder, record, plan.action, context, *err, &report,
+                                       &rows.logs[r]);
+  // The row is recorded as finished only once its report is written: a batch stopped
+  // before then measures it again.
+  MeasuredRow measured;
+  measured.deferred = static_cast<bool>(report);
+  measured.finish = [&rows, r, folder, record, outcome, start, out, err, report = std::move(report),
+                     resumed = plan.action == Action::kResume]() mutable {
+    if (report) {
+      try {
+        report();
+      } catch (const std::exception& e) {
+        outcome = {"failed", FirstLine(e.what())};
+      }
+    }
+    const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    rows.logs[r]["seconds"] = seconds;
+    rows.outcomes[r] = outcome;
+    // The outcome stays with the row, for the merge step of a cluster run (--merge-only).
+    record["state"] = outcome.state;
+    record["reason"] = outcome.reason;
+    record["seconds"] = seconds;
+    try {
+      WriteJsonFile(record, (fs::path(folder) / kRowFile).string());
+    } catch (const Error&) {
+      // The folder could not be written (the row failed for that reason): nothing to record.
+    }
+    char detail[64];
+    std::snprintf(detail, sizeof(detail), "%.1f s", seconds);
+    rows.progress.RowFinished(rows.study.manifest.rows[r].folder(), outcome, resumed ? std::string(detail) + ", resumed" : detail);
+  };
+  return measured;
+}
+
+// One worker: the rows from `next` on, until `last` or a stop. The previous row's report
+// (gnuplot's plots, its thumbnails, report.html) and its record are written while this worker
+// tracks its next row; one at a time.
+void MeasureRows(RowsRun& rows, std::atomic<size_t>& next, size_t last) {
+  std::future<void> pending;
+  auto wait_pending = [&pending] {
+    if (pending.valid()) pending.get();
+  };
+  for (size_t r = next++; r < last; r = next++) {
+    if (rows.stop->load()) break;
+    MeasuredRow measured = MeasureRow(rows, r);
+    if (!measured.finish) continue;
+    wait_pending();
+    if (measured.deferred) pending = std::async(std::launch::async, std::move(measured.finish));
+    else measured.finish();
+  }
+  wait_pending();
+}
+
 // Measures rows [first, last) with `jobs` workers; returns every row's outcome (those outside
 // the range "not run") and fills `logs`.
 std::vector<RowOutcome> RunRows(const CheckedStudy& study, const BatchSettings& b, int jobs, size_t first, size_t last,
                                 std::vector<nlohmann::json>* logs) {
-  const Manifest& manifest = study.manifest;
-  const size_t n = manifest.rows.size();
-  std::vector<RowOutcome> outcomes(n, RowOutcome{"not run", ""});
+  std::vector<RowOutcome> outcomes(study.manifest.rows.size(), RowOutcome{"not run", ""});
   StudyProgress progress(!b.quiet, last - first);
   if (!b.quiet)
     std::cerr << "study: " << last - first << " rows from '" << b.manifest << "', " << jobs << (jobs == 1 ? " job" : " jobs")
               << "\n";
   const StopOnInterrupt stop;
+  RowsRun rows{study, b, progress, stop.flag(), outcomes, *logs};
   std::atomic<size_t> next{first};
-  auto work = [&]() {
-    // The previous row's report (gnuplot's plots, its thumbnails, report.html) and its
-    // record, written while this worker tracks its next row; one at a time.
-    std::future<void> pending;
-    auto wait_pending = [&pending] {
-      if (pending.valid()) pending.get();
-    };
-    for (size_t r = next++; r < last; r = next++) {
-      if (stop.flag()->load()) break;
-      const ManifestRow& row = manifest.rows[r];
-      const std::string folder = (fs::path(b.out) / row.folder()).string();
-      const nlohmann::json arguments = study.row_arguments[r];
-      RowPlan plan = PlanRow(folder, arguments);
-      if (plan.action == Action::kResume && !plan.exact && !b.resume_interrupted) plan.action = Action::kFresh;
-      (*logs)[r] = {{"line", row.line}, {"folder", row.folder()}, {"action", plan.why}};
-      if (plan.action == Action::kSkip) {
-        outcomes[r] = OutcomeOfSummary(folder);
-        progress.RowFinished(row.folder(), outcomes[r], "done before");
-        continue;
-      }
-      const Clock::time_point start = Clock::now();
-      // Shared with the deferred report, which prints its lines into them.
-      const auto out = std::make_shared<std::ostringstream>(), err = std::make_shared<std::ostringstream>();
-      MeasureVideoContext context;
-      context.out = out.get();
-      context.err = err.get();
-      context.stop = stop.flag();
-      std::function<void()> report;
-      context.defer_report = [&report](std::function<void()> task) { report = std::move(task); };
-      int64_t last_done = 0;
-      context.progress = [&](const PipelineProgress& p) {
-        progress.AddFrames(p.frames_done - last_done);
-        last_done = p.frames_done;
-      };
-      auto run = [&](const std::string& mode) {
-        std::vector<std::string> row_args = study.row_arguments[r];
-        row_args.insert(row_args.end(), {"--out", folder, mode});
-        return MeasureVideo(row_args, context);
-      };
-      nlohmann::json record = {{"manifest", fs::absolute(b.manifest).string()}, {"line", row.line}, {"arguments", arguments}};
-      RowOutcome outcome;
-      try {
-        fs::create_directories(folder);
-        WriteJsonFile(record, (fs::path(folder) / kRowFile).string());
-        int code = 0;
-        if (plan.action == Action::kResume) {
-          try {
-            code = run("--resume");
-          } catch (const Error& e) {
-            if (e.kind() != ErrorKind::kUsage) throw;
-            (*logs)[r]["resume_refused"] = e.what();  // e.g. killed before its first frame: run afresh
-            report = nullptr;
-            code = run("--overwrite");
-          }
-        } else {
-          code = run("--overwrite");
-        }
-        outcome = code == kExitInterrupted ? RowOutcome{"interrupted", FirstLine(err->str())}
-                  : code == 0 || code == kExitTruncated || code == kExitNoFace ? OutcomeOfSummary(folder)
-                                                                              : RowOutcome{"failed", FirstLine(err->str())};
-      } catch (const std::exception& e) {
-        outcome = {"failed", FirstLine(e.what())};
-        report = nullptr;
-      }
-      // The row is recorded as finished only once its report is written: a batch stopped
-      // before then measures it again.
-      const bool deferred = static_cast<bool>(report);
-      auto finish = [&, r, folder, record, outcome, start, out, err, report = std::move(report),
-                     resumed = plan.action == Action::kResume]() mutable {
-        if (report) {
-          try {
-            report();
-          } catch (const std::exception& e) {
-            outcome = {"failed", FirstLine(e.what())};
-          }
-        }
-        const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
-        (*logs)[r]["seconds"] = seconds;
-        outcomes[r] = outcome;
-        // The outcome stays with the row, for the merge step of a cluster run (--merge-only).
-        record["state"] = outcome.state;
-        record["reason"] = outcome.reason;
-        record["seconds"] = seconds;
-        try {
-          WriteJsonFile(record, (fs::path(folder) / kRowFile).string());
-        } catch (const Error&) {
-          // The folder could not be written (the row failed for that reason): nothing to record.
-        }
-        char detail[64];
-        std::snprintf(detail, sizeof(detail), "%.1f s", seconds);
-        progress.RowFinished(manifest.rows[r].folder(), outcome, resumed ? std::string(detail) + ", resumed" : detail);
-      };
-      wait_pending();
-      if (deferred) pending = std::async(std::launch::async, std::move(finish));
-      else finish();
-    }
-    wait_pending();
-  };
 
   std::mutex done_mutex;
   std::condition_variable done_signal;
@@ -402,7 +437,8 @@ std::vector<RowOutcome> RunRows(const CheckedStudy& study, const BatchSettings& 
     while (!done_signal.wait_for(lock, std::chrono::seconds(1), [&] { return all_done; })) progress.Tick(false);
   });
   std::vector<std::thread> workers;
-  for (int j = 0; j < std::min<int>(jobs, static_cast<int>(last - first)); ++j) workers.emplace_back(work);
+  for (int j = 0; j < std::min<int>(jobs, static_cast<int>(last - first)); ++j)
+    workers.emplace_back([&rows, &next, last] { MeasureRows(rows, next, last); });
   for (std::thread& worker : workers) worker.join();
   {
     std::lock_guard<std::mutex> lock(done_mutex);
@@ -492,56 +528,52 @@ void WriteStudyOutputs(const CheckedStudy& study, const BatchSettings& b, int jo
   if (!report.html.empty()) PrintReport(report, std::to_string(report.plots.size()) + " plots");
 }
 
-}  // namespace
-
-int RunBatch(const std::vector<std::string>& args) {
-  BatchSettings b;
-  MeasureSettings row_settings;
-  MeasureCommandSettings row_command;
+// batch's own options ("Batch", "Cluster") and the measure options of its rows: the command's.
+po::options_description BatchOptions(BatchSettings* b, const po::options_description& row_options) {
   po::options_description general("Batch");
   general.add_options()
       ("help,h", "show this help")
-      ("manifest", po::value(&b.manifest), "the study's manifest (CSV: subject, session, condition, video, option columns)")
-      ("out,o", po::value(&b.out), "study folder (required): DIR/<subject>/<session>_<condition>/, study.csv, study_frames.csv")
-      ("jobs,j", po::value(&b.jobs)->default_value(0), "rows measured at a time (0: one per core; with slurm: per task, default 1)")
-      ("resume-interrupted", po::bool_switch(&b.resume_interrupted),
+      ("manifest", po::value(&b->manifest), "the study's manifest (CSV: subject, session, condition, video, option columns)")
+      ("out,o", po::value(&b->out), "study folder (required): DIR/<subject>/<session>_<condition>/, study.csv, study_frames.csv")
+      ("jobs,j", po::value(&b->jobs)->default_value(0), "rows measured at a time (0: one per core; with slurm: per task, default 1)")
+      ("resume-interrupted", po::bool_switch(&b->resume_interrupted),
        "continue interrupted rows that have no usable checkpoint.bin where they stopped (measure --resume) instead of "
        "measuring them again from their first frame: faster on long videos, but the tracker restarts from a detection, "
        "so the rest of such a row is not the uninterrupted run's to the last digit (rows with a checkpoint are resumed "
        "exactly in any case)")
-      ("rows", po::value(&b.rows), "only manifest rows FIRST-LAST (1-based); no study tables (a cluster task's slice)")
-      ("merge-only", po::bool_switch(&b.merge_only), "measure nothing: the study tables from what the row folders hold (a cluster run's last step)")
-      ("quiet,q", po::bool_switch(&b.quiet), "no progress on stderr");
+      ("rows", po::value(&b->rows), "only manifest rows FIRST-LAST (1-based); no study tables (a cluster task's slice)")
+      ("merge-only", po::bool_switch(&b->merge_only), "measure nothing: the study tables from what the row folders hold (a cluster run's last step)")
+      ("quiet,q", po::bool_switch(&b->quiet), "no progress on stderr");
   po::options_description cluster("Cluster");
   cluster.add_options()
-      ("engine", po::value(&b.engine)->default_value(b.engine), "local (this machine) or slurm (sbatch array + merge job)")
-      ("partition", po::value(&b.slurm.partition), "slurm: partition (default: the cluster's)")
-      ("time", po::value(&b.slurm.time), "slurm: time limit per task, e.g. 1:00:00")
-      ("mem", po::value(&b.slurm.mem), "slurm: memory per task, e.g. 2G")
-      ("array-max", po::value(&b.slurm.array_max)->default_value(0), "slurm: tasks running at once at most (0: no limit)")
-      ("rows-per-task", po::value(&b.slurm.rows_per_task)->default_value(b.slurm.rows_per_task), "slurm: manifest rows per array task")
-      ("dry-run", po::bool_switch(&b.slurm.dry_run), "slurm: write and print the job scripts, submit nothing");
-  const po::options_description row_options = RowOptions(&row_settings, &row_command);
+      ("engine", po::value(&b->engine)->default_value(b->engine), "local (this machine) or slurm (sbatch array + merge job)")
+      ("partition", po::value(&b->slurm.partition), "slurm: partition (default: the cluster's)")
+      ("time", po::value(&b->slurm.time), "slurm: time limit per task, e.g. 1:00:00")
+      ("mem", po::value(&b->slurm.mem), "slurm: memory per task, e.g. 2G")
+      ("array-max", po::value(&b->slurm.array_max)->default_value(0), "slurm: tasks running at once at most (0: no limit)")
+      ("rows-per-task", po::value(&b->slurm.rows_per_task)->default_value(b->slurm.rows_per_task), "slurm: manifest rows per array task")
+      ("dry-run", po::bool_switch(&b->slurm.dry_run), "slurm: write and print the job scripts, submit nothing");
   po::options_description options;
   options.add(general).add(cluster).add(row_options);
-  po::positional_options_description positional;
-  positional.add("manifest", 1);
-  po::variables_map vm;
-  ParseStrict("batch", args, options, positional, &vm);
-  if (vm.count("help")) {
-    std::cout << "usage: hemiface batch MANIFEST.csv --out DIR [--jobs N] [measure options]\n"
-                 "       hemiface batch MANIFEST.csv --out DIR --engine slurm [--partition P --time T --mem M] [measure options]\n\n"
-                 "Measures every video of a study's manifest as 'hemiface measure' does, N at a time, into\n"
-                 "DIR/<subject>/<session>_<condition>/, then writes DIR/study.csv (one row per video),\n"
-                 "DIR/study_frames.csv (every frame) and DIR/study.json (the study's statistics). Run it again\n"
-                 "to finish an interrupted study: complete rows are skipped, the others measured again.\n"
-                 "With --engine slurm it submits an sbatch array (one task per --rows-per-task rows, each a\n"
-                 "'hemiface batch --rows') and a merge job after it ('hemiface batch --merge-only').\n"
-                 "Manifest columns: subject, session, condition, video (relative to the manifest's folder),\n"
-                 "and any measure option below without its '--' ('-' or '_'); an empty cell keeps the default.\n"
-              << options << "\n";
-    return 0;
-  }
+  return options;
+}
+
+void PrintBatchHelp(const po::options_description& options) {
+  std::cout << "usage: hemiface batch MANIFEST.csv --out DIR [--jobs N] [measure options]\n"
+               "       hemiface batch MANIFEST.csv --out DIR --engine slurm [--partition P --time T --mem M] [measure options]\n\n"
+               "Measures every video of a study's manifest as 'hemiface measure' does, N at a time, into\n"
+               "DIR/<subject>/<session>_<condition>/, then writes DIR/study.csv (one row per video),\n"
+               "DIR/study_frames.csv (every frame) and DIR/study.json (the study's statistics). Run it again\n"
+               "to finish an interrupted study: complete rows are skipped, the others measured again.\n"
+               "With --engine slurm it submits an sbatch array (one task per --rows-per-task rows, each a\n"
+               "'hemiface batch --rows') and a merge job after it ('hemiface batch --merge-only').\n"
+               "Manifest columns: subject, session, condition, video (relative to the manifest's folder),\n"
+               "and any measure option below without its '--' ('-' or '_'); an empty cell keeps the default.\n"
+            << options << "\n";
+}
+
+// batch's own options checked; returns the rows measured at a time.
+int CheckBatchSettings(const BatchSettings& b, const po::variables_map& vm) {
   if (b.manifest.empty()) throw Error(ErrorKind::kUsage, "missing MANIFEST (see 'hemiface batch --help')");
   if (b.out.empty()) throw Error(ErrorKind::kUsage, "missing --out DIR (see 'hemiface batch --help')");
   if (b.jobs < 0) throw Error(ErrorKind::kUsage, "--jobs must be >= 0 (0: one per core), got " + std::to_string(b.jobs));
@@ -555,19 +587,24 @@ int RunBatch(const std::vector<std::string>& args) {
   if (!b.rows.empty() && b.merge_only) throw Error(ErrorKind::kUsage, "--rows and --merge-only exclude each other");
   std::string error;
   if (!b.slurm.Check(&error)) throw Error(ErrorKind::kUsage, error);
-  const int jobs = b.jobs > 0                ? b.jobs
-                   : b.engine == "slurm"     ? 1
-                                             : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  return b.jobs > 0                ? b.jobs
+         : b.engine == "slurm"     ? 1
+                                   : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+}
 
+// The study as the command line and the manifest give it, every row's measure arguments checked
+// (CheckRowArguments): a bad cell, or an option given both on the command line and in a
+// column, stops the batch before it starts.
+CheckedStudy CheckStudy(const std::vector<std::string>& args, const po::options_description& options,
+                        const po::positional_options_description& positional, const po::options_description& row_options,
+                        const BatchSettings& b) {
   CheckedStudy study;
-  {
-    const int style = po::command_line_style::default_style & ~po::command_line_style::allow_guessing;
-    const po::parsed_options parsed = po::command_line_parser(args).options(options).positional(positional).style(style).run();
-    for (const auto& option : parsed.options) {
-      if (option.position_key >= 0 || row_options.find_nothrow(option.string_key, false) == nullptr) continue;
-      study.common.insert(study.common.end(), option.original_tokens.begin(), option.original_tokens.end());
-      study.common_names.insert(option.string_key);
-    }
+  const int style = po::command_line_style::default_style & ~po::command_line_style::allow_guessing;
+  const po::parsed_options parsed = po::command_line_parser(args).options(options).positional(positional).style(style).run();
+  for (const auto& option : parsed.options) {
+    if (option.position_key >= 0 || row_options.find_nothrow(option.string_key, false) == nullptr) continue;
+    study.common.insert(study.common.end(), option.original_tokens.begin(), option.original_tokens.end());
+    study.common_names.insert(option.string_key);
   }
   study.manifest = ReadManifest(b.manifest, ManifestOptions());
   for (const ManifestRow& row : study.manifest.rows) {
@@ -587,50 +624,78 @@ int RunBatch(const std::vector<std::string>& args) {
     CheckRowArguments(row, checked, b.manifest);
     study.row_arguments.push_back(std::move(arguments));
   }
+  return study;
+}
+
+int SubmitStudy(const CheckedStudy& study, const BatchSettings& b, int jobs) {
+  SlurmJob job;
+  job.hemiface = fs::read_symlink("/proc/self/exe").string();
+  job.manifest = fs::absolute(b.manifest).string();
+  job.out = fs::absolute(b.out).string();
+  job.common = study.common;
+  job.rows = study.manifest.rows.size();
+  job.jobs = jobs;
+  job.resume_interrupted = b.resume_interrupted;
+  return SubmitToSlurm(job, b.slurm, std::cout);
+}
+
+// --merge-only: every row's outcome from what its folder holds.
+std::vector<RowOutcome> OutcomesOfFolders(const CheckedStudy& study, const BatchSettings& b) {
+  std::vector<RowOutcome> outcomes;
+  for (size_t r = 0; r < study.manifest.rows.size(); ++r) {
+    const std::string folder = (fs::path(b.out) / study.manifest.rows[r].folder()).string();
+    const nlohmann::json arguments = study.row_arguments[r];
+    outcomes.push_back(PlanRow(folder, arguments).action == Action::kSkip ? OutcomeOfSummary(folder)
+                                                                          : RecordedOutcome(folder, arguments));
+  }
+  return outcomes;
+}
+
+// --rows: the slice's outcome; its rows' outcomes are in their batch_row.json, and the merge
+// step writes the tables.
+int SliceOutcome(const Manifest& manifest, const std::vector<RowOutcome>& outcomes, size_t first, size_t last) {
+  const std::vector<RowOutcome> slice(outcomes.begin() + static_cast<std::ptrdiff_t>(first),
+                                      outcomes.begin() + static_cast<std::ptrdiff_t>(last));
+  const Tally tally = Count(slice);
+  std::cout << "rows " << first + 1 << "-" << last << ": " << tally.complete << " complete, " << tally.failed << " failed, "
+            << tally.unfinished << " not finished\n";
+  Manifest part = manifest;
+  part.rows.assign(manifest.rows.begin() + static_cast<std::ptrdiff_t>(first),
+                   manifest.rows.begin() + static_cast<std::ptrdiff_t>(last));
+  return BatchOutcome(part, slice, tally);
+}
+
+}  // namespace
+
+int RunBatch(const std::vector<std::string>& args) {
+  BatchSettings b;
+  MeasureSettings row_settings;
+  MeasureCommandSettings row_command;
+  const po::options_description row_options = RowOptions(&row_settings, &row_command);
+  const po::options_description options = BatchOptions(&b, row_options);
+  po::positional_options_description positional;
+  positional.add("manifest", 1);
+  po::variables_map vm;
+  ParseStrict("batch", args, options, positional, &vm);
+  if (vm.count("help")) {
+    PrintBatchHelp(options);
+    return 0;
+  }
+  const int jobs = CheckBatchSettings(b, vm);
+
+  const CheckedStudy study = CheckStudy(args, options, positional, row_options, b);
   const size_t n = study.manifest.rows.size();
   const auto [first, last] = b.rows.empty() ? std::pair<size_t, size_t>{0, n} : RowRange(b.rows, n);
 
   std::error_code ec;
   fs::create_directories(b.out, ec);
   if (ec || !fs::is_directory(b.out)) throw Error(ErrorKind::kOutput, "cannot create study folder '" + b.out + "'");
-
-  if (b.engine == "slurm") {
-    SlurmJob job;
-    job.hemiface = fs::read_symlink("/proc/self/exe").string();
-    job.manifest = fs::absolute(b.manifest).string();
-    job.out = fs::absolute(b.out).string();
-    job.common = study.common;
-    job.rows = n;
-    job.jobs = jobs;
-    job.resume_interrupted = b.resume_interrupted;
-    return SubmitToSlurm(job, b.slurm, std::cout);
-  }
+  if (b.engine == "slurm") return SubmitStudy(study, b, jobs);
 
   const std::string started = NowIso8601();
   std::vector<nlohmann::json> logs(n);
-  std::vector<RowOutcome> outcomes;
-  if (b.merge_only) {
-    for (size_t r = 0; r < n; ++r) {
-      const std::string folder = (fs::path(b.out) / study.manifest.rows[r].folder()).string();
-      const nlohmann::json arguments = study.row_arguments[r];
-      outcomes.push_back(PlanRow(folder, arguments).action == Action::kSkip ? OutcomeOfSummary(folder)
-                                                                            : RecordedOutcome(folder, arguments));
-    }
-  } else {
-    outcomes = RunRows(study, b, jobs, first, last, &logs);
-  }
-  if (!b.rows.empty()) {
-    // A slice: its rows' outcomes are in their batch_row.json; the merge step writes the tables.
-    const std::vector<RowOutcome> slice(outcomes.begin() + static_cast<std::ptrdiff_t>(first),
-                                        outcomes.begin() + static_cast<std::ptrdiff_t>(last));
-    const Tally tally = Count(slice);
-    std::cout << "rows " << first + 1 << "-" << last << ": " << tally.complete << " complete, " << tally.failed << " failed, "
-              << tally.unfinished << " not finished\n";
-    Manifest part = study.manifest;
-    part.rows.assign(study.manifest.rows.begin() + static_cast<std::ptrdiff_t>(first),
-                     study.manifest.rows.begin() + static_cast<std::ptrdiff_t>(last));
-    return BatchOutcome(part, slice, tally);
-  }
+  const std::vector<RowOutcome> outcomes = b.merge_only ? OutcomesOfFolders(study, b) : RunRows(study, b, jobs, first, last, &logs);
+  if (!b.rows.empty()) return SliceOutcome(study.manifest, outcomes, first, last);
   WriteStudyOutputs(study, b, jobs, started, outcomes, logs);
   return BatchOutcome(study.manifest, outcomes, Count(outcomes));
 }
