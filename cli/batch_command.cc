@@ -53,31 +53,40 @@ using Clock = std::chrono::steady_clock;
 
 constexpr const char kRowFile[] = "batch_row.json";
 
-// The measure options a manifest column or batch's command line may not give: batch sets
-// them per row.
-const std::set<std::string> kBatchOwned = {"help", "input", "out", "resume", "overwrite", "quiet", "overlay"};
-// Options naming files: a relative name in the manifest is relative to the manifest's folder.
-const std::set<std::string> kPathOptions = {"model", "landmarks", "neutral-landmarks"};
-
-// measure's options without kBatchOwned, their values going to `s`, `c` (only parsed, for
-// their names and checks).
+// measure's options that a manifest column or batch's command line may give (kOptionTable's
+// batch column; batch sets the others per row), their values going to `s`, `c` (only parsed,
+// for their names and checks).
 po::options_description RowOptions(MeasureSettings* s, MeasureCommandSettings* c) {
   po::options_description all;
   all.add(MeasureCommandOptions(s, c)).add(RunOptions(s)).add(TrackerAndMeasureOptions(s, true)).add(PoseOptions(&s->pose));
   po::options_description rows("Measure options for every row (or per row, as manifest columns)");
   for (const auto& option : all.options())
-    if (!kBatchOwned.count(option->long_name())) rows.add(option);
+    if (const OptionRow* row = FindOption(option->long_name()); !row || row->batch != kNotRowOption) rows.add(option);
   return rows;
 }
 
+// The manifest's option columns: whether each is a switch, and whether it names a file (a
+// relative name is then relative to the manifest's folder).
 std::map<std::string, ManifestOption> ManifestOptions() {
   MeasureSettings s;
   MeasureCommandSettings c;
   std::map<std::string, ManifestOption> options;
   const po::options_description rows = RowOptions(&s, &c);
-  for (const auto& option : rows.options())
-    options[option->long_name()] = {option->semantic()->max_tokens() == 0, kPathOptions.count(option->long_name()) > 0};
+  for (const auto& option : rows.options()) {
+    const OptionRow* row = FindOption(option->long_name());
+    options[option->long_name()] = {option->semantic()->max_tokens() == 0, row && row->names_file};
+  }
   return options;
+}
+
+// The row options whose change does not make a rerun measure a row again (kRowOptionKeepsRow),
+// as "--name", each with whether it takes a value.
+std::vector<std::pair<std::string, bool>> OptionsKeepingRows() {
+  const std::map<std::string, ManifestOption> options = ManifestOptions();
+  std::vector<std::pair<std::string, bool>> keeping;
+  for (const OptionRow& row : kOptionTable)
+    if (row.batch == kRowOptionKeepsRow) keeping.emplace_back("--" + std::string(row.name), !options.at(std::string(row.name)).is_switch);
+  return keeping;
 }
 
 // The name of an option token ("--measure=all" -> "measure", "-m" -> its long name).
@@ -120,20 +129,19 @@ struct RowPlan {
   bool exact = false;  // kResume: from the row's checkpoint (cli/run_checkpoint.h)
 };
 
-// A row's arguments without those that cannot change its results (--checkpoint-interval):
-// changing them does not make a rerun measure a row again.
+// A row's arguments without those that cannot change its results (OptionsKeepingRows, e.g.
+// --checkpoint-interval): changing them does not make a rerun measure a row again.
 nlohmann::json ResultArguments(const nlohmann::json& arguments) {
   if (!arguments.is_array()) return arguments;
+  static const std::vector<std::pair<std::string, bool>> keeping = OptionsKeepingRows();
   nlohmann::json kept = nlohmann::json::array();
-  const std::string name = "--checkpoint-interval";
   for (size_t k = 0; k < arguments.size(); ++k) {
     const std::string token = arguments[k].is_string() ? arguments[k].get<std::string>() : std::string();
-    if (token == name) {
-      ++k;  // and its value
-      continue;
-    }
-    if (token.rfind(name + "=", 0) == 0) continue;
-    kept.push_back(arguments[k]);
+    const auto option = std::find_if(keeping.begin(), keeping.end(), [&token](const auto& o) {
+      return token == o.first || token.rfind(o.first + "=", 0) == 0;
+    });
+    if (option == keeping.end()) kept.push_back(arguments[k]);
+    else if (token == option->first && option->second) ++k;  // and its value
   }
   return kept;
 }

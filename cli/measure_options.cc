@@ -3,11 +3,45 @@
 #include "cli/measure_options.h"
 
 #include <algorithm>
+#include <iterator>
 #include <map>
 
 #include "framework/errors.h"
 
 namespace hemiface::cli {
+namespace {
+
+constexpr bool OptionNamesUnique() {
+  for (size_t i = 0; i < std::size(kOptionTable); ++i)
+    for (size_t j = 0; j < i; ++j)
+      if (kOptionTable[i].name == kOptionTable[j].name) return false;
+  return true;
+}
+static_assert(OptionNamesUnique(), "an option has two rows in kOptionTable");
+
+// The pose step's options, then the others' that need it (kOptionTable's pose column), may
+// not be given with --pose-correction none.
+void CheckPoseStepOptions(const po::variables_map& vm, const PoseSettings& s) {
+  if (s.enabled()) return;
+  for (const bool own : {true, false})
+    for (const OptionRow& option : kOptionTable)
+      if (option.needs_pose_step && (option.part == kPosePart) == own && Given(vm, std::string(option.name)))
+        throw Error(ErrorKind::kUsage,
+                    "--" + std::string(option.name) + " applies to the pose step, which --pose-correction none turns off");
+}
+
+}  // namespace
+
+const OptionRow* FindOption(std::string_view name) {
+  for (const OptionRow& option : kOptionTable)
+    if (option.name == name) return &option;
+  return nullptr;
+}
+
+bool MayDifferOnResume(const std::string& name) {
+  const OptionRow* option = FindOption(name);
+  return option && option->may_differ_on_resume;
+}
 
 po::options_description MeasureCommandOptions(MeasureSettings* s, MeasureCommandSettings* c) {
   po::options_description general("General");
@@ -45,6 +79,7 @@ po::options_description ParseRunCommand(const std::string& command, const po::op
   positional.add("input", 1);
   ParseStrict(command, args, options, positional, vm);
   CheckPoseOptions(*vm, s->pose);
+  CheckPoseStepOptions(*vm, s->pose);
   return options;
 }
 
@@ -146,14 +181,12 @@ ProcrustesAsymmetryOptions ProcrustesFromSettings(const MeasureSettings& s) {
 
 namespace {
 
-// Options that belong to trackers (or measures) may not be given when none of their owners
-// is selected.
-void CheckOwnedOptions(const po::variables_map& vm, const std::string& kind,
-                       const std::vector<std::pair<std::string, std::vector<std::string>>>& owned,
-                       const std::vector<std::string>& selected) {
+// Options that belong to trackers (or measures: `part`) may not be given when none of their
+// owners is selected. The first given, by name, is named.
+void CheckOwnedOptions(const po::variables_map& vm, OptionPart part, const std::vector<std::string>& selected) {
   std::map<std::string, std::vector<std::string>> owners;
-  for (const auto& [owner, names] : owned)
-    for (const std::string& name : names) owners[name].push_back(owner);
+  for (const OptionRow& option : kOptionTable)
+    if (option.part == part) owners[std::string(option.name)] = SplitList({std::string(option.owners)});
   for (const auto& [name, list] : owners) {
     if (!Given(vm, name)) continue;
     bool selected_owner = false;
@@ -162,7 +195,7 @@ void CheckOwnedOptions(const po::variables_map& vm, const std::string& kind,
     if (selected_owner) continue;
     std::string who = "'" + list.front() + "'";
     for (size_t i = 1; i < list.size(); ++i) who += (i + 1 == list.size() ? " or '" : ", '") + list[i] + "'";
-    if (kind == "tracker") throw Error(ErrorKind::kUsage, "--" + name + " applies to tracker " + who + ", not '" + selected.front() + "'");
+    if (part == kTrackerPart) throw Error(ErrorKind::kUsage, "--" + name + " applies to tracker " + who + ", not '" + selected.front() + "'");
     throw Error(ErrorKind::kUsage, "--" + name + " applies to measure " + who + ", which is not selected");
   }
 }
@@ -171,20 +204,8 @@ void CheckOwnedOptions(const po::variables_map& vm, const std::string& kind,
 
 void CheckOptionConflicts(const po::variables_map& vm, const std::vector<std::string>& trackers,
                           const std::vector<std::string>& measures) {
-  CheckOwnedOptions(vm, "tracker",
-                    {{"dlib", {"model", "face", "verify-interval", "detect-upsample", "detect-threshold", "detect-every-frame", "dlib-box-samples", "dlib-mirror"}},
-                     {"aam", {"model", "face", "verify-interval", "detect-upsample", "detect-threshold", "aam-fitter",
-                              "aam-max-residual", "aam-iterations", "init"}},
-                     {"asm", {"model", "face", "verify-interval", "detect-upsample", "detect-threshold", "asm-max-distance",
-                              "asm-iterations", "asm-search", "init"}},
-                     {"replay", {"landmarks", "scheme"}}},
-                    trackers);
-  CheckOwnedOptions(vm, "measure",
-                    {{"procrustes", {"procrustes-regions", "procrustes-points", "procrustes-weight", "procrustes-no-midline"}},
-                     {"texture", {"texture-pixels-per-iod", "texture-no-equalise", "texture-max-angle"}},
-                     {"movement", {"neutral-frame", "neutral-time", "neutral-landmarks", "neutral-window", "movement-scale",
-                                   "movement-no-midline"}}},
-                    measures);
+  CheckOwnedOptions(vm, kTrackerPart, trackers);
+  CheckOwnedOptions(vm, kMeasurePart, measures);
   const int neutral_choices = Given(vm, "neutral-frame") + Given(vm, "neutral-time") + Given(vm, "neutral-landmarks");
   if (neutral_choices > 1)
     throw Error(ErrorKind::kUsage, "give at most one of --neutral-frame, --neutral-time, --neutral-landmarks");

@@ -18,13 +18,6 @@ namespace {
 
 using Columns = std::vector<std::vector<std::string>>;
 
-// The options that may differ between an interrupted run and its resumption.
-bool MayDifferOnResume(const std::string& option) {
-  static const char* const kNames[] = {"input", "out", "resume", "overwrite", "quiet", "no-report", "overlay", "help",
-                                       "checkpoint-interval"};
-  return std::find(std::begin(kNames), std::end(kNames), option) != std::end(kNames);
-}
-
 Error Differs(const std::string& what, const std::string& out) {
   return Error(ErrorKind::kUsage, "--resume: " + what + " differs from the interrupted run's in '" + out + "'");
 }
@@ -48,7 +41,7 @@ void CheckSameRun(const nlohmann::json& earlier, const nlohmann::json& summary, 
   if (earlier.value("/input/sha256"_json_pointer, std::string()) != summary.value("/input/sha256"_json_pointer, std::string()))
     throw Differs("the input (SHA-256)", out);
   for (const auto& [name, value] : summary["options"].items()) {
-    if (MayDifferOnResume(name)) continue;
+    if (MayDifferOnResume(name)) continue;  // kOptionTable's resume column
     if (!earlier["options"].contains(name) || earlier["options"][name] != value) throw Differs("option --" + name, out);
   }
   if (earlier["tracker"]["name"] != summary["tracker"]["name"]) throw Differs("the tracker", out);

@@ -35,11 +35,6 @@ void CheckPoseOptions(const po::variables_map& vm, const PoseSettings& s) {
     throw Error(ErrorKind::kUsage, "--turn-calibration: expected all, jaw or none, got '" + s.turn_calibration + "'");
   if (s.landmarks != "tracker" && s.landmarks != "exact")
     throw Error(ErrorKind::kUsage, "--pose-landmarks: expected tracker or exact, got '" + s.landmarks + "'");
-  if (s.enabled()) return;
-  for (const char* name :
-       {"max-yaw", "focal-length", "image-size", "write-3d", "texture-max-angle", "tracker-bias", "turn-calibration", "pose-landmarks"})
-    if (Given(vm, name))
-      throw Error(ErrorKind::kUsage, std::string("--") + name + " applies to the pose step, which --pose-correction none turns off");
 }
 
 namespace {

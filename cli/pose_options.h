@@ -28,7 +28,8 @@ struct PoseSettings {
 
 po::options_description PoseOptions(PoseSettings* s);
 
-// --pose-correction other than frontal or none, or pose options given with none: Error(kUsage).
+// --pose-correction other than frontal or none, or another pose option's value out of its
+// range: Error(kUsage). (Which options need the pose step: cli/measure_options.h.)
 void CheckPoseOptions(const po::variables_map& vm, const PoseSettings& s);
 
 // The pose stage for a run on `scheme` (null when the correction is off). The image size is

@@ -10,6 +10,8 @@ hemiface_add_test(FOLDER cli UNIT report_thumbnails LINK hemiface_cli FIXTURES_R
 hemiface_add_test(FOLDER cli UNIT eval_command LINK hemiface_framework)
 hemiface_add_test(FOLDER cli UNIT robustness LINK hemiface_framework FIXTURES_REQUIRED demo_video)
 hemiface_add_test(FOLDER cli UNIT pose_options LINK hemiface_framework FIXTURES_REQUIRED demo_video)
+# The one table of which option belongs to which part of a run, against the option groups.
+hemiface_add_test(FOLDER cli UNIT measure_options LINK hemiface_cli Boost::program_options)
 hemiface_add_test(FOLDER cli UNIT phantom_3d_command LINK hemiface_framework)
 hemiface_add_test(FOLDER cli UNIT batch_command LINK hemiface_framework FIXTURES_REQUIRED demo_video)
 # Starts a single-node Slurm on localhost (tests/cli/slurm_cluster.sh): one at a time.
