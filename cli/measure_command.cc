@@ -58,8 +58,7 @@ MeasureInput ResolveInput(MeasureSettings* s) {
   MeasureInput input;
   input.landmark_only = s->tracker == "replay" && s->tracker_config.replay.landmarks_path.empty();
   if (input.landmark_only) {
-    const std::string extension = fs::path(s->input).extension().string();
-    if (!fs::is_directory(s->input) && extension != ".csv" && extension != ".CSV")
+    if (!IsLandmarkInput(s->input))
       throw Error(ErrorKind::kUsage, "with --tracker replay, INPUT '" + s->input +
                                          "' must be a landmark .csv or .pts folder; to replay over a video, give the "
                                          "landmarks with --landmarks FILE");

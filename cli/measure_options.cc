@@ -3,12 +3,14 @@
 #include "cli/measure_options.h"
 
 #include <algorithm>
+#include <filesystem>
 #include <iterator>
 #include <map>
 
 #include "framework/errors.h"
 
 namespace hemiface::cli {
+namespace fs = std::filesystem;
 namespace {
 
 constexpr bool OptionNamesUnique() {
@@ -41,6 +43,19 @@ const OptionRow* FindOption(std::string_view name) {
 bool MayDifferOnResume(const std::string& name) {
   const OptionRow* option = FindOption(name);
   return option && option->may_differ_on_resume;
+}
+
+bool IsLandmarkInput(const std::string& path) {
+  const std::string extension = fs::path(path).extension().string();
+  return fs::is_directory(path) || extension == ".csv" || extension == ".CSV";
+}
+
+unsigned InputKindOf(const std::string& input, bool stills, bool replays_input) {
+  std::error_code ec;
+  if (input.empty() || !fs::exists(input, ec)) return 0;
+  if (replays_input) return IsLandmarkInput(input) ? kLandmarkInput : 0u;
+  if (fs::is_directory(input, ec)) return stills ? kStillsInput : kImageSequenceInput;
+  return kVideoInput;
 }
 
 po::options_description MeasureCommandOptions(MeasureSettings* s, MeasureCommandSettings* c) {
@@ -200,6 +215,35 @@ void CheckOwnedOptions(const po::variables_map& vm, OptionPart part, const std::
   }
 }
 
+// What an input of `kind` is, and what the kinds of input in `inputs` are, for a message.
+std::string InputKindText(unsigned kind) {
+  switch (kind) {
+    case kVideoInput: return "a video file";
+    case kImageSequenceInput: return "an image sequence (an image folder without --stills)";
+    case kStillsInput: return "an image folder of --stills";
+    case kLandmarkInput: return "landmarks, with their own timestamps";
+    case kImageFolderInput: return "an image folder";
+    case kTrackedInput: return "a video or an image sequence (a face tracked from frame to frame)";
+    case kTimedInput: return "a video, an image sequence or landmarks (frames with timestamps)";
+    default: return "other inputs";
+  }
+}
+
+// Options given that do nothing for the input vm's INPUT is (kOptionTable's inputs).
+void CheckInputOptions(const po::variables_map& vm) {
+  const auto input = vm.find("input"), tracker = vm.find("tracker"), landmarks = vm.find("landmarks");
+  if (input == vm.end() || input->second.empty()) return;
+  const bool replays_input = tracker != vm.end() && !tracker->second.empty() && tracker->second.as<std::string>() == "replay" &&
+                             (landmarks == vm.end() || landmarks->second.as<std::string>().empty());
+  const std::string path = input->second.as<std::string>();
+  const unsigned kind = InputKindOf(path, Given(vm, "stills"), replays_input);
+  if (kind == 0) return;
+  for (const OptionRow& option : kOptionTable)
+    if (!(option.inputs & kind) && Given(vm, std::string(option.name)))
+      throw Error(ErrorKind::kUsage, "--" + std::string(option.name) + " does nothing for INPUT '" + path + "' (" +
+                                         InputKindText(kind) + "); it applies to " + InputKindText(option.inputs));
+}
+
 }  // namespace
 
 void CheckOptionConflicts(const po::variables_map& vm, const std::vector<std::string>& trackers,
@@ -211,6 +255,7 @@ void CheckOptionConflicts(const po::variables_map& vm, const std::vector<std::st
     throw Error(ErrorKind::kUsage, "give at most one of --neutral-frame, --neutral-time, --neutral-landmarks");
   if (Given(vm, "neutral-window") && neutral_choices > 0)
     throw Error(ErrorKind::kUsage, "--neutral-window is for the automatic neutral face; it conflicts with the neutral given");
+  CheckInputOptions(vm);
 }
 
 std::vector<std::string> ResolveMeasureNames(const MeasureSettings& s, const MeasureRegistry& measures) {

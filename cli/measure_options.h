@@ -63,7 +63,8 @@ po::options_description TrackerAndMeasureOptions(MeasureSettings* s, bool model_
 std::vector<std::string> ResolveMeasureNames(const MeasureSettings& s, const MeasureRegistry& measures);
 
 // Tracker options given for none of `trackers`, measure options for none of `measures`
-// (kOptionTable's owners), and conflicting neutral choices: Error(kUsage).
+// (kOptionTable's owners), conflicting neutral choices, and options that do nothing for the
+// input vm's INPUT is (kOptionTable's inputs: --stills on a video file, say): Error(kUsage).
 void CheckOptionConflicts(const po::variables_map& vm, const std::vector<std::string>& trackers,
                           const std::vector<std::string>& measures);
 
@@ -79,10 +80,10 @@ ProcrustesAsymmetryOptions ProcrustesFromSettings(const MeasureSettings& s);
 //
 // Every option of MeasureCommandOptions, RunOptions, TrackerAndMeasureOptions and PoseOptions
 // has one row, in the order they declare them (test cli/measure_options). From it:
-// CheckOptionConflicts knows each tracker's and measure's options, ParseRunCommand those that
-// need the pose step, --resume (MayDifferOnResume) those that may change on a resumption, and
-// batch those that are its rows' options, name files, or do not make a rerun measure a row
-// again.
+// CheckOptionConflicts knows each tracker's and measure's options and those that do nothing
+// for an input, ParseRunCommand those that need the pose step, --resume (MayDifferOnResume)
+// those that may change on a resumption, and batch those that are its rows' options, name
+// files, or do not make a rerun measure a row again.
 
 // The part of a run an option belongs to.
 enum OptionPart {
@@ -100,6 +101,18 @@ enum BatchUse {
   kNotRowOption,       // batch sets it for each row itself, or has its own
 };
 
+// The kinds of input an option does something for (bits).
+enum InputKinds : unsigned {
+  kVideoInput = 1,          // a video file
+  kImageSequenceInput = 2,  // an image folder, a sequence
+  kStillsInput = 4,         // an image folder with --stills: each photo detected afresh
+  kLandmarkInput = 8,       // with --tracker replay and no --landmarks: INPUT is the landmarks
+  kImageFolderInput = kImageSequenceInput | kStillsInput,
+  kTrackedInput = kVideoInput | kImageSequenceInput,                // a face tracked from frame to frame
+  kTimedInput = kVideoInput | kImageSequenceInput | kLandmarkInput,  // frames with timestamps
+  kAnyInput = kVideoInput | kImageSequenceInput | kStillsInput | kLandmarkInput,
+};
+
 struct OptionRow {
   std::string_view name;  // the long name, without "--"
   OptionPart part;
@@ -108,61 +121,62 @@ struct OptionRow {
   bool may_differ_on_resume;  // --resume goes on with another value (or without it)
   BatchUse batch;
   bool names_file;  // batch: a relative name in the manifest is relative to the manifest's folder
+  unsigned inputs;  // InputKinds it does something for; given for another kind of input, refused
 };
 
 inline constexpr OptionRow kOptionTable[] = {
-    // name                    part          owners          pose   resume batch               file
-    {"help",                   kCommandPart, "",             false, true,  kNotRowOption,      false},
-    {"input",                  kCommandPart, "",             false, true,  kNotRowOption,      false},
-    {"out",                    kCommandPart, "",             false, true,  kNotRowOption,      false},
-    {"tracker",                kCommandPart, "",             false, false, kRowOption,         false},
-    {"resume",                 kCommandPart, "",             false, true,  kNotRowOption,      false},
-    {"checkpoint-interval",    kCommandPart, "",             false, true,  kRowOptionKeepsRow, false},
-    {"no-report",              kCommandPart, "",             false, true,  kRowOption,         false},
-    {"overlay",                kCommandPart, "",             false, true,  kNotRowOption,      false},
-    {"measure",                kRunPart,     "",             false, false, kRowOption,         false},
-    {"stills",                 kRunPart,     "",             false, false, kRowOption,         false},
-    {"fps",                    kRunPart,     "",             false, false, kRowOption,         false},
-    {"overwrite",              kRunPart,     "",             false, true,  kNotRowOption,      false},
-    {"quiet",                  kRunPart,     "",             false, true,  kNotRowOption,      false},
-    {"model",                  kTrackerPart, "dlib,aam,asm", false, false, kRowOption,         true},
-    {"face",                   kTrackerPart, "dlib,aam,asm", false, false, kRowOption,         false},
-    {"verify-interval",        kTrackerPart, "dlib,aam,asm", false, false, kRowOption,         false},
-    {"detect-upsample",        kTrackerPart, "dlib,aam,asm", false, false, kRowOption,         false},
-    {"detect-threshold",       kTrackerPart, "dlib,aam,asm", false, false, kRowOption,         false},
-    {"detect-every-frame",     kTrackerPart, "dlib",         false, false, kRowOption,         false},
-    {"dlib-box-samples",       kTrackerPart, "dlib",         false, false, kRowOption,         false},
-    {"dlib-mirror",            kTrackerPart, "dlib",         false, false, kRowOption,         false},
-    {"aam-fitter",             kTrackerPart, "aam",          false, false, kRowOption,         false},
-    {"aam-max-residual",       kTrackerPart, "aam",          false, false, kRowOption,         false},
-    {"aam-iterations",         kTrackerPart, "aam",          false, false, kRowOption,         false},
-    {"asm-max-distance",       kTrackerPart, "asm",          false, false, kRowOption,         false},
-    {"asm-iterations",         kTrackerPart, "asm",          false, false, kRowOption,         false},
-    {"asm-search",             kTrackerPart, "asm",          false, false, kRowOption,         false},
-    {"init",                   kTrackerPart, "aam,asm",      false, false, kRowOption,         false},
-    {"landmarks",              kTrackerPart, "replay",       false, false, kRowOption,         true},
-    {"scheme",                 kTrackerPart, "replay",       false, false, kRowOption,         false},
-    {"procrustes-regions",     kMeasurePart, "procrustes",   false, false, kRowOption,         false},
-    {"procrustes-points",      kMeasurePart, "procrustes",   false, false, kRowOption,         false},
-    {"procrustes-weight",      kMeasurePart, "procrustes",   false, false, kRowOption,         false},
-    {"procrustes-no-midline",  kMeasurePart, "procrustes",   false, false, kRowOption,         false},
-    {"texture-pixels-per-iod", kMeasurePart, "texture",      false, false, kRowOption,         false},
-    {"texture-no-equalise",    kMeasurePart, "texture",      false, false, kRowOption,         false},
-    {"texture-max-angle",      kMeasurePart, "texture",      true,  false, kRowOption,         false},
-    {"neutral-frame",          kMeasurePart, "movement",     false, false, kRowOption,         false},
-    {"neutral-time",           kMeasurePart, "movement",     false, false, kRowOption,         false},
-    {"neutral-landmarks",      kMeasurePart, "movement",     false, false, kRowOption,         true},
-    {"neutral-window",         kMeasurePart, "movement",     false, false, kRowOption,         false},
-    {"movement-scale",         kMeasurePart, "movement",     false, false, kRowOption,         false},
-    {"movement-no-midline",    kMeasurePart, "movement",     false, false, kRowOption,         false},
-    {"pose-correction",        kPosePart,    "",             false, false, kRowOption,         false},
-    {"max-yaw",                kPosePart,    "",             true,  false, kRowOption,         false},
-    {"focal-length",           kPosePart,    "",             true,  false, kRowOption,         false},
-    {"image-size",             kPosePart,    "",             true,  false, kRowOption,         false},
-    {"write-3d",               kPosePart,    "",             true,  false, kRowOption,         false},
-    {"tracker-bias",           kPosePart,    "",             true,  false, kRowOption,         false},
-    {"turn-calibration",       kPosePart,    "",             true,  false, kRowOption,         false},
-    {"pose-landmarks",         kPosePart,    "",             true,  false, kRowOption,         false},
+    // name                    part          owners          pose   resume batch               file   inputs
+    {"help",                   kCommandPart, "",             false, true,  kNotRowOption,      false, kAnyInput},
+    {"input",                  kCommandPart, "",             false, true,  kNotRowOption,      false, kAnyInput},
+    {"out",                    kCommandPart, "",             false, true,  kNotRowOption,      false, kAnyInput},
+    {"tracker",                kCommandPart, "",             false, false, kRowOption,         false, kAnyInput},
+    {"resume",                 kCommandPart, "",             false, true,  kNotRowOption,      false, kAnyInput},
+    {"checkpoint-interval",    kCommandPart, "",             false, true,  kRowOptionKeepsRow, false, kAnyInput},
+    {"no-report",              kCommandPart, "",             false, true,  kRowOption,         false, kAnyInput},
+    {"overlay",                kCommandPart, "",             false, true,  kNotRowOption,      false, kAnyInput},
+    {"measure",                kRunPart,     "",             false, false, kRowOption,         false, kAnyInput},
+    {"stills",                 kRunPart,     "",             false, false, kRowOption,         false, kImageFolderInput},
+    {"fps",                    kRunPart,     "",             false, false, kRowOption,         false, kImageSequenceInput},
+    {"overwrite",              kRunPart,     "",             false, true,  kNotRowOption,      false, kAnyInput},
+    {"quiet",                  kRunPart,     "",             false, true,  kNotRowOption,      false, kAnyInput},
+    {"model",                  kTrackerPart, "dlib,aam,asm", false, false, kRowOption,         true,  kAnyInput},
+    {"face",                   kTrackerPart, "dlib,aam,asm", false, false, kRowOption,         false, kAnyInput},
+    {"verify-interval",        kTrackerPart, "dlib,aam,asm", false, false, kRowOption,         false, kTrackedInput},
+    {"detect-upsample",        kTrackerPart, "dlib,aam,asm", false, false, kRowOption,         false, kAnyInput},
+    {"detect-threshold",       kTrackerPart, "dlib,aam,asm", false, false, kRowOption,         false, kAnyInput},
+    {"detect-every-frame",     kTrackerPart, "dlib",         false, false, kRowOption,         false, kTrackedInput},
+    {"dlib-box-samples",       kTrackerPart, "dlib",         false, false, kRowOption,         false, kAnyInput},
+    {"dlib-mirror",            kTrackerPart, "dlib",         false, false, kRowOption,         false, kAnyInput},
+    {"aam-fitter",             kTrackerPart, "aam",          false, false, kRowOption,         false, kAnyInput},
+    {"aam-max-residual",       kTrackerPart, "aam",          false, false, kRowOption,         false, kAnyInput},
+    {"aam-iterations",         kTrackerPart, "aam",          false, false, kRowOption,         false, kAnyInput},
+    {"asm-max-distance",       kTrackerPart, "asm",          false, false, kRowOption,         false, kAnyInput},
+    {"asm-iterations",         kTrackerPart, "asm",          false, false, kRowOption,         false, kAnyInput},
+    {"asm-search",             kTrackerPart, "asm",          false, false, kRowOption,         false, kAnyInput},
+    {"init",                   kTrackerPart, "aam,asm",      false, false, kRowOption,         false, kAnyInput},
+    {"landmarks",              kTrackerPart, "replay",       false, false, kRowOption,         true,  kAnyInput},
+    {"scheme",                 kTrackerPart, "replay",       false, false, kRowOption,         false, kAnyInput},
+    {"procrustes-regions",     kMeasurePart, "procrustes",   false, false, kRowOption,         false, kAnyInput},
+    {"procrustes-points",      kMeasurePart, "procrustes",   false, false, kRowOption,         false, kAnyInput},
+    {"procrustes-weight",      kMeasurePart, "procrustes",   false, false, kRowOption,         false, kAnyInput},
+    {"procrustes-no-midline",  kMeasurePart, "procrustes",   false, false, kRowOption,         false, kAnyInput},
+    {"texture-pixels-per-iod", kMeasurePart, "texture",      false, false, kRowOption,         false, kAnyInput},
+    {"texture-no-equalise",    kMeasurePart, "texture",      false, false, kRowOption,         false, kAnyInput},
+    {"texture-max-angle",      kMeasurePart, "texture",      true,  false, kRowOption,         false, kAnyInput},
+    {"neutral-frame",          kMeasurePart, "movement",     false, false, kRowOption,         false, kAnyInput},
+    {"neutral-time",           kMeasurePart, "movement",     false, false, kRowOption,         false, kAnyInput},
+    {"neutral-landmarks",      kMeasurePart, "movement",     false, false, kRowOption,         true,  kAnyInput},
+    {"neutral-window",         kMeasurePart, "movement",     false, false, kRowOption,         false, kTimedInput},
+    {"movement-scale",         kMeasurePart, "movement",     false, false, kRowOption,         false, kAnyInput},
+    {"movement-no-midline",    kMeasurePart, "movement",     false, false, kRowOption,         false, kAnyInput},
+    {"pose-correction",        kPosePart,    "",             false, false, kRowOption,         false, kAnyInput},
+    {"max-yaw",                kPosePart,    "",             true,  false, kRowOption,         false, kAnyInput},
+    {"focal-length",           kPosePart,    "",             true,  false, kRowOption,         false, kAnyInput},
+    {"image-size",             kPosePart,    "",             true,  false, kRowOption,         false, kAnyInput},
+    {"write-3d",               kPosePart,    "",             true,  false, kRowOption,         false, kAnyInput},
+    {"tracker-bias",           kPosePart,    "",             true,  false, kRowOption,         false, kAnyInput},
+    {"turn-calibration",       kPosePart,    "",             true,  false, kRowOption,         false, kAnyInput},
+    {"pose-landmarks",         kPosePart,    "",             true,  false, kRowOption,         false, kAnyInput},
 };
 
 // The table's row of option `name`, or null (an option of another command's own, such as
@@ -172,5 +186,14 @@ const OptionRow* FindOption(std::string_view name);
 // Whether option `name` may differ between an interrupted run and its resumption: one not in
 // the table may not.
 bool MayDifferOnResume(const std::string& name);
+
+// INPUT as the command line names it, before it is opened: one of InputKinds, or 0 when that
+// cannot be told (no INPUT, one that does not exist, or one that --tracker replay cannot
+// replay, which measure refuses in its own words). `replays_input`: --tracker replay without
+// --landmarks, INPUT being the landmarks.
+unsigned InputKindOf(const std::string& input, bool stills, bool replays_input);
+
+// Whether `path` can be landmarks replayed as INPUT: a .csv file or a folder (of .pts files).
+bool IsLandmarkInput(const std::string& path);
 
 }  // namespace hemiface::cli

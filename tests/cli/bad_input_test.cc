@@ -54,6 +54,48 @@ TEST_CASE("unknown tracker, measure, option and command list the valid choices")
   ExpectError("measure " + Demo() + " --procrustes-weight mouth --out '" + out + "'", kUsage, "expected REGION=NUMBER");
 }
 
+TEST_CASE("options that do nothing for the input at hand are refused with one line, before anything is written") {
+  const std::string dir = hemiface::testing::FreshDir("bad_input_kind");
+  const std::string out = dir + "/out", photos = dir + "/photos", demo = hemiface::testing::DemoVideo();
+  std::filesystem::create_directories(photos);
+  std::filesystem::copy_file(hemiface::testing::GraceHopperPhoto(), photos + "/one.jpg");
+  std::ofstream(dir + "/landmarks.csv") << "frame\n";
+  const std::string to = " --out '" + out + "'";
+  // A video file: the image folder's options.
+  ExpectError("measure " + Demo() + " --stills" + to, kUsage,
+              "--stills does nothing for INPUT '" + demo + "' (a video file); it applies to an image folder");
+  ExpectError("measure " + Demo() + " --fps 30" + to, kUsage,
+              "--fps does nothing for INPUT '" + demo + "' (a video file); it applies to an image sequence (an image folder "
+              "without --stills)");
+  ExpectError("measure " + Demo() + " --tracker replay --landmarks x.csv --fps 25" + to, kUsage, "--fps does nothing for INPUT");
+  // Stills: no timestamps, and no face tracked from one photo to the next.
+  ExpectError("measure '" + photos + "' --stills --fps 30" + to, kUsage,
+              "--fps does nothing for INPUT '" + photos + "' (an image folder of --stills); it applies to an image sequence");
+  ExpectError("measure '" + photos + "' --stills --verify-interval 5" + to, kUsage,
+              "--verify-interval does nothing for INPUT '" + photos + "' (an image folder of --stills); it applies to a video "
+              "or an image sequence (a face tracked from frame to frame)");
+  ExpectError("measure '" + photos + "' --stills --detect-every-frame" + to, kUsage, "--detect-every-frame does nothing for INPUT");
+  ExpectError("measure '" + photos + "' --stills -m movement --neutral-window 2" + to, kUsage,
+              "--neutral-window does nothing for INPUT '" + photos + "' (an image folder of --stills); it applies to a video, an "
+              "image sequence or landmarks (frames with timestamps)");
+  // Landmarks replayed as INPUT: their own timestamps, one sequence.
+  ExpectError("measure '" + dir + "/landmarks.csv' --tracker replay --stills" + to, kUsage,
+              "--stills does nothing for INPUT '" + dir + "/landmarks.csv' (landmarks, with their own timestamps)");
+  ExpectError("measure '" + dir + "/landmarks.csv' --tracker replay --fps 30" + to, kUsage, "--fps does nothing for INPUT");
+  CHECK_FALSE(std::filesystem::exists(out));
+  // compare and batch refuse them too (batch before any row runs).
+  ExpectError("compare " + Demo() + " --trackers dlib,replay --landmarks x.csv --stills" + to, kUsage,
+              "--stills does nothing for INPUT '" + demo + "' (a video file)");
+  std::ofstream(dir + "/m.csv") << "subject,session,condition,video,fps\ns1,a,base," << demo << ",30\n";
+  ExpectError("batch '" + dir + "/m.csv'" + to, kUsage,
+              "manifest '" + dir + "/m.csv' line 2: --fps does nothing for INPUT '" + demo + "' (a video file)");
+  CHECK_FALSE(std::filesystem::exists(out + "/s1"));
+  // Where they do something, they are taken.
+  const auto sequence = RunHemiface("measure '" + photos + "' --fps 30 --pose-correction none --quiet --no-report" + to);
+  INFO(sequence.output);
+  CHECK(sequence.exit_code == 0);
+}
+
 TEST_CASE("options of another tracker conflict") {
   const std::string out = hemiface::testing::FreshDir("bad_conflict");
   ExpectError("measure " + Demo() + " --tracker replay --landmarks x.csv --model m.dat --out '" + out + "'", kUsage,

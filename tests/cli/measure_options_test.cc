@@ -6,6 +6,8 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
@@ -13,6 +15,7 @@
 #include <vector>
 
 #include "cli/measure_options.h"
+#include "tests/support/test_support.h"
 
 namespace hemiface::cli {
 namespace {
@@ -136,6 +139,31 @@ TEST_CASE("the lists derived from kOptionTable") {
   po::options_description all;
   all.add(MeasureCommandOptions(&s, &c)).add(RunOptions(&s)).add(TrackerAndMeasureOptions(&s, true)).add(PoseOptions(&s.pose));
   for (const std::string& name : files) CHECK(all.find(name, false).semantic()->max_tokens() == 1);
+}
+
+TEST_CASE("the kind of input: what kOptionTable's inputs are checked against") {
+  const std::string dir = testing::FreshDir("measure_options_input_kind");
+  std::filesystem::create_directories(dir + "/folder");
+  std::ofstream(dir + "/video.mp4") << "not looked into";
+  std::ofstream(dir + "/landmarks.csv") << "frame\n";
+  CHECK(InputKindOf(dir + "/video.mp4", false, false) == kVideoInput);
+  CHECK(InputKindOf(dir + "/folder", false, false) == kImageSequenceInput);
+  CHECK(InputKindOf(dir + "/folder", true, false) == kStillsInput);
+  CHECK(InputKindOf(dir + "/landmarks.csv", false, true) == kLandmarkInput);
+  CHECK(InputKindOf(dir + "/folder", false, true) == kLandmarkInput);  // a .pts folder
+  // Not told: none, one that does not exist (opening it says so), a video to replay as landmarks
+  // (measure says what replay needs).
+  CHECK(InputKindOf("", false, false) == 0);
+  CHECK(InputKindOf(dir + "/absent.mp4", false, false) == 0);
+  CHECK(InputKindOf(dir + "/video.mp4", false, true) == 0);
+  // Every option does something for some input; only the image folder's, the tracking's and
+  // the timestamps' options are restricted.
+  for (const OptionRow& row : kOptionTable) {
+    CAPTURE(row.name);
+    CHECK((row.inputs & kAnyInput) != 0);
+    CHECK((row.inputs == kAnyInput || row.name == "stills" || row.name == "fps" || row.name == "verify-interval" ||
+           row.name == "detect-every-frame" || row.name == "neutral-window"));
+  }
 }
 
 }  // namespace
