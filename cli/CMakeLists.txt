@@ -7,13 +7,19 @@ hemiface_add_library(
     compare_trackers.cc
     json_file.cc
     measure_command.cc
+    measure_options.cc
     measure_run.cc
+    measure_run_resume.cc
+    neutral_face.cc
     option_parsing.cc
     overlay.cc
-    pose_step.cc
+    pose_options.cc
+    pre_pass.cc
     report.cc
     report_thumbnails.cc
     run_checkpoint.cc
+    run_console.cc
+    run_summary.cc
   PUBLIC_LINK
     hemiface_framework
     hemiface_backends

@@ -9,10 +9,12 @@
 
 #include "cli/commands.h"
 #include "cli/compare_trackers.h"
+#include "cli/compare_trackers.h"
 #include "cli/json_file.h"
 #include "cli/measure_run.h"
 #include "cli/option_parsing.h"
 #include "cli/report.h"
+#include "cli/run_console.h"
 #include "framework/util/errors.h"
 #include "framework/util/file_hash.h"
 #include "framework/util/time_format.h"
