@@ -25,8 +25,12 @@ add_test(NAME docs/links COMMAND python3 ${PROJECT_SOURCE_DIR}/tests/scripts/che
 
 # framework/'s layering (docs/development.md, "Layout"): every include and link of the tree in
 # the dependency order, and each rule broken on purpose in the checker's own fixture trees.
+# Debian's interpreter, the one python3-pytest is installed for (scripts/setup.sh), also in
+# builds without the Python module.
 if(Python3_EXECUTABLE)
   set(pytest_python ${Python3_EXECUTABLE})
+elseif(EXISTS /usr/bin/python3)
+  set(pytest_python /usr/bin/python3)
 else()
   set(pytest_python python3)
 endif()
