@@ -76,8 +76,10 @@ std::string FaceConfirmation::Check(const cv::Mat& image, const Points& points, 
 void FaceConfirmation::SaveState(BinaryWriter* out) const {
   out->Value<int32_t>(frames_since_);
   // The reference patch (32 x 32 float, or none before the first detection) as a matrix.
+  // cv2eigen converts an empty Mat (CV_8U) into its fixed-size view of `patch` and fails
+  // OpenCV's assertion: none is written as 0 x 0.
   Eigen::MatrixXf patch;
-  cv::cv2eigen(reference_patch_, patch);
+  if (!reference_patch_.empty()) cv::cv2eigen(reference_patch_, patch);
   out->Matrix(patch);
   out->Value(counts_);
 }

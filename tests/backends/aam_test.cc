@@ -342,4 +342,16 @@ TEST_CASE("model tracking's saved state, restored into another, tracks on exactl
   CHECK_FALSE(started.SaveState().has_value());
 }
 
+TEST_CASE("model tracking saves its state before its first detection (no reference look yet), as a checkpoint may") {
+  // A run's first checkpoint can come before any face was detected, or with --init dlib, where
+  // the model tracker never detects: its confirmation has no reference patch then.
+  const ModelTrackingOptions options = ModelTrackingOptions::For(Model(), FaceDetectorOptions(), 3, 1.0, 8.0);
+  ModelTracking fresh(LandmarkScheme::IBug68(), options), restored(LandmarkScheme::IBug68(), options);
+  const std::optional<std::string> state = fresh.SaveState();
+  REQUIRE(state.has_value());
+  restored.RestoreState(*state);
+  CHECK(restored.SaveState() == state);
+  CHECK(restored.RunCounts() == fresh.RunCounts());
+}
+
 }  // namespace hemiface
