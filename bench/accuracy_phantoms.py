@@ -21,7 +21,8 @@ against OUT/FACE/SCRIPT/truth.csv), over the frames with a procrustes_asym value
   sym/peak  (max procrustes_asym over the bilateral segments - base) / median over the
             one-sided segments of (their max - base); only for scripts with bilateral segments
 Summary per script x measurement: the median over the faces and the worst (r, face: the
-lowest; gain/tr: the farthest from 1 in ratio; seg CV, neu/peak, sym/peak: the highest).
+lowest; slope, gain/tr: the farthest from 1 in ratio, a value <= 0 the farthest; base, seg CV,
+neu/peak, sym/peak: the highest).
 """
 import csv
 import math
@@ -143,7 +144,7 @@ def cells(m):
 def worst(key, values):
     if key in ("face", "r"):
         return min(values)
-    if key == "gain_tr":
+    if key in ("slope", "gain_tr"):
         return max(values, key=lambda g: abs(math.log(g)) if g > 0 else math.inf)
     return max(values)
 

@@ -37,6 +37,7 @@ faces_dir=$data/faces68/train
 [ -d "$faces_dir" ] || { echo "SKIPPED: $faces_dir is absent (the shared faces68 data)"; exit 0; }
 for s in "${scripts[@]}"; do [ -f "$scripts_dir/$s.txt" ] || { echo "accuracy_phantoms: no script $scripts_dir/$s.txt" >&2; exit 2; }; done
 
+echo "binary: $hemiface ($("$hemiface" --version 2>&1 | head -1), built $(date -u -r "$hemiface" +%Y-%m-%dT%H:%MZ))"
 mapfile -t faces < <(python3 "$root/bench/accuracy_phantoms.py" select "$faces_dir" "$count" "${phantom_photos[@]}")
 echo "faces: ${#faces[@]} of faces68's judging part (index % 5 == 4), near-frontal, closed mouth: ${faces[*]}"
 echo "scripts: ${scripts[*]} (bench/accuracy_scripts); measurements: truth (replay of the true landmarks), default (the default tracker); default options otherwise"
