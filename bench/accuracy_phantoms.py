@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """The faces and the table of bench/accuracy_phantoms.sh (standard library only).
 
-  accuracy_phantoms.py select FACES_DIR N EXCLUDED...   the judging faces, one a line
+  accuracy_phantoms.py select FACES_DIR N   the judging faces, one a line
   accuracy_phantoms.py table OUT_DIR SCRIPTS_DIR "SCRIPT ..." FACE...
 
 Definitions, per face x script x measurement (OUT/FACE/SCRIPT/{truth,default}/frames.csv
@@ -24,40 +24,27 @@ Summary per script x measurement: the median over the faces and the worst (r, fa
 lowest; slope, gain/tr: the farthest from 1 in ratio, a value <= 0 the farthest; base, seg CV,
 neu/peak, sym/peak: the highest).
 """
+import contextlib
 import csv
+import io
 import math
 import os
 import statistics
 import sys
 
 
-def read_pts(path):
-    text = open(path).read()
-    values = [float(v) for v in text.split("{", 1)[1].split("}", 1)[0].split()]
-    return [(values[2 * i], values[2 * i + 1]) for i in range(len(values) // 2)]
-
-
-def select(directory, count, excluded):
-    """faces68's judging part (sorted names with a .pts, index % 5 == 4, as bench/faces68_split),
-    near-frontal and closed-mouthed by scripts/derive_pose_bias.py's rule, less `excluded`;
-    `count` of them evenly spaced."""
+def select(directory, count):
+    """faces68's judging part (sorted names with a .pts, index % 5 == 4, as bench/faces68_split)
+    among scripts/derive_pose_bias.py's near-frontal, closed-mouth photos (which leave out the
+    six of the phantom validations); `count` of them evenly spaced."""
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scripts"))
+    import derive_pose_bias
+    listed = io.StringIO()
+    with contextlib.redirect_stdout(listed):
+        derive_pose_bias.select(directory)
+    eligible = set(listed.getvalue().split())
     names = sorted(f[:-4] for f in os.listdir(directory) if f.endswith(".pts"))
-    chosen = []
-    for index, name in enumerate(names):
-        if index % 5 != 4 or name in excluded:
-            continue
-        p = read_pts(os.path.join(directory, name + ".pts"))
-        if len(p) != 68:
-            continue
-        a, b = p[36], p[45]
-        iod = math.hypot(b[0] - a[0], b[1] - a[1])
-        ex, ey = (b[0] - a[0]) / iod, (b[1] - a[1]) / iod
-        mx, my = (a[0] + b[0]) / 2, (a[1] + b[1]) / 2
-        nose = ((p[30][0] - mx) * ex + (p[30][1] - my) * ey) / iod
-        roll = math.atan2(b[1] - a[1], b[0] - a[0])
-        lips = max(math.hypot(p[61 + k][0] - p[67 - k][0], p[61 + k][1] - p[67 - k][1]) for k in range(3)) / iod
-        if abs(nose) < 0.03 and abs(roll) < 0.1 and iod >= 90 and lips < 0.05:
-            chosen.append(name)
+    chosen = [name for index, name in enumerate(names) if index % 5 == 4 and name in eligible]
     if count >= len(chosen):
         return chosen
     return [chosen[int(k * len(chosen) / count)] for k in range(count)]
@@ -188,8 +175,8 @@ def table(out_dir, scripts_dir, scripts, faces):
 
 
 def main(argv):
-    if len(argv) >= 3 and argv[1] == "select":
-        for name in select(argv[2], int(argv[3]), set(argv[4:])):
+    if len(argv) == 4 and argv[1] == "select":
+        for name in select(argv[2], int(argv[3])):
             print(name)
     elif len(argv) >= 5 and argv[1] == "table":
         table(argv[2], argv[3], argv[4].split(), argv[5:])

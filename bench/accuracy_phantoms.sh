@@ -15,10 +15,11 @@
 #
 # The faces: faces68's images with a .pts, sorted by name, every 5th (index % 5 == 4) is the
 # judging part (bench/faces68_split.h's held-out part); of those the near-frontal, closed-mouth
-# ones by the rule of scripts/derive_pose_bias.py (nose within 0.03 IOD of the eyes' midpoint
-# along the eye line, roll < 0.1 rad, IOD >= 90 px, inner lips within 0.05 IOD), less the six
-# photos of the phantom validations (cli_bench.sh's phantom_photos, looked at while tuning):
-# 26 faces; N of them evenly spaced.
+# ones that scripts/derive_pose_bias.py selects (nose within 0.03 IOD of the eyes' midpoint
+# along the eye line, roll < 0.1 rad, IOD >= 90 px, inner lips within 0.05 IOD; less the six
+# photos of the phantom validations, cli_bench.sh's phantom_photos, looked at while tuning):
+# 26 faces; N of them evenly spaced. (The pretrained dlib model's tracker bias was derived from
+# the neutral turns of all of derive_pose_bias.py's photos, these included.)
 #
 # usage: bench/accuracy_phantoms.sh [N_FACES [OUT_DIR]]
 # env:   FACES         N_FACES when not given (default 20)
@@ -38,7 +39,7 @@ faces_dir=$data/faces68/train
 for s in "${scripts[@]}"; do [ -f "$scripts_dir/$s.txt" ] || { echo "accuracy_phantoms: no script $scripts_dir/$s.txt" >&2; exit 2; }; done
 
 echo "binary: $hemiface ($("$hemiface" --version 2>&1 | head -1), built $(date -u -r "$hemiface" +%Y-%m-%dT%H:%MZ))"
-mapfile -t faces < <(python3 "$root/bench/accuracy_phantoms.py" select "$faces_dir" "$count" "${phantom_photos[@]}")
+mapfile -t faces < <(python3 "$root/bench/accuracy_phantoms.py" select "$faces_dir" "$count")
 echo "faces: ${#faces[@]} of faces68's judging part (index % 5 == 4), near-frontal, closed mouth: ${faces[*]}"
 echo "scripts: ${scripts[*]} (bench/accuracy_scripts); measurements: truth (replay of the true landmarks), default (the default tracker); default options otherwise"
 
