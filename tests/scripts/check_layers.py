@@ -45,7 +45,6 @@ OUTSIDE = {
     'python': {'framework': ALL, 'folders': ['backends', 'measures', 'cli', 'python']},
 }
 CHECKED = ['framework'] + list(OUTSIDE)
-PROJECT_FOLDERS = CHECKED
 SOURCE_SUFFIXES = ('.h', '.cc')
 INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"')
 
@@ -63,7 +62,7 @@ def includes(root, path):
     with open(os.path.join(root, path), encoding='utf-8') as f:
         for number, line in enumerate(f, 1):
             m = INCLUDE.match(line)
-            if m and m.group(1).split('/')[0] in PROJECT_FOLDERS:
+            if m and m.group(1).split('/')[0] in CHECKED:
                 yield number, m.group(1)
 
 
